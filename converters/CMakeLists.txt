@@ -1,0 +1,5 @@
+file(GLOB VOLIO_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(volio-cli ${VOLIO_CLI_SOURCES})
+set_target_properties(volio-cli PROPERTIES OUTPUT_NAME volio)
+target_link_libraries(volio-cli PRIVATE volio volio_warnings)
+install(TARGETS volio-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,20 @@
+file(GLOB_RECURSE VOLIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(volio ${VOLIO_SOURCES})
+add_library(volio::volio ALIAS volio)
+target_include_directories(volio
+  PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(volio PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:volio_warnings>)
+target_compile_features(volio PUBLIC cxx_std_20)
+set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Internal headers (codecs, format internals) for tests, fuzzers and benchmarks.
+add_library(volio_internal INTERFACE)
+target_include_directories(volio_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(volio_internal INTERFACE volio ZLIB::ZLIB)
+
+install(TARGETS volio EXPORT volioTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/volio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

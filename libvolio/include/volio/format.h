@@ -1,0 +1,81 @@
+// What a format provides: a reader, a writer, or both, and one descriptor that
+// registers them. Adding a format = one folder under libvolio/src/formats/,
+// one descriptor, one line in the registry table (libvolio/src/io/registry.cpp).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "volio/error.h"
+#include "volio/limits.h"
+#include "volio/source.h"
+#include "volio/volume.h"
+
+namespace volio {
+
+// A non-fatal finding a reader makes (trailing bytes, odd values ...).
+// validate --strict turns these into failures.
+struct Note {
+    std::string code;                     // stable identifier, e.g. "trailing-bytes"
+    std::optional<std::uint64_t> offset;
+    std::string message;
+};
+
+// Two-phase reading: open() parses the header into a Spec (and calls the gate);
+// the voxels come later, one frame or a range of slices at a time.
+class Reader {
+public:
+    virtual ~Reader() = default;
+    // Parse the header. The reader keeps `src`, which must outlive it.
+    virtual Result<Spec> open(const Source& src, const Limits& limits) = 0;
+    // Decode frame `frame` into `out` (exactly spec.bytes_per_frame() bytes).
+    virtual Status read_frame(std::uint64_t frame, std::span<std::byte> out) = 0;
+    // Decode slices [z0, z1) of a frame into `out` (bytes_per_slice * (z1 - z0)).
+    // The default decodes the whole frame; formats with random access override it.
+    virtual Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
+                               std::span<std::byte> out);
+    // Findings made so far (open and reads).
+    const std::vector<Note>& notes() const { return notes_; }
+
+protected:
+    void note(std::string code, std::optional<std::uint64_t> offset, std::string message) {
+        notes_.push_back({std::move(code), offset, std::move(message)});
+    }
+    Spec spec_;  // set by open()
+
+private:
+    std::vector<Note> notes_;
+};
+
+class Writer {
+public:
+    virtual ~Writer() = default;
+    // Can this format hold the volume? The error says which option converts it.
+    virtual Status accepts(const Spec& spec) const = 0;
+    virtual Status write(const Volume& volume, Sink& out) = 0;
+};
+
+struct FormatInfo {
+    std::string_view name;                      // "rvf", "avf", "raw" ...
+    std::string_view description;
+    std::vector<std::string_view> extensions;   // lower case, without the dot
+    // How sure the content looks like this format: 0 = no, 100 = magic matched.
+    // `head` is the first bytes of the file (up to 4096), `size` the whole size.
+    int (*sniff)(std::span<const std::byte> head, std::uint64_t size) = nullptr;
+    std::unique_ptr<Reader> (*make_reader)() = nullptr;
+    std::unique_ptr<Writer> (*make_writer)() = nullptr;
+    // Human-readable capability line for the README/`volio formats`.
+    std::string_view holds;
+};
+
+// All registered formats, in registry order.
+std::span<const FormatInfo* const> formats();
+const FormatInfo* find_format(std::string_view name);
+// By extension of `path` (case-insensitive); nullptr when none matches.
+const FormatInfo* format_for_extension(std::string_view path);
+
+}  // namespace volio

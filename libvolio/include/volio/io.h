@@ -1,0 +1,57 @@
+// The front door: open a file or buffer, read its spec and voxels, write a volume.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "volio/error.h"
+#include "volio/format.h"
+#include "volio/limits.h"
+#include "volio/source.h"
+#include "volio/volume.h"
+
+namespace volio {
+
+struct ReadOptions {
+    Limits limits;
+    std::string format;  // force a reader by name; empty = sniff, then extension
+};
+
+// An opened input: the spec is parsed and accepted by the gate; voxels are not read.
+struct OpenedVolume {
+    const FormatInfo* format = nullptr;
+    std::unique_ptr<Source> source;
+    std::unique_ptr<Reader> reader;
+    Spec spec;
+
+    Status read_frame(std::uint64_t frame, std::span<std::byte> out) {
+        return reader->read_frame(frame, out);
+    }
+    // Reads frames [first, first + count) into a Volume whose spec says so.
+    Result<Volume> read_frames(std::uint64_t first, std::uint64_t count,
+                               const std::function<void(std::uint64_t done)>& progress = {});
+    Result<Volume> read_all() { return read_frames(0, spec.frames); }
+};
+
+// Chooses the reader by content (sniffers), then by extension.
+Result<OpenedVolume> open(const std::string& path, const ReadOptions& opts = {});
+Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opts = {});
+
+Result<Spec> read_spec(const std::string& path, const ReadOptions& opts = {});
+Result<Volume> read(const std::string& path, const ReadOptions& opts = {});
+
+struct WriteOptions {
+    std::string format;       // writer by name; empty = by the extension of the path
+    bool no_clobber = false;  // refuse to replace an existing file
+};
+
+// Writes atomically: a temporary file in the destination folder, fsync,
+// rename. On any failure the temporary is removed and the destination is
+// untouched. Writing onto the file the volume was read from is safe.
+Status write(const Volume& volume, const std::string& path, const WriteOptions& opts = {});
+// The writer for `path` under `opts` (errors: unknown_format, unsupported).
+Result<const FormatInfo*> writer_for(const std::string& path, const WriteOptions& opts);
+
+}  // namespace volio

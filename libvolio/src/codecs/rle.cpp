@@ -1,0 +1,131 @@
+#include "codecs/rle.h"
+
+#include <cstring>
+
+namespace volio::rle {
+
+namespace {
+
+constexpr std::size_t kMaxLiteral = 128;
+constexpr std::size_t kMaxRepeat = 129;
+
+// S = symbol size known at compile time (0 = use `sz` at run time), so the
+// common 1-, 2- and 4-byte cases compare and copy without a memcmp call.
+template <std::size_t S>
+struct Sym {
+    std::size_t sz;
+    std::size_t size() const { return S ? S : sz; }
+    bool equal(const std::byte* a, const std::byte* b) const {
+        if constexpr (S == 1) return *a == *b;
+        else return std::memcmp(a, b, size()) == 0;
+    }
+};
+
+template <std::size_t S>
+std::optional<std::vector<std::byte>> encode_impl(std::span<const std::byte> in, Sym<S> sym,
+                                                  std::size_t max_out) {
+    const std::size_t s = sym.size();
+    const std::size_t n = in.size() / s;
+    const std::byte* p = in.data();
+    std::vector<std::byte> out;
+    out.reserve(std::min(max_out, in.size() / 4 + 16));
+    std::size_t i = 0;
+    while (i < n) {
+        std::size_t run = 1;
+        while (i + run < n && run < kMaxRepeat && sym.equal(p + (i + run) * s, p + i * s)) ++run;
+        if (run >= 2) {
+            if (out.size() + 1 + s > max_out) return std::nullopt;
+            out.push_back(std::byte(126 + run));
+            out.insert(out.end(), p + i * s, p + (i + 1) * s);
+            i += run;
+            continue;
+        }
+        // Literal run: up to the next pair of equal symbols.
+        std::size_t len = 1;
+        while (i + len < n && len < kMaxLiteral &&
+               !(i + len + 1 < n && sym.equal(p + (i + len) * s, p + (i + len + 1) * s)))
+            ++len;
+        if (out.size() + 1 + len * s > max_out) return std::nullopt;
+        out.push_back(std::byte(len - 1));
+        out.insert(out.end(), p + i * s, p + (i + len) * s);
+        i += len;
+    }
+    return out;
+}
+
+template <std::size_t S>
+std::optional<std::string> decode_impl(std::span<const std::byte> in, Sym<S> sym,
+                                       std::span<std::byte> out, std::size_t& bad) {
+    const std::size_t s = sym.size();
+    const std::byte* src = in.data();
+    std::byte* dst = out.data();
+    std::size_t ip = 0, op = 0;
+    const std::size_t in_n = in.size(), out_n = out.size();
+    while (ip < in_n) {
+        const std::size_t ctl = std::to_integer<std::size_t>(src[ip]);
+        if (ctl < 128) {
+            std::size_t bytes = (ctl + 1) * s;
+            if (bytes > in_n - ip - 1) {
+                bad = ip;
+                return "literal run of " + std::to_string(ctl + 1) + " voxels reads past the end of the data";
+            }
+            if (bytes > out_n - op) {
+                bad = ip;
+                return "literal run overflows the frame";
+            }
+            std::memcpy(dst + op, src + ip + 1, bytes);
+            ip += 1 + bytes;
+            op += bytes;
+        } else {
+            std::size_t count = ctl - 126;
+            if (s > in_n - ip - 1) {
+                bad = ip;
+                return "repeat run reads past the end of the data";
+            }
+            if (count * s > out_n - op) {
+                bad = ip;
+                return "repeat run overflows the frame";
+            }
+            const std::byte* v = src + ip + 1;
+            if constexpr (S == 1) {
+                std::memset(dst + op, std::to_integer<int>(*v), count);
+            } else {
+                for (std::size_t k = 0; k < count; ++k) std::memcpy(dst + op + k * s, v, s);
+            }
+            ip += 1 + s;
+            op += count * s;
+        }
+    }
+    if (op != out_n) {
+        bad = ip;
+        return "data decodes to " + std::to_string(op) + " bytes, the frame needs " + std::to_string(out_n);
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
+                                             std::size_t max_out) {
+    if (symbol_size == 0 || in.size() % symbol_size != 0) return std::nullopt;
+    switch (symbol_size) {
+        case 1: return encode_impl(in, Sym<1>{1}, max_out);
+        case 2: return encode_impl(in, Sym<2>{2}, max_out);
+        case 4: return encode_impl(in, Sym<4>{4}, max_out);
+        default: return encode_impl(in, Sym<0>{symbol_size}, max_out);
+    }
+}
+
+std::optional<std::string> decode(std::span<const std::byte> in, std::size_t symbol_size,
+                                  std::span<std::byte> out, std::size_t& bad_offset) {
+    bad_offset = 0;
+    if (symbol_size == 0) return "symbol size 0";
+    switch (symbol_size) {
+        case 1: return decode_impl(in, Sym<1>{1}, out, bad_offset);
+        case 2: return decode_impl(in, Sym<2>{2}, out, bad_offset);
+        case 4: return decode_impl(in, Sym<4>{4}, out, bad_offset);
+        default: return decode_impl(in, Sym<0>{symbol_size}, out, bad_offset);
+    }
+}
+
+}  // namespace volio::rle

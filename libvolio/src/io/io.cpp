@@ -1,0 +1,140 @@
+#include "volio/io.h"
+
+#include <sys/stat.h>
+
+#include <array>
+
+#include "io/atomic_file.h"
+
+namespace volio {
+
+Status Reader::read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
+                           std::span<std::byte> out) {
+    FrameBuffer whole(spec_.bytes_per_frame());
+    VOLIO_TRY(read_frame(frame, whole.bytes()));
+    std::uint64_t slice = spec_.bytes_per_slice();
+    if (z1 < z0 || z1 > spec_.dims[2] || out.size() != (z1 - z0) * slice)
+        return make_error(Errc::internal, "", std::nullopt, "read_slices: bad slice range");
+    std::copy_n(whole.data() + z0 * slice, out.size(), out.data());
+    return Status::success();
+}
+
+namespace {
+
+// Content first: a confident sniff wins over the extension; a weak one only
+// when the extension names no readable format.
+constexpr int kConfident = 50;
+
+Result<const FormatInfo*> choose_reader(const Source& src, const ReadOptions& opts) {
+    if (!opts.format.empty()) {
+        const FormatInfo* f = find_format(opts.format);
+        if (!f) return make_error(Errc::usage, src.name(), std::nullopt,
+                                  "no format named '" + opts.format + "'");
+        if (!f->make_reader)
+            return make_error(Errc::unsupported, src.name(), std::nullopt,
+                              "format '" + opts.format + "' can be written but not read");
+        return f;
+    }
+    std::array<std::byte, 4096> head{};
+    auto n = src.read_some(0, head);
+    if (!n) return n.take_error();
+    std::span<const std::byte> h(head.data(), *n);
+
+    const FormatInfo* best = nullptr;
+    int best_score = 0;
+    for (const FormatInfo* f : formats()) {
+        if (!f->sniff || !f->make_reader) continue;
+        int s = f->sniff(h, src.size());
+        if (s > best_score) { best = f; best_score = s; }
+    }
+    if (best && best_score >= kConfident) return best;
+    const FormatInfo* by_ext = format_for_extension(src.name());
+    if (by_ext && by_ext->make_reader) return by_ext;
+    if (best) return best;
+    return make_error(Errc::unknown_format, src.name(), std::nullopt,
+                      "not a volume format volio reads (no reader recognises the content"
+                      " or the extension; `volio formats` lists them)");
+}
+
+}  // namespace
+
+Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opts) {
+    auto fmt = choose_reader(*source, opts);
+    if (!fmt) return fmt.take_error();
+    OpenedVolume ov;
+    ov.format = *fmt;
+    ov.source = std::move(source);
+    ov.reader = ov.format->make_reader();
+    auto spec = ov.reader->open(*ov.source, opts.limits);
+    if (!spec) return spec.take_error();
+    ov.spec = std::move(*spec);
+    return ov;
+}
+
+Result<OpenedVolume> open(const std::string& path, const ReadOptions& opts) {
+    auto src = open_file(path);
+    if (!src) return src.take_error();
+    return open(std::move(*src), opts);
+}
+
+Result<Volume> OpenedVolume::read_frames(std::uint64_t first, std::uint64_t count,
+                                         const std::function<void(std::uint64_t)>& progress) {
+    if (count == 0 || first >= spec.frames || count > spec.frames - first)
+        return make_error(Errc::usage, source->name(), std::nullopt,
+                          "time steps " + std::to_string(first) + ".." +
+                              std::to_string(first + count) + " asked, file has " +
+                              std::to_string(spec.frames) + " (0.." +
+                              std::to_string(spec.frames - 1) + ")");
+    Spec s = spec;
+    s.frames = count;
+    Volume v = Volume::allocate(std::move(s));
+    for (std::uint64_t i = 0; i < count; ++i) {
+        VOLIO_TRY(reader->read_frame(first + i, v.frames[i].bytes()));
+        if (progress) progress(i + 1);
+    }
+    return v;
+}
+
+Result<Spec> read_spec(const std::string& path, const ReadOptions& opts) {
+    auto ov = open(path, opts);
+    if (!ov) return ov.take_error();
+    return std::move(ov->spec);
+}
+
+Result<Volume> read(const std::string& path, const ReadOptions& opts) {
+    auto ov = open(path, opts);
+    if (!ov) return ov.take_error();
+    return ov->read_all();
+}
+
+Result<const FormatInfo*> writer_for(const std::string& path, const WriteOptions& opts) {
+    const FormatInfo* f = opts.format.empty() ? format_for_extension(path) : find_format(opts.format);
+    if (!f) {
+        if (!opts.format.empty())
+            return make_error(Errc::usage, path, std::nullopt,
+                              "no format named '" + opts.format + "'");
+        return make_error(Errc::unknown_format, path, std::nullopt,
+                          "cannot tell the output format from the extension; use --format");
+    }
+    if (!f->make_writer)
+        return make_error(Errc::unsupported, path, std::nullopt,
+                          "format '" + std::string(f->name) + "' can be read but not written");
+    return f;
+}
+
+Status write(const Volume& volume, const std::string& path, const WriteOptions& opts) {
+    auto fmt = writer_for(path, opts);
+    if (!fmt) return fmt.take_error();
+    auto writer = (*fmt)->make_writer();
+    if (Status st = writer->accepts(volume.spec); !st) {
+        Error e = st.take_error();
+        e.file = path;
+        return e;
+    }
+    auto file = AtomicFile::create(path, opts.no_clobber);
+    if (!file) return file.take_error();
+    VOLIO_TRY(writer->write(volume, **file));
+    return (*file)->commit();
+}
+
+}  // namespace volio

@@ -1,0 +1,51 @@
+// The format table: one line per format. Each format's descriptor lives in its
+// own folder (formats/<name>/<name>_format.cpp).
+#include <algorithm>
+#include <array>
+#include <cctype>
+
+#include "volio/format.h"
+
+namespace volio {
+
+extern const FormatInfo rvf_format;
+// extern const FormatInfo avf_format;  (AVF lands next)
+extern const FormatInfo raw_format;
+
+namespace {
+const std::array<const FormatInfo*, 2> kFormats{
+    &rvf_format,
+    // &avf_format,
+    &raw_format,
+};
+
+std::string lower(std::string_view s) {
+    std::string out(s);
+    std::transform(out.begin(), out.end(), out.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return out;
+}
+}  // namespace
+
+std::span<const FormatInfo* const> formats() { return kFormats; }
+
+const FormatInfo* find_format(std::string_view name) {
+    std::string n = lower(name);
+    for (const FormatInfo* f : kFormats)
+        if (f->name == n) return f;
+    return nullptr;
+}
+
+const FormatInfo* format_for_extension(std::string_view path) {
+    auto slash = path.find_last_of('/');
+    std::string_view base = slash == std::string_view::npos ? path : path.substr(slash + 1);
+    auto dot = base.find_last_of('.');
+    if (dot == std::string_view::npos || dot == 0) return nullptr;
+    std::string ext = lower(base.substr(dot + 1));
+    for (const FormatInfo* f : kFormats)
+        for (auto e : f->extensions)
+            if (e == ext) return f;
+    return nullptr;
+}
+
+}  // namespace volio

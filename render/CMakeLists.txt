@@ -1,0 +1,1 @@
+# The renderer arrives with its own issue; this folder is its home.

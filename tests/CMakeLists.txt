@@ -1,0 +1,35 @@
+find_package(GTest CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)   # SHA-256 of decoded voxels, to compare with the corpus MANIFESTs
+include(GoogleTest)
+
+# The corpus is optional: tests that need it skip with a message when it is missing.
+set(VOLIO_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus" CACHE PATH "shared test corpus")
+get_filename_component(VOLIO_CORPUS_DIR "${VOLIO_CORPUS_DIR}" ABSOLUTE)
+
+add_library(volio_test_support STATIC support/test_support.cpp)
+target_include_directories(volio_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(volio_test_support PUBLIC volio_internal GTest::gtest OpenSSL::Crypto
+                      PRIVATE volio_warnings)
+target_compile_definitions(volio_test_support PUBLIC
+  VOLIO_CORPUS_DIR="${VOLIO_CORPUS_DIR}"
+  VOLIO_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  VOLIO_CLI="$<TARGET_FILE:volio-cli>")
+
+# Library tests: one binary over every suite folder.
+file(GLOB VOLIO_TEST_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/roundtrip/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/hostile/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/conformance/*.cpp)
+add_executable(volio_tests ${VOLIO_TEST_SOURCES})
+target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
+gtest_discover_tests(volio_tests DISCOVERY_MODE PRE_TEST)
+
+# Command-line tests: run the built `volio` binary and check output and exit codes.
+file(GLOB VOLIO_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+if(VOLIO_CLI_TEST_SOURCES)
+  add_executable(volio_cli_tests ${VOLIO_CLI_TEST_SOURCES})
+  add_dependencies(volio_cli_tests volio-cli)
+  target_link_libraries(volio_cli_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
+  gtest_discover_tests(volio_cli_tests DISCOVERY_MODE PRE_TEST)
+endif()

@@ -1,0 +1,97 @@
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "codecs/rle.h"
+
+namespace {
+
+std::vector<std::byte> B(std::initializer_list<int> v) {
+    std::vector<std::byte> out;
+    for (int x : v) out.push_back(std::byte(x));
+    return out;
+}
+
+std::vector<std::byte> enc(const std::vector<std::byte>& in, std::size_t sym) {
+    auto e = volio::rle::encode(in, sym, in.size() * 2 + 16);
+    EXPECT_TRUE(e.has_value());
+    return e.value_or(std::vector<std::byte>{});
+}
+
+std::vector<std::byte> dec(const std::vector<std::byte>& in, std::size_t sym, std::size_t n) {
+    std::vector<std::byte> out(n);
+    std::size_t bad = 0;
+    auto err = volio::rle::decode(in, sym, out, bad);
+    EXPECT_FALSE(err.has_value()) << *err;
+    return out;
+}
+
+// The test vectors of the Virvo RLE (reference/virvo-formats.md §2.4).
+TEST(Rle, VirvoVectorSymbol1) {
+    auto in = B({7, 7, 7, 1, 2, 3, 9, 9});
+    EXPECT_EQ(enc(in, 1), B({0x81, 7, 2, 1, 2, 3, 0x80, 9}));
+    EXPECT_EQ(dec(B({0x81, 7, 2, 1, 2, 3, 0x80, 9}), 1, 8), in);
+}
+
+TEST(Rle, VirvoVector300Zeros) {
+    std::vector<std::byte> in(300, std::byte{0});
+    EXPECT_EQ(enc(in, 1), B({0xFF, 0, 0xFF, 0, 0xA8, 0}));
+    EXPECT_EQ(dec(B({0xFF, 0, 0xFF, 0, 0xA8, 0}), 1, 300), in);
+}
+
+TEST(Rle, VirvoVectorSymbol2) {
+    auto in = B({1, 2, 1, 2, 1, 2, 3, 4});
+    EXPECT_EQ(enc(in, 2), B({0x81, 1, 2, 0x00, 3, 4}));
+    EXPECT_EQ(dec(B({0x81, 1, 2, 0x00, 3, 4}), 2, 8), in);
+}
+
+TEST(Rle, LongLiteralRunsSplitAt128) {
+    std::vector<std::byte> in;
+    for (int i = 0; i < 300; ++i) in.push_back(std::byte(i % 251));
+    auto e = enc(in, 1);
+    ASSERT_EQ(e.size(), 300u + 3u);  // 128 + 128 + 44 literals, 3 control bytes
+    EXPECT_EQ(e[0], std::byte{127});
+    EXPECT_EQ(e[129], std::byte{127});
+    EXPECT_EQ(e[258], std::byte{43});
+    EXPECT_EQ(dec(e, 1, 300), in);
+}
+
+TEST(Rle, EncodeRefusesWhenLargerThanLimit) {
+    std::vector<std::byte> in;
+    for (int i = 0; i < 100; ++i) in.push_back(std::byte(i));
+    EXPECT_FALSE(volio::rle::encode(in, 1, in.size()).has_value());
+}
+
+TEST(Rle, DecodeRejectsLiteralPastInput) {
+    std::vector<std::byte> out(10);
+    std::size_t bad = 99;
+    auto err = volio::rle::decode(B({0x05, 1, 2}), 1, out, bad);
+    ASSERT_TRUE(err.has_value());
+    EXPECT_EQ(bad, 0u);
+    EXPECT_NE(err->find("past the end"), std::string::npos);
+}
+
+TEST(Rle, DecodeRejectsRunOverflowingFrame) {
+    std::vector<std::byte> out(4);
+    std::size_t bad = 99;
+    auto err = volio::rle::decode(B({0x01, 1, 2, 0xFF, 3}), 1, out, bad);
+    ASSERT_TRUE(err.has_value());
+    EXPECT_EQ(bad, 3u);
+    EXPECT_NE(err->find("overflows"), std::string::npos);
+}
+
+TEST(Rle, DecodeRejectsShortOutput) {
+    std::vector<std::byte> out(10);
+    std::size_t bad = 0;
+    auto err = volio::rle::decode(B({0x81, 7}), 1, out, bad);
+    ASSERT_TRUE(err.has_value());
+    EXPECT_NE(err->find("3 bytes"), std::string::npos);
+}
+
+TEST(Rle, DecodeRejectsRepeatWithoutSymbol) {
+    std::vector<std::byte> out(8);
+    std::size_t bad = 0;
+    EXPECT_TRUE(volio::rle::decode(B({0x81, 1}), 4, out, bad).has_value());
+}
+
+}  // namespace

@@ -56,5 +56,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/volioConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/volioConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/volioConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/volio)
+file(RELATIVE_PATH VOLIO_PC_PREFIX_REL
+     "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "${CMAKE_INSTALL_PREFIX}")
 configure_file(cmake/volio.pc.in ${CMAKE_CURRENT_BINARY_DIR}/volio.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/volio.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

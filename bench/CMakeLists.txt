@@ -1,1 +1,11 @@
-
+# Each bench/*.cpp is one benchmark program (Google Benchmark); none runs in ./test.sh.
+# Run them with ./bench/run.sh; results go to bench/RESULTS.md with the command.
+find_package(benchmark CONFIG REQUIRED)
+file(GLOB VOLIO_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${VOLIO_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE volio_internal benchmark::benchmark volio_warnings)
+endforeach()
+target_compile_definitions(io_bench PRIVATE VOLIO_CLI="$<TARGET_FILE:volio-cli>")
+add_dependencies(io_bench volio-cli)

@@ -33,3 +33,14 @@ if(VOLIO_CLI_TEST_SOURCES)
   target_link_libraries(volio_cli_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
   gtest_discover_tests(volio_cli_tests DISCOVERY_MODE PRE_TEST)
 endif()
+
+# The installed package (CMake config + pkg-config) works for a consumer project.
+# (Not in the sanitizer build: the consumer is built without the sanitizer runtime.)
+if(NOT VOLIO_SANITIZE)
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+                 -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES RUN_SERIAL ON)
+endif()

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "volio/error.h"
+#include "volio/tf.h"
 
 namespace volio {
 
@@ -49,14 +50,6 @@ struct Channel {
     // (Virvo's "mapping": 0..255 -> 0..1 by default). Unused for float data.
     Range mapped;
     bool operator==(const Channel&) const = default;
-};
-
-// A transfer function stored as a lookup table: `rgba` holds 4 * entries
-// bytes, entry i for value i of the channel's range split into `entries` bins.
-struct TransferFunction {
-    std::string name;
-    std::vector<std::uint8_t> rgba;
-    bool operator==(const TransferFunction&) const = default;
 };
 
 struct Icon {

@@ -8,6 +8,8 @@
 //   opacity = the maximum over the opacity widgets, 0 where a blank holds x.
 // A transfer function may instead be a lookup table (XVF type 0): then `table`
 // holds its RGBA bytes and the widgets are ignored.
+// Parameters are float32, as in every file that stores them (XVF pins, .vtf),
+// so that a transfer function survives any round trip exactly.
 // spec/TF.md is the normative description (and the binary pin encoding).
 #pragma once
 
@@ -26,7 +28,7 @@ struct Rgb {
 };
 
 struct ColorPin {
-    double pos = 0.0;
+    float pos = 0.0;
     Rgb color;
     bool operator==(const ColorPin&) const = default;
 };
@@ -34,7 +36,7 @@ struct ColorPin {
 // Trapezoid: 0 outside [pos - bottom/2, pos + bottom/2], `opacity` on the
 // plateau [pos - top/2, pos + top/2], linear on the flanks (top = 0: a peak).
 struct Peak {
-    double pos = 0.5, top = 0.0, bottom = 0.2;
+    float pos = 0.5, top = 0.0, bottom = 0.2;
     float opacity = 1.0f;
     std::optional<Rgb> color;  // own colour over the whole bottom extent
     bool operator==(const Peak&) const = default;
@@ -43,7 +45,7 @@ struct Peak {
 // Ramp: linear from 0 at pos - width/2 to `opacity` at pos + width/2
 // (ascending; mirrored when descending), constant beyond both ends.
 struct Ramp {
-    double pos = 0.5, width = 1.0;
+    float pos = 0.5, width = 1.0;
     bool ascending = true;
     float opacity = 1.0f;
     bool operator==(const Ramp&) const = default;
@@ -53,7 +55,7 @@ struct Ramp {
 // min(peak * exp(-(x-pos)^2 / (2 sigma^2)), 1). `peak` may exceed 1 (Virvo's
 // bells do: their height depends on their width), the result is clamped.
 struct Bell {
-    double pos = 0.5, width = 0.2;
+    float pos = 0.5, width = 0.2;
     float peak = 1.0f;
     std::optional<Rgb> color;
     bool operator==(const Bell&) const = default;
@@ -61,7 +63,7 @@ struct Bell {
 
 // Blank: forces opacity 0 on [pos - width/2, pos + width/2]; dominates everything.
 struct Blank {
-    double pos = 0.5, width = 0.1;
+    float pos = 0.5, width = 0.1;
     bool operator==(const Blank&) const = default;
 };
 
@@ -69,11 +71,11 @@ struct Blank {
 // with implicit 0 at both edges of [pos - width/2, pos + width/2]; nothing outside.
 struct Custom {
     struct Point {
-        double x = 0.0;
+        float x = 0.0;
         float opacity = 0.0f;
         bool operator==(const Point&) const = default;
     };
-    double pos = 0.5, width = 1.0;
+    float pos = 0.5, width = 1.0;
     std::vector<Point> points;
     bool operator==(const Custom&) const = default;
 };
@@ -117,7 +119,7 @@ std::vector<std::uint8_t> bake(const TransferFunction& tf, std::size_t entries, 
                                double hi = 1.0);
 
 // Virvo's bell height for a width (its Gaussian is normalised, times 0.1).
-float virvo_bell_peak(float virvo_opacity, double width);
-float virvo_bell_opacity(float peak, double width);
+float virvo_bell_peak(float virvo_opacity, float width);
+float virvo_bell_opacity(float peak, float width);
 
 }  // namespace volio

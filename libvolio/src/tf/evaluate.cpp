@@ -173,11 +173,11 @@ std::vector<std::uint8_t> bake(const TransferFunction& tf, std::size_t entries, 
     return out;
 }
 
-float virvo_bell_peak(float virvo_opacity, double width) {
+float virvo_bell_peak(float virvo_opacity, float width) {
     return static_cast<float>(0.5 * virvo_opacity / (std::sqrt(2 * M_PI) * width));
 }
 
-float virvo_bell_opacity(float peak, double width) {
+float virvo_bell_opacity(float peak, float width) {
     return static_cast<float>(peak * std::sqrt(2 * M_PI) * width / 0.5);
 }
 

@@ -51,9 +51,15 @@ private:
     std::vector<Note> notes_;
 };
 
+// Format-specific write options ("flavor" = "virvo", "compression" = "none" ...),
+// in the order given.
+using FormatOptions = std::vector<std::pair<std::string, std::string>>;
+
 class Writer {
 public:
     virtual ~Writer() = default;
+    // Takes the format's own options; the default knows none and refuses any.
+    virtual Status configure(const FormatOptions& options);
     // Can this format hold the volume? The error says which option converts it.
     virtual Status accepts(const Spec& spec) const = 0;
     virtual Status write(const Volume& volume, Sink& out) = 0;

@@ -45,6 +45,7 @@ Result<Volume> read(const std::string& path, const ReadOptions& opts = {});
 struct WriteOptions {
     std::string format;       // writer by name; empty = by the extension of the path
     bool no_clobber = false;  // refuse to replace an existing file
+    FormatOptions options;    // passed to the writer's configure()
 };
 
 // Writes atomically: a temporary file in the destination folder, fsync,

@@ -58,6 +58,19 @@ struct Icon {
     bool operator==(const Icon&) const = default;
 };
 
+// Stored value -> physical value: physical = slope * stored + intercept (DICOM
+// RescaleSlope/Intercept, e.g. CT Hounsfield units).
+struct Rescale {
+    double slope = 1.0, intercept = 0.0;
+    bool operator==(const Rescale&) const = default;
+};
+
+// Display window in physical units (DICOM WindowCenter/Width).
+struct Window {
+    double center = 0.0, width = 0.0;
+    bool operator==(const Window&) const = default;
+};
+
 // Everything known about a volume without its voxels.
 struct Spec {
     std::array<std::uint64_t, 3> dims{0, 0, 0};  // x, y, z
@@ -70,6 +83,8 @@ struct Spec {
     double frame_duration = 1.0;                  // seconds per time step
     std::vector<TransferFunction> transfer_functions;
     Icon icon;
+    std::optional<Rescale> rescale;
+    std::optional<Window> window;
     std::vector<std::pair<std::string, std::string>> metadata;  // free key/value pairs
     // How the reader found the voxels stored ("none", "rle", "text" ...).
     std::string compression = "none";

@@ -19,6 +19,12 @@ Status Reader::read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t 
     return Status::success();
 }
 
+Status Writer::configure(const FormatOptions& options) {
+    if (options.empty()) return Status::success();
+    return make_error(Errc::usage, "", std::nullopt,
+                      "this format takes no option '" + options.front().first + "'");
+}
+
 namespace {
 
 // Content first: a confident sniff wins over the extension; a weak one only
@@ -126,6 +132,11 @@ Status write(const Volume& volume, const std::string& path, const WriteOptions& 
     auto fmt = writer_for(path, opts);
     if (!fmt) return fmt.take_error();
     auto writer = (*fmt)->make_writer();
+    if (Status st = writer->configure(opts.options); !st) {
+        Error e = st.take_error();
+        e.file = path;
+        return e;
+    }
     if (Status st = writer->accepts(volume.spec); !st) {
         Error e = st.take_error();
         e.file = path;

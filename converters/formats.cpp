@@ -1,0 +1,88 @@
+// volio formats: the registry, as a table or JSON.
+#include <algorithm>
+#include <string>
+
+#include "json.h"
+#include "options.h"
+#include "volio/format.h"
+
+namespace volio::cli {
+
+namespace {
+
+std::string extensions_text(const FormatInfo& f) {
+    std::string s;
+    for (auto e : f.extensions) {
+        if (!s.empty()) s += ' ';
+        s += '.';
+        s += e;
+    }
+    return s.empty() ? "-" : s;
+}
+
+std::string pad(std::string s, std::size_t w) {
+    if (s.size() < w) s.resize(w, ' ');
+    return s;
+}
+
+int run(const Command&, const Args& args) {
+    if (args.has("--json")) {
+        Json j = Json::object();
+        j.set("schema", "volio-formats/1");
+        Json list = Json::array();
+        for (const FormatInfo* f : formats()) {
+            Json o = Json::object();
+            o.set("name", f->name);
+            o.set("description", f->description);
+            Json ext = Json::array();
+            for (auto e : f->extensions) ext.push(e);
+            o.set("extensions", std::move(ext));
+            o.set("read", f->make_reader != nullptr);
+            o.set("write", f->make_writer != nullptr);
+            o.set("holds", f->holds);
+            list.push(std::move(o));
+        }
+        j.set("formats", std::move(list));
+        out(j.dump() + "\n");
+        return 0;
+    }
+    std::size_t wname = 6, wext = 12;
+    for (const FormatInfo* f : formats()) {
+        wname = std::max(wname, f->name.size() + 2);
+        wext = std::max(wext, extensions_text(*f).size() + 2);
+    }
+    std::string s = pad("NAME", wname) + "READ  WRITE  " + pad("EXTENSIONS", wext) + "HOLDS\n";
+    for (const FormatInfo* f : formats()) {
+        s += pad(std::string(f->name), wname) + pad(f->make_reader ? "yes" : "no", 6) +
+             pad(f->make_writer ? "yes" : "no", 7) + pad(extensions_text(*f), wext) +
+             std::string(f->holds) + "\n";
+        s += pad("", wname) + std::string(f->description) + "\n";
+    }
+    out(s);
+    return 0;
+}
+
+}  // namespace
+
+const Command& formats_command() {
+    static const Command c{
+        .name = "formats",
+        .synopsis = "[--json]",
+        .summary = "list the formats volio reads and writes, and what each can hold",
+        .description =
+            "One entry per registered format: its name (for --format), the file extensions\n"
+            "it is chosen by, whether it can be read and written, what it can hold, and a\n"
+            "description. Reading picks a format by content first, then by extension.",
+        .options =
+            {
+                {"--json", "", "print {\"schema\": \"volio-formats/1\", \"formats\": [...]}"},
+            },
+        .min_positional = 0,
+        .max_positional = 0,
+        .positional_name = "",
+        .run = run,
+    };
+    return c;
+}
+
+}  // namespace volio::cli

@@ -1,0 +1,263 @@
+// volio info: what the header says. Uses volio::open() only, which parses the
+// header and runs the gate; no voxel is read.
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "json.h"
+#include "options.h"
+#include "volio/io.h"
+
+namespace volio::cli {
+
+namespace {
+
+std::string numbers(const double* v, std::size_t n) {
+    std::string s;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (i) s += ' ';
+        s += shortest(v[i]);
+    }
+    return s;
+}
+
+std::string range_text(const Range& r) { return shortest(r.min) + " .. " + shortest(r.max); }
+
+std::string offset_text(const std::optional<std::uint64_t>& off) {
+    return off ? " (offset " + std::to_string(*off) + ")" : "";
+}
+
+constexpr std::size_t kColumn = 20;
+
+void field(std::string& s, std::string_view key, std::string_view value) {
+    std::string head = std::string(key) + ":";
+    head.resize(std::max(kColumn, head.size() + 1), ' ');
+    s += head;
+    s += value;
+    s += '\n';
+}
+
+// Further lines of a multi-line field, aligned under the value.
+void more(std::string& s, std::string_view value) {
+    s.append(kColumn, ' ');
+    s += value;
+    s += '\n';
+}
+
+std::string text_block(const std::string& path, const OpenedVolume& ov) {
+    const Spec& sp = ov.spec;
+    std::string s;
+    field(s, "path", printable(path));
+    field(s, "format", std::string(ov.format->name));
+    field(s, "dims", dims_text(sp));
+    field(s, "frames", std::to_string(sp.frames));
+    field(s, "channels", std::to_string(sp.channel_count()));
+    field(s, "type", sample_type_name(sp.type));
+    field(s, "spacing", numbers(sp.spacing.data(), 3));
+    field(s, "position", numbers(sp.position.data(), 3));
+    field(s, "orientation", numbers(sp.orientation.data(), 9));
+    field(s, "frame duration", shortest(sp.frame_duration) + " s");
+    for (std::uint32_t c = 0; c < sp.channel_count(); ++c) {
+        const Channel& ch = sp.channels[c];
+        std::string key = "channel " + std::to_string(c);
+        std::string value = "range " + range_text(ch.range) + ", mapped " + range_text(ch.mapped);
+        if (!ch.name.empty()) value += ", name \"" + printable(ch.name) + "\"";
+        field(s, key, value);
+    }
+    if (sp.rescale)
+        field(s, "rescale", "slope " + shortest(sp.rescale->slope) + ", intercept " +
+                                shortest(sp.rescale->intercept));
+    if (sp.window)
+        field(s, "window", "center " + shortest(sp.window->center) + ", width " +
+                               shortest(sp.window->width));
+    field(s, "compression", printable(sp.compression));
+    field(s, "transfer functions", std::to_string(sp.transfer_functions.size()));
+    field(s, "icon", sp.icon.size ? std::to_string(sp.icon.size) + "x" + std::to_string(sp.icon.size)
+                                  : std::string("none"));
+    field(s, "file bytes", std::to_string(ov.source->size()));
+    field(s, "bytes per frame", std::to_string(sp.bytes_per_frame()));
+    if (sp.metadata.empty()) {
+        field(s, "metadata", "none");
+    } else {
+        for (std::size_t i = 0; i < sp.metadata.size(); ++i) {
+            std::string kv = printable(sp.metadata[i].first) + " = " + printable(sp.metadata[i].second);
+            if (i == 0) field(s, "metadata", kv);
+            else more(s, kv);
+        }
+    }
+    const auto& notes = ov.reader->notes();
+    for (std::size_t i = 0; i < notes.size(); ++i) {
+        std::string n = printable(notes[i].code) + offset_text(notes[i].offset) + ": " +
+                        printable(notes[i].message);
+        if (i == 0) field(s, "notes", n);
+        else more(s, n);
+    }
+    return s;
+}
+
+Json pair_json(const Range& r) {
+    Json a = Json::array();
+    a.push(r.min);
+    a.push(r.max);
+    return a;
+}
+
+Json offset_json(const std::optional<std::uint64_t>& off) { return off ? Json(*off) : Json(); }
+
+Json metadata_json(const Spec& sp) {
+    // Keys are unique in JSON; a key repeated in the file gets its values
+    // joined with newlines, in file order (spec/cli-json.md).
+    std::vector<std::string> keys, values;
+    for (const auto& [k, v] : sp.metadata) {
+        std::size_t i = 0;
+        while (i < keys.size() && keys[i] != k) ++i;
+        if (i == keys.size()) {
+            keys.push_back(k);
+            values.push_back(v);
+        } else {
+            values[i] += "\n" + v;
+        }
+    }
+    Json m = Json::object();
+    for (std::size_t i = 0; i < keys.size(); ++i) m.set(keys[i], values[i]);
+    return m;
+}
+
+Json json_object(const std::string& path, const OpenedVolume& ov) {
+    const Spec& sp = ov.spec;
+    Json j = Json::object();
+    j.set("schema", "volio-info/1");
+    j.set("path", path);
+    j.set("format", ov.format->name);
+    j.set("dims", Json::array_of(sp.dims));
+    j.set("frames", sp.frames);
+    j.set("channels", sp.channel_count());
+    j.set("type", sample_type_name(sp.type));
+    j.set("spacing", Json::array_of(sp.spacing));
+    j.set("position", Json::array_of(sp.position));
+    j.set("orientation", Json::array_of(sp.orientation));
+    j.set("frame_duration", sp.frame_duration);
+    j.set("range", pair_json(sp.channels.at(0).range));
+    Json ranges = Json::array(), mapped = Json::array(), names = Json::array();
+    for (const Channel& ch : sp.channels) {
+        ranges.push(pair_json(ch.range));
+        mapped.push(pair_json(ch.mapped));
+        names.push(ch.name);
+    }
+    j.set("ranges", std::move(ranges));
+    j.set("mapped", std::move(mapped));
+    j.set("channel_names", std::move(names));
+    if (sp.rescale) {
+        Json r = Json::object();
+        r.set("slope", sp.rescale->slope);
+        r.set("intercept", sp.rescale->intercept);
+        j.set("rescale", std::move(r));
+    } else {
+        j.set("rescale", Json());
+    }
+    if (sp.window) {
+        Json w = Json::object();
+        w.set("center", sp.window->center);
+        w.set("width", sp.window->width);
+        j.set("window", std::move(w));
+    } else {
+        j.set("window", Json());
+    }
+    j.set("compression", sp.compression);
+    j.set("transfer_functions", sp.transfer_functions.size());
+    Json tf_names = Json::array();
+    for (const auto& tf : sp.transfer_functions) tf_names.push(tf.name);
+    j.set("transfer_function_names", std::move(tf_names));
+    j.set("icon", sp.icon.size);
+    j.set("file_bytes", ov.source->size());
+    j.set("bytes_per_frame", sp.bytes_per_frame());
+    j.set("metadata", metadata_json(sp));
+    Json notes = Json::array();
+    for (const Note& n : ov.reader->notes()) {
+        Json o = Json::object();
+        o.set("code", n.code);
+        o.set("offset", offset_json(n.offset));
+        o.set("message", n.message);
+        notes.push(std::move(o));
+    }
+    j.set("notes", std::move(notes));
+    return j;
+}
+
+Json json_error(const std::string& path, const Error& e) {
+    Json j = Json::object();
+    j.set("schema", "volio-info/1");
+    j.set("path", path);
+    Json err = Json::object();
+    err.set("code", errc_name(e.code));
+    err.set("exit_code", exit_code(e.code));
+    err.set("offset", offset_json(e.offset));
+    err.set("message", e.message);
+    j.set("error", std::move(err));
+    return j;
+}
+
+int run(const Command& cmd, const Args& args) {
+    auto limits = limits_from(args);
+    if (!limits) return report(cmd.name, limits.error());
+    auto format = read_format_from(args);
+    if (!format) return report(cmd.name, format.error());
+    const bool json = args.has("--json");
+    ReadOptions ro{*limits, *format};
+
+    int status = 0;
+    std::vector<Json> results;
+    bool first_block = true;
+    for (const std::string& path : args.positional) {
+        auto ov = volio::open(path, ro);
+        if (!ov) {
+            keep_first_failure(status, report(cmd.name, ov.error()));
+            if (json) results.push_back(json_error(path, ov.error()));
+            continue;
+        }
+        if (json) {
+            results.push_back(json_object(path, *ov));
+        } else {
+            // Blocks go out as they are made, so a slow file does not hold back the others.
+            out(cat(first_block ? "" : "\n", text_block(path, *ov)));
+            first_block = false;
+        }
+    }
+    if (json) out(json_document(std::move(results)) + "\n");
+    return status;
+}
+
+}  // namespace
+
+const Command& info_command() {
+    static const Command c{
+        .name = "info",
+        .synopsis = "FILE... [--json] [--format F] [--max-memory SIZE]",
+        .summary = "print what the header of each FILE says (reads no voxel data)",
+        .description =
+            "For each FILE: format, dims, frames, channels, sample type, spacing, position,\n"
+            "orientation, frame duration, range and mapping per channel, compression,\n"
+            "transfer functions, icon, file size, metadata and the reader's notes.\n"
+            "Only the header is parsed (and checked against the limits); voxel data is\n"
+            "never read, so this is fast on any file size. A failing FILE is reported on\n"
+            "stderr and the others are still shown; the exit status is that of the first\n"
+            "failure.",
+        .options =
+            {
+                {"--json", "", "one JSON object per FILE (an array when several),\n"
+                               "schema \"volio-info/1\" (spec/cli-json.md)"},
+                {"--format", "F", "read with format F instead of detecting it\n"
+                                  "(`volio formats` lists the names)"},
+                {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
+                                         "T: base 1024; default min(32G, half the RAM))"},
+            },
+        .min_positional = 1,
+        .max_positional = SIZE_MAX,
+        .positional_name = "FILE",
+        .run = run,
+    };
+    return c;
+}
+
+}  // namespace volio::cli

@@ -1,0 +1,321 @@
+#include "options.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "json.h"
+#include "volio/format.h"
+
+namespace volio::cli {
+
+std::size_t OptionSpec::arg_count() const {
+    std::size_t n = 0;
+    bool in_word = false;
+    for (char c : args) {
+        if (c != ' ' && !in_word) ++n;
+        in_word = c != ' ';
+    }
+    return n;
+}
+
+const std::string& Args::arg(std::string_view option, std::size_t i) const {
+    return options_.find(option)->second.back().at(i);
+}
+
+std::vector<std::vector<std::string>> Args::all(std::string_view option) const {
+    auto it = options_.find(option);
+    return it == options_.end() ? std::vector<std::vector<std::string>>{} : it->second;
+}
+
+void Args::add(std::string_view option, std::vector<std::string> values) {
+    options_[std::string(option)].push_back(std::move(values));
+}
+
+// --- the error policy ---------------------------------------------------------
+
+Error usage_error(std::string message) {
+    return make_error(Errc::usage, "", std::nullopt, std::move(message));
+}
+
+int report(std::string_view command, const Error& e) {
+    std::fflush(stdout);  // keep the order when both go to one terminal
+    std::string who = command.empty() ? "volio" : "volio " + std::string(command);
+    std::string text = who + ": " + printable(e.to_string()) + "\n";
+    if (e.code == Errc::usage) text += "run '" + who + " --help' for usage\n";
+    std::fwrite(text.data(), 1, text.size(), stderr);
+    std::fflush(stderr);
+    return exit_code(e.code);
+}
+
+void out(std::string_view text) { std::fwrite(text.data(), 1, text.size(), stdout); }
+
+// --- parsing ------------------------------------------------------------------
+
+namespace {
+
+const OptionSpec kHelp{"--help", "", "print this help and exit"};
+
+std::string plural(std::size_t n, std::string_view word) {
+    return std::to_string(n) + " " + std::string(word) + (n == 1 ? "" : "s");
+}
+
+Result<Args> parse(const Command& cmd, int argc, char** argv, bool& help) {
+    Args args;
+    bool options_done = false;
+    for (int i = 1; i < argc; ++i) {
+        std::string_view a = argv[i];
+        if (options_done || a.size() < 2 || a[0] != '-') {
+            args.positional.emplace_back(a);
+            continue;
+        }
+        if (a == "--") {
+            options_done = true;
+            continue;
+        }
+        if (a == "-h" || a == "--help") {
+            help = true;
+            return args;
+        }
+        std::string_view name = a;
+        std::optional<std::string_view> attached;
+        if (auto eq = a.find('='); a.starts_with("--") && eq != std::string_view::npos) {
+            name = a.substr(0, eq);
+            attached = a.substr(eq + 1);
+        }
+        const OptionSpec* spec = nullptr;
+        for (const OptionSpec& o : cmd.options)
+            if (o.name == name) spec = &o;
+        if (!spec) return usage_error("unknown option '" + std::string(name) + "'");
+        const std::size_t n = spec->arg_count();
+        std::vector<std::string> values;
+        if (attached) {
+            if (n != 1)
+                return usage_error("option " + std::string(name) +
+                                   (n == 0 ? " takes no value" : " takes " + plural(n, "value") +
+                                                                     ", given as separate arguments"));
+            values.emplace_back(*attached);
+        } else {
+            if (static_cast<std::size_t>(argc - 1 - i) < n)
+                return usage_error("option " + std::string(name) + " needs " +
+                                   (n == 1 ? "an argument " : plural(n, "argument") + " ") +
+                                   std::string(spec->args));
+            for (std::size_t k = 0; k < n; ++k) values.emplace_back(argv[++i]);
+        }
+        args.add(name, std::move(values));
+    }
+    return args;
+}
+
+void append_wrapped(std::string& out, std::string_view text, std::size_t indent) {
+    // Continuation lines of an option's help are indented under its first line.
+    for (char c : text) {
+        out += c;
+        if (c == '\n') out.append(indent, ' ');
+    }
+}
+
+}  // namespace
+
+std::string help_text(const Command& cmd) {
+    std::string s = "usage: volio " + std::string(cmd.name) + " " + std::string(cmd.synopsis) +
+                    "\n\n" + std::string(cmd.summary) + "\n";
+    if (!cmd.description.empty()) s += cat("\n", cmd.description, "\n");
+    s += "\noptions:\n";
+    constexpr std::size_t kColumn = 26;
+    auto line = [&](std::string head, std::string_view help) {
+        head = cat("  ", head);
+        if (head.size() + 1 < kColumn) {
+            head.resize(kColumn, ' ');
+        } else {
+            head += '\n';
+            head.append(kColumn, ' ');
+        }
+        s += head;
+        append_wrapped(s, help, kColumn);
+        s += "\n";
+    };
+    for (const OptionSpec& o : cmd.options)
+        line(cat(o.name, o.args.empty() ? "" : " ", o.args, o.repeatable ? " (repeatable)" : ""),
+             o.help);
+    line(cat("-h, ", kHelp.name), kHelp.help);
+    s += "\nexit status: 0 ok, 1 validation failed, 2 usage, 3 cannot open, 4 unknown format,\n"
+         "5 corrupt, 6 limit exceeded, 7 unsupported, 8 output failed, 9 output exists,\n"
+         "70 internal error (see `volio --help`)\n";
+    return s;
+}
+
+int run_command(const Command& cmd, int argc, char** argv) {
+    bool help = false;
+    auto args = parse(cmd, argc, argv, help);
+    if (help) {
+        out(help_text(cmd));
+        return 0;
+    }
+    if (!args) return report(cmd.name, args.error());
+    const std::size_t n = args->positional.size();
+    if (n < cmd.min_positional) {
+        return report(cmd.name, usage_error(n == 0 ? "missing " + std::string(cmd.positional_name)
+                                                   : "needs " + std::string(cmd.positional_name) +
+                                                         ", got " + plural(n, "argument")));
+    }
+    if (n > cmd.max_positional)
+        return report(cmd.name, usage_error("unexpected argument '" +
+                                            args->positional[cmd.max_positional] + "'"));
+    return cmd.run(cmd, *args);
+}
+
+// --- argument values ------------------------------------------------------------
+
+namespace {
+
+std::string quoted(std::string_view s) { return cat("'", printable(s), "'"); }
+
+}  // namespace
+
+Result<std::uint64_t> parse_uint(std::string_view option, std::string_view text) {
+    std::uint64_t v = 0;
+    auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size())
+        return usage_error(std::string(option) + " wants a whole number >= 0, got " + quoted(text));
+    return v;
+}
+
+Result<double> parse_finite(std::string_view option, std::string_view text) {
+    std::string_view t = text;
+    if (t.starts_with('+')) t.remove_prefix(1);
+    double v = 0;
+    auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
+        return usage_error(std::string(option) + " wants a finite number, got " + quoted(text));
+    return v;
+}
+
+Result<std::uint64_t> parse_size(std::string_view option, std::string_view text) {
+    auto bad = [&] {
+        return usage_error(std::string(option) + " wants a size in bytes, optionally with K, M, G" +
+                           " or T (base 1024), e.g. 64G; got " + quoted(text));
+    };
+    std::size_t end = 0;
+    while (end < text.size() && ((text[end] >= '0' && text[end] <= '9') || text[end] == '.')) ++end;
+    std::string_view number = text.substr(0, end), unit = text.substr(end);
+    if (number.empty()) return bad();
+    int shift = 0;
+    if (!unit.empty()) {
+        switch (unit[0]) {
+            case 'k': case 'K': shift = 10; break;
+            case 'm': case 'M': shift = 20; break;
+            case 'g': case 'G': shift = 30; break;
+            case 't': case 'T': shift = 40; break;
+            case 'b': case 'B': shift = 0; break;
+            default: return bad();
+        }
+        std::string_view rest = unit.substr(1);
+        bool ok = rest.empty() || ((rest == "B" || rest == "b" || rest == "iB" || rest == "ib") &&
+                                   unit[0] != 'b' && unit[0] != 'B');
+        if (!ok) return bad();
+    }
+    std::uint64_t bytes = 0;
+    if (number.find('.') == std::string_view::npos) {
+        std::uint64_t v = 0;
+        auto r = std::from_chars(number.data(), number.data() + number.size(), v);
+        if (r.ec != std::errc() || r.ptr != number.data() + number.size()) return bad();
+        if (v > (std::numeric_limits<std::uint64_t>::max() >> shift))
+            return usage_error(std::string(option) + " " + quoted(text) + " is too large");
+        bytes = v << shift;
+    } else {
+        double v = 0;
+        auto r = std::from_chars(number.data(), number.data() + number.size(), v);
+        if (r.ec != std::errc() || r.ptr != number.data() + number.size()) return bad();
+        double b = std::ldexp(v, shift);
+        if (!(b < 18446744073709551616.0))
+            return usage_error(std::string(option) + " " + quoted(text) + " is too large");
+        bytes = static_cast<std::uint64_t>(b);
+    }
+    if (bytes == 0) return usage_error(std::string(option) + " must be more than 0 bytes");
+    return bytes;
+}
+
+Result<SampleType> parse_type(std::string_view option, std::string_view text) {
+    if (auto t = parse_sample_type(text)) return *t;
+    std::string names;
+    for (SampleType t : all_sample_types) {
+        if (!names.empty()) names += ", ";
+        names += sample_type_name(t);
+    }
+    return usage_error(std::string(option) + ": unknown sample type " + quoted(text) + " (types: " +
+                       names + ")");
+}
+
+Result<Limits> limits_from(const Args& args) {
+    Limits l;
+    if (args.has("--max-memory")) {
+        auto b = parse_size("--max-memory", args.arg("--max-memory"));
+        if (!b) return b.take_error();
+        l.max_total_bytes = *b;
+    }
+    return l;
+}
+
+Result<std::string> read_format_from(const Args& args, std::string_view option) {
+    if (!args.has(option)) return std::string();
+    const std::string& name = args.arg(option);
+    const FormatInfo* f = find_format(name);
+    if (!f)
+        return usage_error(std::string(option) + ": no format named " + quoted(name) +
+                           " (`volio formats` lists them)");
+    if (!f->make_reader)
+        return make_error(Errc::unsupported, "", std::nullopt,
+                          std::string(option) + ": format '" + std::string(f->name) +
+                              "' can be written but not read");
+    return std::string(f->name);
+}
+
+// --- output helpers ---------------------------------------------------------------
+
+std::string printable(std::string_view s) {
+    static const char* hex = "0123456789abcdef";
+    std::string out;
+    out.reserve(s.size());
+    for (std::size_t i = 0; i < s.size();) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        const std::size_t n = utf8_length(s, i);
+        if (n == 1 && c >= 0x20 && c != 0x7F) {
+            out += static_cast<char>(c);
+        } else if (n == 1) {
+            switch (c) {
+                case '\n': out += "\\n"; break;
+                case '\r': out += "\\r"; break;
+                case '\t': out += "\\t"; break;
+                default:
+                    out += "\\x";
+                    out += hex[c >> 4];
+                    out += hex[c & 15];
+            }
+        } else if (n == 2 && c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0) {
+            // C1 controls (U+0080..U+009F) steer terminals too (CSI is U+009B).
+            const unsigned char d = static_cast<unsigned char>(s[i + 1]);
+            out += "\\u00";
+            out += hex[d >> 4];
+            out += hex[d & 15];
+        } else if (n == 0) {
+            out += "\\x";
+            out += hex[c >> 4];
+            out += hex[c & 15];
+            i += 1;
+            continue;
+        } else {
+            out.append(s.substr(i, n));
+        }
+        i += n;
+    }
+    return out;
+}
+
+std::string dims_text(const Spec& spec) {
+    return std::to_string(spec.dims[0]) + "x" + std::to_string(spec.dims[1]) + "x" +
+           std::to_string(spec.dims[2]);
+}
+
+}  // namespace volio::cli

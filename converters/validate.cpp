@@ -1,0 +1,207 @@
+// volio validate: open each file, decode every frame (into one reused frame
+// buffer), collect the reader's notes and, for float data, count NaN and
+// infinite samples. The verdict is the command's output, so it goes to stdout.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "json.h"
+#include "options.h"
+#include "volio/io.h"
+
+namespace volio::cli {
+
+namespace {
+
+struct Problem {
+    std::string code;  // errc_name() for the error, the note's code otherwise
+    bool error = false;
+    std::optional<std::uint64_t> offset;
+    std::string message;
+};
+
+struct Verdict {
+    std::string path;
+    std::string format;  // empty when the file could not be opened
+    Spec spec;
+    std::vector<Problem> problems;
+    std::optional<Error> error;
+    int status = 0;
+};
+
+// Where the first non-finite sample is, for the note.
+struct Finding {
+    std::uint64_t count = 0;
+    std::uint64_t frame = 0, index = 0;  // index of the first one in its frame, in samples
+};
+
+template <class T>
+void scan(const std::byte* data, std::size_t bytes, std::uint64_t frame, Finding& nan,
+          Finding& inf) {
+    const std::size_t n = bytes / sizeof(T);
+    for (std::size_t i = 0; i < n; ++i) {
+        T x;
+        std::memcpy(&x, data + i * sizeof(T), sizeof(T));
+        if (std::isfinite(x)) [[likely]]
+            continue;
+        Finding& f = std::isnan(x) ? nan : inf;
+        if (f.count++ == 0) {
+            f.frame = frame;
+            f.index = i;
+        }
+    }
+}
+
+std::string where(const Spec& s, const Finding& f) {
+    const std::uint64_t nch = s.channel_count(), voxel = f.index / nch;
+    const std::uint64_t x = voxel % s.dims[0], y = voxel / s.dims[0] % s.dims[1],
+                        z = voxel / (s.dims[0] * s.dims[1]);
+    std::string w = "first in frame " + std::to_string(f.frame) + " at voxel (" + std::to_string(x) +
+                    ", " + std::to_string(y) + ", " + std::to_string(z) + ")";
+    if (nch > 1) w += " channel " + std::to_string(f.index % nch);
+    return w;
+}
+
+Verdict check(const std::string& path, const ReadOptions& ro, bool strict) {
+    Verdict v;
+    v.path = path;
+    auto fail = [&](const Error& e) {
+        v.error = e;
+        v.problems.push_back({errc_name(e.code), true, e.offset, e.message});
+        v.status = exit_code(e.code);
+    };
+    auto ov = volio::open(path, ro);
+    if (!ov) {
+        fail(ov.error());
+        return v;
+    }
+    v.format = std::string(ov->format->name);
+    v.spec = ov->spec;
+    const Spec& s = ov->spec;
+    Finding nan, inf;
+    Status read_status;
+    {
+        FrameBuffer buf(s.bytes_per_frame());
+        for (std::uint64_t f = 0; f < s.frames && read_status.ok(); ++f) {
+            read_status = ov->read_frame(f, buf.bytes());
+            if (!read_status.ok()) break;
+            if (s.type == SampleType::f32) scan<float>(buf.data(), buf.size(), f, nan, inf);
+            else if (s.type == SampleType::f64) scan<double>(buf.data(), buf.size(), f, nan, inf);
+        }
+    }
+    for (const Note& n : ov->reader->notes()) v.problems.push_back({n.code, false, n.offset, n.message});
+    const std::uint64_t samples = s.voxels_per_frame() * s.channel_count() * s.frames;
+    if (nan.count)
+        v.problems.push_back({"nan-samples", false, std::nullopt,
+                              std::to_string(nan.count) + " of " + std::to_string(samples) +
+                                  " samples are NaN (" + where(s, nan) + ")"});
+    if (inf.count)
+        v.problems.push_back({"inf-samples", false, std::nullopt,
+                              std::to_string(inf.count) + " of " + std::to_string(samples) +
+                                  " samples are infinite (" + where(s, inf) + ")"});
+    if (!read_status.ok()) {
+        fail(read_status.error());
+    } else if (strict && !v.problems.empty()) {
+        v.status = exit_code(Errc::validation_failed);
+    }
+    return v;
+}
+
+std::string text_report(const Verdict& v, bool strict) {
+    std::string s = printable(v.path) + ": ";
+    if (v.error) {
+        Error e = *v.error;
+        if (e.file == v.path) e.file.clear();  // the path leads the line already
+        s += "FAILED: " + printable(e.to_string()) + "\n";
+    } else if (v.status != 0) {
+        s += "FAILED: " + std::to_string(v.problems.size()) + " note" +
+             (v.problems.size() == 1 ? "" : "s") + " under --strict (" + v.format + ", " +
+             dims_text(v.spec) + ")\n";
+    } else {
+        s += "ok (" + v.format + ", " + dims_text(v.spec) + ", " + std::to_string(v.spec.frames) +
+             (v.spec.frames == 1 ? " frame)" : " frames)") + "\n";
+    }
+    for (const Problem& p : v.problems) {
+        if (p.error) continue;  // it is on the FAILED line
+        s += std::string("  ") + (strict ? "error" : "warning") + ": " + printable(p.code);
+        if (p.offset) s += " (offset " + std::to_string(*p.offset) + ")";
+        s += ": " + printable(p.message) + "\n";
+    }
+    return s;
+}
+
+Json json_report(const Verdict& v, bool strict) {
+    Json j = Json::object();
+    j.set("schema", "volio-validate/1");
+    j.set("path", v.path);
+    j.set("format", v.format.empty() ? Json() : Json(v.format));
+    j.set("ok", v.status == 0);
+    j.set("exit_code", v.status);
+    Json problems = Json::array();
+    for (const Problem& p : v.problems) {
+        Json o = Json::object();
+        o.set("code", p.code);
+        o.set("severity", p.error || strict ? "error" : "warning");
+        o.set("offset", p.offset ? Json(*p.offset) : Json());
+        o.set("message", p.message);
+        problems.push(std::move(o));
+    }
+    j.set("problems", std::move(problems));
+    return j;
+}
+
+int run(const Command& cmd, const Args& args) {
+    auto limits = limits_from(args);
+    if (!limits) return report(cmd.name, limits.error());
+    auto format = read_format_from(args);
+    if (!format) return report(cmd.name, format.error());
+    const bool json = args.has("--json"), strict = args.has("--strict");
+    ReadOptions ro{*limits, *format};
+
+    int status = 0;
+    std::vector<Json> results;
+    for (const std::string& path : args.positional) {
+        Verdict v = check(path, ro, strict);
+        keep_first_failure(status, v.status);
+        if (json) results.push_back(json_report(v, strict));
+        else out(text_report(v, strict));
+    }
+    if (json) out(json_document(std::move(results)) + "\n");
+    return status;
+}
+
+}  // namespace
+
+const Command& validate_command() {
+    static const Command c{
+        .name = "validate",
+        .synopsis = "FILE... [--json] [--strict] [--format F] [--max-memory SIZE]",
+        .summary = "check each FILE completely: header, every frame's voxel data, notes",
+        .description =
+            "Opens each FILE, decodes every frame (one frame in memory at a time) and\n"
+            "collects the reader's notes (trailing bytes, odd values ...); float data is\n"
+            "also checked for NaN and infinite samples (notes nan-samples, inf-samples).\n"
+            "Prints \"FILE: ok (format, WxHxD, N frames)\" or \"FILE: FAILED: reason\" and\n"
+            "one line per note on stdout. Exit status: 0 when every FILE is ok, else that\n"
+            "of the first failing FILE: the error's code (3 cannot open, 4 unknown format,\n"
+            "5 corrupt, 6 limit exceeded ...), or 1 when --strict fails a file for notes.",
+        .options =
+            {
+                {"--json", "", "one JSON object per FILE (an array when several),\n"
+                               "schema \"volio-validate/1\" (spec/cli-json.md)"},
+                {"--strict", "", "treat every note as an error (exit 1)"},
+                {"--format", "F", "read with format F instead of detecting it"},
+                {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
+                                         "T: base 1024; default min(32G, half the RAM))"},
+            },
+        .min_positional = 1,
+        .max_positional = SIZE_MAX,
+        .positional_name = "FILE",
+        .run = run,
+    };
+    return c;
+}
+
+}  // namespace volio::cli

@@ -1,0 +1,289 @@
+// volio info: text and JSON output, per-file errors and their exit codes.
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "cli_util.h"
+
+namespace volio::test::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// "key:   value" lines of one text block (continuation lines are skipped).
+std::map<std::string, std::string> text_fields(const std::string& out) {
+    std::map<std::string, std::string> m;
+    std::istringstream in(out);
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == ' ') continue;
+        auto colon = line.find(':');
+        if (colon == std::string::npos) continue;
+        std::string v = line.substr(colon + 1);
+        v.erase(0, v.find_first_not_of(' '));
+        m.emplace(line.substr(0, colon), v);
+    }
+    return m;
+}
+
+std::string rvf_file(const TempDir& dir, const std::string& name, std::uint64_t x, std::uint64_t y,
+                     std::uint64_t z) {
+    return write_volume(dir, name, pattern_volume(x, y, z, 1, 1, SampleType::u8));
+}
+
+void truncate_to(const std::string& path, std::uintmax_t bytes) { fs::resize_file(path, bytes); }
+
+TEST(InfoCli, TextShowsTheHeader) {
+    TempDir dir;
+    std::string p = rvf_file(dir, "a.rvf", 32, 16, 8);
+    auto r = run_cli({"info", p});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    auto f = text_fields(r.out);
+    EXPECT_EQ(f["path"], p);
+    EXPECT_EQ(f["format"], "rvf");
+    EXPECT_EQ(f["dims"], "32x16x8");
+    EXPECT_EQ(f["frames"], "1");
+    EXPECT_EQ(f["channels"], "1");
+    EXPECT_EQ(f["type"], "uint8");
+    EXPECT_EQ(f["spacing"], "1 1 1");
+    EXPECT_EQ(f["position"], "0 0 0");
+    EXPECT_EQ(f["channel 0"], "range 0 .. 255, mapped 0 .. 1");
+    EXPECT_EQ(f["compression"], "none");
+    EXPECT_EQ(f["transfer functions"], "0");
+    EXPECT_EQ(f["icon"], "none");
+    EXPECT_EQ(f["file bytes"], std::to_string(6 + 32 * 16 * 8));
+    EXPECT_EQ(f["bytes per frame"], std::to_string(32 * 16 * 8));
+    EXPECT_EQ(f.count("notes"), 0u);
+}
+
+TEST(InfoCli, JsonHasTheSchemaFields) {
+    TempDir dir;
+    std::string p = rvf_file(dir, "a.rvf", 32, 16, 8);
+    auto r = run_cli({"info", "--json", p});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    VOLIO_PARSE_JSON(j, r.out);
+    ASSERT_TRUE(j.is_object());
+    EXPECT_EQ(j["schema"].str, "volio-info/1");
+    EXPECT_EQ(j["path"].str, p);
+    EXPECT_EQ(j["format"].str, "rvf");
+    ASSERT_EQ(j["dims"].size(), 3u);
+    EXPECT_EQ(j["dims"][0].u64(), 32u);
+    EXPECT_EQ(j["dims"][1].u64(), 16u);
+    EXPECT_EQ(j["dims"][2].u64(), 8u);
+    EXPECT_EQ(j["frames"].u64(), 1u);
+    EXPECT_EQ(j["channels"].u64(), 1u);
+    EXPECT_EQ(j["type"].str, "uint8");
+    EXPECT_EQ(j["spacing"].size(), 3u);
+    EXPECT_EQ(j["position"].size(), 3u);
+    ASSERT_EQ(j["orientation"].size(), 9u);
+    EXPECT_EQ(j["orientation"][0].num, 1.0);
+    EXPECT_EQ(j["orientation"][1].num, 0.0);
+    EXPECT_EQ(j["frame_duration"].num, 1.0);
+    EXPECT_EQ(j["range"][0].num, 0.0);
+    EXPECT_EQ(j["range"][1].num, 255.0);
+    ASSERT_EQ(j["ranges"].size(), 1u);
+    EXPECT_EQ(j["ranges"][0][1].num, 255.0);
+    ASSERT_EQ(j["mapped"].size(), 1u);
+    EXPECT_EQ(j["mapped"][0][1].num, 1.0);
+    ASSERT_EQ(j["channel_names"].size(), 1u);
+    EXPECT_EQ(j["channel_names"][0].str, "");
+    EXPECT_EQ(j["compression"].str, "none");
+    EXPECT_EQ(j["transfer_functions"].u64(), 0u);
+    EXPECT_EQ(j["icon"].u64(), 0u);
+    EXPECT_EQ(j["file_bytes"].u64(), 6u + 32 * 16 * 8);
+    EXPECT_EQ(j["bytes_per_frame"].u64(), 32u * 16 * 8);
+    EXPECT_TRUE(j["metadata"].is_object());
+    EXPECT_EQ(j["metadata"].size(), 0u);
+    EXPECT_TRUE(j["rescale"].is_null());
+    EXPECT_TRUE(j["window"].is_null());
+    ASSERT_TRUE(j["notes"].is_array());
+    EXPECT_EQ(j["notes"].size(), 0u);
+    EXPECT_FALSE(j.has("error"));
+}
+
+TEST(InfoCli, JsonWithTwoFilesIsAnArrayOfTwo) {
+    TempDir dir;
+    std::string a = rvf_file(dir, "a.rvf", 4, 4, 4), b = rvf_file(dir, "b.rvf", 5, 6, 7);
+    auto r = run_cli({"info", a, "--json", b});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    VOLIO_PARSE_JSON(j, r.out);
+    ASSERT_TRUE(j.is_array());
+    ASSERT_EQ(j.size(), 2u);
+    EXPECT_EQ(j[0]["path"].str, a);
+    EXPECT_EQ(j[1]["path"].str, b);
+    EXPECT_EQ(j[1]["dims"][2].u64(), 7u);
+}
+
+TEST(InfoCli, TextWithTwoFilesHasTwoBlocks) {
+    TempDir dir;
+    std::string a = rvf_file(dir, "a.rvf", 4, 4, 4), b = rvf_file(dir, "b.rvf", 5, 6, 7);
+    auto r = run_cli({"info", a, b});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto blank = r.out.find("\n\n");
+    ASSERT_NE(blank, std::string::npos) << r.out;
+    EXPECT_EQ(text_fields(r.out.substr(0, blank))["dims"], "4x4x4");
+    EXPECT_EQ(text_fields(r.out.substr(blank + 2))["dims"], "5x6x7");
+}
+
+TEST(InfoCli, MissingFileIsCannotOpenAndNamesThePath) {
+    TempDir dir;
+    std::string p = (dir / "does-not-exist.rvf").string();
+    auto r = run_cli({"info", p});
+    EXPECT_EQ(r.exit_code, 3);
+    EXPECT_EQ(r.out, "");
+    EXPECT_TRUE(contains(r.err, "volio info: " + p + ": ")) << r.err;
+}
+
+TEST(InfoCli, GarbageIsUnknownFormat) {
+    TempDir dir;
+    std::string p = (dir / "garbage.bin").string();
+    write_file_bytes(p, std::vector<std::byte>(300, std::byte{0xFF}));
+    auto r = run_cli({"info", p});
+    EXPECT_EQ(r.exit_code, 4) << r.err;
+    EXPECT_TRUE(contains(r.err, p)) << r.err;
+}
+
+TEST(InfoCli, TruncatedRvfIsCorruptWithAnOffset) {
+    TempDir dir;
+    std::string p = rvf_file(dir, "t.rvf", 32, 32, 32);
+    truncate_to(p, 1000);
+    auto r = run_cli({"info", p});
+    EXPECT_EQ(r.exit_code, 5) << r.err;
+    EXPECT_TRUE(contains(r.err, "offset")) << r.err;
+    EXPECT_TRUE(contains(r.err, p)) << r.err;
+}
+
+TEST(InfoCli, JsonErrorIsAnObjectPerFile) {
+    TempDir dir;
+    std::string ok = rvf_file(dir, "ok.rvf", 4, 4, 4);
+    std::string t = rvf_file(dir, "t.rvf", 32, 32, 32);
+    truncate_to(t, 1000);
+    std::string missing = (dir / "missing.rvf").string();
+    auto r = run_cli({"info", "--json", ok, t, missing});
+    EXPECT_EQ(r.exit_code, 5);  // the first failing file decides
+    VOLIO_PARSE_JSON(j, r.out);
+    ASSERT_EQ(j.size(), 3u);
+    EXPECT_FALSE(j[0].has("error"));
+    EXPECT_EQ(j[1]["schema"].str, "volio-info/1");
+    EXPECT_EQ(j[1]["path"].str, t);
+    EXPECT_EQ(j[1]["error"]["code"].str, "corrupt");
+    EXPECT_EQ(j[1]["error"]["offset"].u64(), 6u);
+    EXPECT_TRUE(contains(j[1]["error"]["message"].str, "truncated")) << j[1]["error"]["message"].str;
+    EXPECT_EQ(j[2]["error"]["code"].str, "cannot_open");
+    EXPECT_TRUE(j[2]["error"]["offset"].is_null());
+    // Errors also go to stderr, one line per failing file.
+    EXPECT_TRUE(contains(r.err, t)) << r.err;
+    EXPECT_TRUE(contains(r.err, missing)) << r.err;
+}
+
+TEST(InfoCli, MaxMemoryIsEnforcedAndNamed) {
+    TempDir dir;
+    std::string p = rvf_file(dir, "c.rvf", 32, 32, 32);  // 32 KiB of voxels
+    auto r = run_cli({"info", p, "--max-memory", "1K"});
+    EXPECT_EQ(r.exit_code, 6) << r.err;
+    EXPECT_TRUE(contains(r.err, "--max-memory")) << r.err;
+    // Exactly the size passes, one byte less does not.
+    EXPECT_EQ(run_cli({"info", p, "--max-memory", "32K"}).exit_code, 0);
+    EXPECT_EQ(run_cli({"info", p, "--max-memory", "32768"}).exit_code, 0);
+    EXPECT_EQ(run_cli({"info", p, "--max-memory", "32767"}).exit_code, 6);
+    EXPECT_EQ(run_cli({"info", p, "--max-memory=64G"}).exit_code, 0);
+}
+
+TEST(InfoCli, TrailingBytesAreANote) {
+    TempDir dir;
+    std::string p = rvf_file(dir, "tb.rvf", 8, 8, 8);
+    {
+        std::ofstream f(p, std::ios::binary | std::ios::app);
+        f << "extra";
+    }
+    auto r = run_cli({"info", "--json", p});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    VOLIO_PARSE_JSON(j, r.out);
+    ASSERT_EQ(j["notes"].size(), 1u);
+    EXPECT_EQ(j["notes"][0]["code"].str, "trailing-bytes");
+    EXPECT_EQ(j["notes"][0]["offset"].u64(), 6u + 512);
+    EXPECT_EQ(j["file_bytes"].u64(), 6u + 512 + 5);
+
+    auto t = run_cli({"info", p});
+    EXPECT_TRUE(contains(text_fields(t.out)["notes"], "trailing-bytes (offset 518)")) << t.out;
+}
+
+TEST(InfoCli, OddFileNamesStayValidJsonAndOneLineOfText) {
+    TempDir dir;
+    const std::string name = std::string("we\"ird\\ name\t\x01\xff") + ".rvf";
+    std::string p = rvf_file(dir, name, 2, 2, 2);
+    auto r = run_cli({"info", "--json", p});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    VOLIO_PARSE_JSON(j, r.out);
+    // The invalid byte 0xFF reads back as U+FFFD; everything else as it was.
+    std::string expected = (dir / "").string() + "we\"ird\\ name\t\x01\xEF\xBF\xBD.rvf";
+    EXPECT_EQ(j["path"].str, expected);
+
+    auto t = run_cli({"info", p});
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    std::string first_line = t.out.substr(0, t.out.find('\n'));
+    EXPECT_TRUE(contains(first_line, "name\\t\\x01\\xff.rvf")) << first_line;
+    for (char c : t.out) EXPECT_TRUE(c == '\n' || static_cast<unsigned char>(c) >= 0x20) << t.out;
+}
+
+TEST(InfoCli, FormatOptionPicksTheReader) {
+    TempDir dir;
+    std::string p = (dir / "noext").string();
+    fs::rename(rvf_file(dir, "a.rvf", 3, 4, 5), p);
+    auto r = run_cli({"info", "--format", "rvf", "--json", p});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    VOLIO_PARSE_JSON(j, r.out);
+    EXPECT_EQ(j["format"].str, "rvf");
+    EXPECT_EQ(j["dims"][1].u64(), 4u);
+
+    auto bad = run_cli({"info", "--format", "nosuch", p});
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_TRUE(contains(bad.err, "nosuch")) << bad.err;
+    EXPECT_EQ(run_cli({"info", "--format", "raw", p}).exit_code, 7);  // write-only format
+
+    if (!avf_available()) return;
+    // An RVF with trailing bytes only weakly looks like one; named .avf it is
+    // read as AVF and fails, unless --format says otherwise.
+    std::string q = (dir / "really-rvf.avf").string();
+    fs::rename(rvf_file(dir, "b.rvf", 3, 4, 5), q);
+    {
+        std::ofstream f(q, std::ios::binary | std::ios::app);
+        f << "xx";
+    }
+    EXPECT_NE(run_cli({"info", q}).exit_code, 0);
+    auto forced = run_cli({"info", "--format", "rvf", q});
+    EXPECT_EQ(forced.exit_code, 0) << forced.err;
+    EXPECT_EQ(text_fields(forced.out)["format"], "rvf");
+}
+
+TEST(InfoCli, ReadsNoVoxelData) {
+    VOLIO_REQUIRE_AVF();
+    TempDir dir;
+    // AVF voxels are text after the header: cut into them and only decoding fails.
+    std::string p = write_volume(dir, "cut.avf", pattern_volume(6, 5, 4, 2, 1, SampleType::u8));
+    fs::resize_file(p, fs::file_size(p) - 30);
+    ASSERT_EQ(run_cli({"validate", p}).exit_code, 5);
+    auto r = run_cli({"info", p});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(text_fields(r.out)["dims"], "6x5x4");
+}
+
+TEST(InfoCli, NumbersAreShortestRoundTrip) {
+    VOLIO_REQUIRE_AVF();
+    TempDir dir;
+    Volume v = pattern_volume(3, 3, 3, 1, 1, SampleType::u8);
+    v.spec.spacing = {0.1, 0.25, 3.0};
+    v.spec.frame_duration = 0.3;
+    std::string p = write_volume(dir, "s.avf", v);
+    auto r = run_cli({"info", "--json", p});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    VOLIO_PARSE_JSON(j, r.out);
+    EXPECT_EQ(j["spacing"][0].raw_number, "0.1");
+    EXPECT_EQ(j["spacing"][1].raw_number, "0.25");
+    EXPECT_EQ(j["spacing"][2].raw_number, "3");
+    EXPECT_EQ(j["frame_duration"].raw_number, "0.3");
+}
+
+}  // namespace
+}  // namespace volio::test::cli

@@ -44,3 +44,6 @@ add_test(NAME install_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES RUN_SERIAL ON)
 endif()
+
+# The fuzz target replayed over its seed corpus and samples/ (any compiler).
+include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay.cmake)

@@ -1,0 +1,32 @@
+# libFuzzer targets (VOLIO_BUILD_FUZZ=ON, clang only):
+#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DVOLIO_BUILD_FUZZ=ON \
+#       -DVOLIO_BUILD_TESTS=OFF -DVOLIO_BUILD_BENCH=OFF
+#   ninja -C build-fuzz fuzz_readers
+#   mkdir -p /tmp/fuzz-work   # new inputs go to the FIRST folder: keep it out of git
+#   ./build-fuzz/tests/fuzz/fuzz_readers -max_total_time=60 /tmp/fuzz-work tests/fuzz/corpus samples
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "VOLIO_BUILD_FUZZ needs clang (CC=clang CXX=clang++); "
+                      "with other compilers use the fuzz_replay target of the test build")
+endif()
+
+set(VOLIO_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+
+# The library again, instrumented for coverage and sanitizers (the `volio`
+# target itself stays as configured, since the CLI links it too).
+# The readers need no volume operations (ops/), so they are left out: fewer
+# sources to instrument, and the fuzz build does not depend on them compiling
+# with the clang at hand.
+file(GLOB_RECURSE VOLIO_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/libvolio/src/*.cpp)
+list(FILTER VOLIO_FUZZ_LIB_SOURCES EXCLUDE REGEX "/libvolio/src/ops/")
+add_library(volio_fuzz_lib STATIC ${VOLIO_FUZZ_LIB_SOURCES})
+target_include_directories(volio_fuzz_lib
+  PUBLIC ${PROJECT_SOURCE_DIR}/libvolio/include
+  PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
+target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
+# No -Werror here: this is the library code as others build it, compiled by clang.
+target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB)
+
+add_executable(fuzz_readers fuzz_readers.cpp)
+target_compile_options(fuzz_readers PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
+target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_readers PRIVATE volio_fuzz_lib volio_warnings)

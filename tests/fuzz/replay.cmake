@@ -1,0 +1,15 @@
+# Always built (any compiler): the fuzz target linked with a plain main() that
+# replays the seed corpus, the samples and any reproducers. Included from
+# tests/CMakeLists.txt; the libFuzzer build itself is tests/fuzz/CMakeLists.txt.
+add_executable(fuzz_replay
+  ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/fuzz_readers.cpp)
+target_link_libraries(fuzz_replay PRIVATE volio volio_warnings)
+add_test(NAME fuzz_replay_corpus
+         COMMAND fuzz_replay ${CMAKE_CURRENT_LIST_DIR}/corpus ${PROJECT_SOURCE_DIR}/samples)
+set_tests_properties(fuzz_replay_corpus PROPERTIES TIMEOUT 300)
+# The shared Virvo corpus too, when it is there (valid files of every format).
+if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}")
+  add_test(NAME fuzz_replay_shared_corpus COMMAND fuzz_replay ${VOLIO_CORPUS_DIR})
+  set_tests_properties(fuzz_replay_shared_corpus PROPERTIES TIMEOUT 300)
+endif()

@@ -116,13 +116,13 @@ TEST(Icon, FloatSkipsNanAndSignedTypes) {
 
 TEST(Icon, ChannelAndTransferFunction) {
     // 2 channels; channel 1 is used.
-    Volume v = u8_volume({0, 255, 0, 51}, 2, 1, 1);
-    Spec& s = v.spec;
+    Spec s;
+    s.dims = {2, 1, 1};
     s.channels.clear();
     s.set_channels(2);
-    s.dims = {2, 1, 1};
     Volume w = Volume::allocate(s);
-    std::memcpy(w.frames[0].data(), v.frames[0].data(), 4);
+    const std::uint8_t vox[] = {0, 255, 0, 51};
+    std::memcpy(w.frames[0].data(), vox, 4);
     auto g = make_icon(w, 2, 1);
     ASSERT_TRUE(g.ok());
     EXPECT_EQ(grey(*g), (std::vector<int>{255, 51, 0, 0}));

@@ -100,6 +100,28 @@ public:
                     return unsupported("binary XVF holds custom widgets of up to " + std::to_string(kMaxExactCount) +
                                        " points, transfer function '" + tf.name + "' has one of " +
                                        std::to_string(c->points.size()));
+        // What the default reader takes back (names up to 1 MiB, the section's limits).
+        constexpr std::size_t kMaxName = std::size_t{1} << 20;
+        for (const auto& c : s.channels)
+            if (c.name.size() > kMaxName)
+                return unsupported("binary XVF holds channel names of up to 1 MiB, one has " +
+                                   std::to_string(c.name.size()) + " bytes");
+        std::uint64_t section = 0;
+        for (const auto& tf : s.transfer_functions) {
+            if (tf.name.size() > kMaxName)
+                return unsupported("binary XVF holds transfer-function names of up to 1 MiB, one has " +
+                                   std::to_string(tf.name.size()) + " bytes");
+            section += 2 * tf.table.size();
+        }
+        for (const auto& [k, val] : s.metadata) {
+            if (k.size() + 5 > kMaxKeyBytes || val.size() > kMaxValueBytes)
+                return unsupported("binary XVF holds metadata keys of up to " + std::to_string(kMaxKeyBytes - 5) +
+                                   " bytes and values of up to 64 MiB; '" + k.substr(0, 40) + "' is larger");
+            section += val.size();
+        }
+        if (section > kMaxTrailerBytes)
+            return unsupported("binary XVF's trailing section holds up to 256 MiB, this volume's metadata and "
+                               "tables need more");
         return Status::success();
     }
 

@@ -9,13 +9,13 @@
 namespace volio {
 
 extern const FormatInfo rvf_format;
-// extern const FormatInfo avf_format;  (AVF lands next)
+extern const FormatInfo avf_format;
 extern const FormatInfo raw_format;
 
 namespace {
-const std::array<const FormatInfo*, 2> kFormats{
+const std::array<const FormatInfo*, 3> kFormats{
     &rvf_format,
-    // &avf_format,
+    &avf_format,
     &raw_format,
 };
 

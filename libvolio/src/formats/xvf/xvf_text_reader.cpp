@@ -59,22 +59,25 @@ public:
     enum class Stop { none, end_of_file, too_long, over_budget, read_failed };
 
     Status load(const Source& src, std::uint64_t base, std::uint64_t budget) {
+        src_ = &src;
         base_ = base;
         lines_.clear();
         current_ = 0;
         stop_ = Stop::none;
+        read_error_.reset();
         const std::uint64_t left = src.size() - std::min(src.size(), base);
-        const std::uint64_t want = std::min(left, budget);
-        reaches_eof_ = want == left;
+        limit_ = std::min(left, budget);
+        reaches_eof_ = limit_ == left;
         auto mem = src.memory();
         if (!mem.empty()) {
-            text_ = std::string_view(reinterpret_cast<const char*>(mem.data()) + base, want);
-        } else {
-            own_.resize(static_cast<std::size_t>(want));
-            VOLIO_TRY(src.read_exact(base, std::as_writable_bytes(std::span<char>(own_.data(), own_.size())),
-                                     "XVF header"));
-            text_ = own_;
+            text_ = std::string_view(reinterpret_cast<const char*>(mem.data()) + base,
+                                     static_cast<std::size_t>(limit_));
+            return Status::success();
         }
+        own_.clear();
+        text_ = {};
+        grow();
+        if (read_error_) return *read_error_;
         return Status::success();
     }
 
@@ -83,12 +86,22 @@ public:
         while (lines_.size() <= i) {
             if (stop_ != Stop::none) return nullptr;
             const std::size_t pos = lines_.empty() ? 0 : static_cast<std::size_t>(lines_.back().next - base_);
+            const void* nl = nullptr;
+            std::size_t look = 0;
+            for (;;) {
+                look = pos < text_.size() ? std::min(text_.size() - pos, kMaxLine + 2) : 0;
+                nl = look ? std::memchr(text_.data() + pos, '\n', look) : nullptr;
+                if (nl || look >= kMaxLine + 2 || text_.size() >= limit_) break;
+                if (!grow()) {
+                    stop_ = Stop::read_failed;
+                    return nullptr;
+                }
+            }
             if (pos >= text_.size()) {
                 stop_ = reaches_eof_ ? Stop::end_of_file : Stop::over_budget;
+                stop_offset_ = base_ + pos;
                 return nullptr;
             }
-            const std::size_t look = std::min(text_.size() - pos, kMaxLine + 2);
-            const void* nl = std::memchr(text_.data() + pos, '\n', look);
             Line l;
             l.offset = base_ + pos;
             if (nl) {
@@ -129,8 +142,33 @@ public:
     void seek(std::size_t i) { current_ = i; }
     Stop stop() const { return stop_; }
     std::uint64_t stop_offset() const { return stop_offset_; }
+    const std::optional<Error>& read_error() const { return read_error_; }
 
 private:
+    // Reads more of the segment (a file source): the header is read in
+    // doubling chunks, so that little beyond its end is read.
+    bool grow() {
+        const std::size_t have = own_.size();
+        const std::size_t want = static_cast<std::size_t>(
+            std::min<std::uint64_t>(limit_, std::max<std::uint64_t>(2 * have, kFirstChunk)));
+        if (want <= have) return false;
+        own_.resize(want);
+        Status st = src_->read_exact(base_ + have,
+                                     std::as_writable_bytes(std::span<char>(own_.data() + have, want - have)),
+                                     "XVF header");
+        if (!st.ok()) {
+            read_error_ = st.take_error();
+            own_.resize(have);
+            return false;
+        }
+        text_ = own_;
+        return true;
+    }
+
+    static constexpr std::size_t kFirstChunk = 512;
+    const Source* src_ = nullptr;
+    std::uint64_t limit_ = 0;
+    std::optional<Error> read_error_;
     std::uint64_t base_ = 0;
     std::string_view text_;
     std::string own_;
@@ -256,6 +294,9 @@ private:
                         return corrupt(seg.stop_offset(),
                                        "header line " + std::to_string(line_no + 1) + " is longer than " +
                                            std::to_string(kMaxLine) + " bytes: not a text XVF header");
+                    case Segment::Stop::read_failed:
+                        if (seg.read_error()) return *seg.read_error();
+                        return corrupt(seg.stop_offset(), "XVF header could not be read");
                     case Segment::Stop::over_budget:
                         return Status(src.error(
                             Errc::limit_exceeded, seg.stop_offset(),

@@ -148,36 +148,40 @@ TEST(XvfText, RoundTripsEveryTypeChannelsFramesAndCompression) {
 }
 
 TEST(XvfText, TransferFunctionsAndIconRoundTripExactly) {
-    Volume v = pattern_volume(4, 4, 4, 1, 2, SampleType::u8);
-    TransferFunction a;
-    a.interpolation = ColorSpace::hsv;
-    a.discrete_colors = 5;
-    a.colors = {{0.0f, Rgb{0.1f, 0.2f, 0.3f}}, {1.0f, Rgb{0.9f, 0.8f, 0.7f}}};
-    a.widgets.push_back({"p", Peak{0.3f, 0.05f, 0.2f, 0.7f, Rgb{1.0f, 0.5f, 0.25f}}});
-    a.widgets.push_back({"r", Ramp{0.6f, 0.3f, true, 0.9f}});
-    a.widgets.push_back({"d", Ramp{0.2f, 0.1f, false, 0.4f}});
-    a.widgets.push_back({"b", Bell{0.8f, 0.1f, 1.7f, std::nullopt}});
-    a.widgets.push_back({"s", Blank{0.45f, 0.01f}});
-    Custom c;
-    c.pos = 0.123f;
-    c.width = 0.2f;
-    c.points = {{-0.05f, 0.5f}, {0.05f, 0.25f}};
-    a.widgets.push_back({"c", c});
-    TransferFunction b;
-    b.widgets.push_back({"", Bell{0.5f, 0.3f, virvo_bell_peak(1.0f, 0.3f), Rgb{0.0f, 0.0f, 1.0f}}});
-    v.spec.transfer_functions = {a, b};
-    // Mapped range 0..100: the ramps' plateaus reach past it.
-    for (auto& ch : v.spec.channels) ch.mapped = Range{0, 100};
-    v.spec.icon.size = 8;
-    for (int i = 0; i < 8 * 8 * 4; ++i) v.spec.icon.rgba.push_back(static_cast<std::uint8_t>(i < 128 ? 9 : i));
-    const auto file = write_xvf(v);
-    Opened o = open_xvf(file);
-    ASSERT_TRUE(o.spec.ok()) << o.spec.error().to_string();
-    EXPECT_EQ(o.spec->transfer_functions, v.spec.transfer_functions);
-    EXPECT_EQ(o.spec->icon, v.spec.icon);
-    // Virvo sees pyramids: the ascending ramp's plateau runs past 100.
-    const std::string text(reinterpret_cast<const char*>(file.data()), file.size());
-    EXPECT_NE(text.find("# volio: ramp pos 0.6 width 0.3 ascending 1 opacity 0.9\nTF_PYRAMID r "), std::string::npos);
+    for (SampleType type : {SampleType::u8, SampleType::u16, SampleType::f32}) {
+        SCOPED_TRACE(sample_type_name(type));
+        Volume v = pattern_volume(4, 4, 4, 1, 2, type);
+        TransferFunction a;
+        a.interpolation = ColorSpace::hsv;
+        a.discrete_colors = 5;
+        a.colors = {{0.0f, Rgb{0.1f, 0.2f, 0.3f}}, {1.0f, Rgb{0.9f, 0.8f, 0.7f}}};
+        a.widgets.push_back({"p", Peak{0.3f, 0.05f, 0.2f, 0.7f, Rgb{1.0f, 0.5f, 0.25f}}});
+        a.widgets.push_back({"r", Ramp{0.6f, 0.3f, true, 0.9f}});
+        a.widgets.push_back({"d", Ramp{0.2f, 0.1f, false, 0.4f}});
+        a.widgets.push_back({"b", Bell{0.8f, 0.1f, 1.7f, std::nullopt}});
+        a.widgets.push_back({"s", Blank{0.45f, 0.01f}});
+        Custom c;
+        c.pos = 0.123f;
+        c.width = 0.2f;
+        c.points = {{-0.05f, 0.5f}, {0.05f, 0.25f}};
+        a.widgets.push_back({"c", c});
+        TransferFunction b;
+        b.widgets.push_back({"", Bell{0.5f, 0.3f, virvo_bell_peak(1.0f, 0.3f), Rgb{0.0f, 0.0f, 1.0f}}});
+        v.spec.transfer_functions = {a, b};
+        // TF domain 0..100 (mapped range; float data: value range): the ramps' plateaus reach past it.
+        for (auto& ch : v.spec.channels) (type == SampleType::f32 ? ch.range : ch.mapped) = Range{0, 100};
+        v.spec.icon.size = 8;
+        for (int i = 0; i < 8 * 8 * 4; ++i) v.spec.icon.rgba.push_back(static_cast<std::uint8_t>(i < 128 ? 9 : i));
+        const auto file = write_xvf(v);
+        Opened o = open_xvf(file);
+        ASSERT_TRUE(o.spec.ok()) << o.spec.error().to_string();
+        EXPECT_EQ(o.spec->transfer_functions, v.spec.transfer_functions);
+        EXPECT_EQ(o.spec->icon, v.spec.icon);
+        // Virvo sees pyramids: the ascending ramp's plateau runs past 100.
+        const std::string text(reinterpret_cast<const char*>(file.data()), file.size());
+        EXPECT_NE(text.find("# volio: ramp pos 0.6 width 0.3 ascending 1 opacity 0.9\nTF_PYRAMID r 100.375 "),
+                  std::string::npos);
+    }
 }
 
 TEST(XvfText, IconOnlyWhenTheVolumeHasOne) {

@@ -74,25 +74,24 @@ Status check_spec(const Spec& spec, const Limits& limits, const Evidence& eviden
               checked_mul(frame_bytes, spec.dims[2], frame_bytes) &&
               checked_mul(frame_bytes, spec.bytes_per_voxel(), frame_bytes) &&
               checked_mul(frame_bytes, spec.frames, total);
+    // A file that cannot hold what its header declares is corrupt, whatever
+    // the limits: check that first so the message points at the real problem.
+    if (ok && !evidence.compressed && total > evidence.available_bytes)
+        return Status(make_error(
+            Errc::corrupt, file, evidence.data_offset,
+            "header declares " + std::to_string(total) + " bytes of voxel data but only " +
+                std::to_string(evidence.available_bytes) + " bytes follow (truncated file?)"));
     if (!ok || total > limits.max_total_bytes)
         return fail(Errc::limit_exceeded,
                     "volume needs " + (ok ? human_bytes(total) : std::string("more than 16 EiB")) +
                         ", over the memory limit of " + human_bytes(limits.max_total_bytes) +
                         " (raise it with --max-memory)");
-    if (!evidence.compressed) {
-        if (total > evidence.available_bytes)
-            return Status(make_error(
-                Errc::corrupt, file, evidence.data_offset,
-                "header declares " + std::to_string(total) + " bytes of voxel data but only " +
-                    std::to_string(evidence.available_bytes) + " bytes follow (truncated file?)"));
-    } else if (total > kRatioCheckAbove &&
-               total / kMaxRatio > evidence.available_bytes) {
+    if (evidence.compressed && total > kRatioCheckAbove && total / kMaxRatio > evidence.available_bytes)
         return Status(make_error(
             Errc::corrupt, file, evidence.data_offset,
             "header declares " + human_bytes(total) + " from " +
                 std::to_string(evidence.available_bytes) +
                 " compressed bytes, more than 10000:1 (corrupt or a decompression bomb)"));
-    }
     return Status::success();
 }
 

@@ -10,12 +10,14 @@ namespace volio {
 
 extern const FormatInfo rvf_format;
 extern const FormatInfo avf_format;
+extern const FormatInfo xvf_format;
 extern const FormatInfo raw_format;
 
 namespace {
-const std::array<const FormatInfo*, 3> kFormats{
+const std::array<const FormatInfo*, 4> kFormats{
     &rvf_format,
     &avf_format,
+    &xvf_format,
     &raw_format,
 };
 

@@ -24,6 +24,7 @@ public:
     std::uint64_t size() const override { return size_; }
 
     Result<std::size_t> read_some(std::uint64_t offset, std::span<std::byte> out) const override {
+        if (offset >= size_) return std::size_t{0};  // past the end: a short read, not an I/O error
         std::size_t done = 0;
         while (done < out.size()) {
             ssize_t n = ::pread(fd_, out.data() + done, out.size() - done,

@@ -82,7 +82,8 @@ Result<Volume> convert_type(const Volume& v, SampleType target, std::optional<Ra
     s.type = target;
     Volume out = Volume::allocate(s);
     const bool to_float = is_float(target);
-    auto [tlo, thi] = natural_range(target);
+    const auto nat = natural_range(target);
+    const double tlo = nat.first, thi = nat.second;
     // Integer target: [r.min, r.max] -> [tlo, thi]; a degenerate range maps onto tlo.
     const double scale = (r.max > r.min) ? (thi - tlo) / (r.max - r.min) : 0.0;
 
@@ -119,9 +120,10 @@ Result<Volume> convert_type(const Volume& v, SampleType target, std::optional<Ra
 Result<Volume> select_frames(Volume v, std::uint64_t first, std::uint64_t count) {
     if (count == 0 || first >= v.spec.frames || count > v.spec.frames - first)
         return make_error(Errc::usage, "", std::nullopt,
-                          "time steps " + std::to_string(first) + ".." +
-                              std::to_string(first + count - 1) + " asked, volume has 0.." +
-                              std::to_string(v.spec.frames - 1));
+                          (count == 0 ? std::string("no time steps asked")
+                                      : "time steps " + std::to_string(first) + ".." +
+                                            std::to_string(first + count - 1) + " asked") +
+                              ", volume has 0.." + std::to_string(v.spec.frames - 1));
     Volume out;
     out.spec = std::move(v.spec);
     out.spec.frames = count;

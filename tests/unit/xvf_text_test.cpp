@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -514,6 +515,15 @@ TEST(XvfText, AcceptsOnlyVirvoTypesAndWidgetTfs) {
     ASSERT_FALSE(st.ok());
     EXPECT_EQ(st.error().code, Errc::unsupported);
     EXPECT_NE(st.error().message.find("--tf-clear"), std::string::npos);
+    // Numbers Virvo (and volio) could not read back.
+    Spec nan = pattern_volume(1, 1, 1, 1, 1, SampleType::u8).spec;
+    nan.spacing[1] = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(w->accepts(nan).error().code, Errc::unsupported);
+    Spec inf_tf = pattern_volume(1, 1, 1, 1, 1, SampleType::u8).spec;
+    TransferFunction t;
+    t.widgets.push_back({"", Blank{std::numeric_limits<float>::infinity(), 0.1f}});
+    inf_tf.transfer_functions = {t};
+    EXPECT_EQ(w->accepts(inf_tf).error().code, Errc::unsupported);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include "codecs/endian.h"
 #include "codecs/rle.h"
@@ -52,6 +54,43 @@ double range_to_mapped(double sample, const Range& mapped, double type_max) {
 
 std::string channel_token(const std::string& name) { return virvo_tf::widget_token(name); }
 
+bool finite(std::initializer_list<double> v) {
+    for (double x : v)
+        if (!std::isfinite(x)) return false;
+    return true;
+}
+
+bool finite(const Rgb& c) { return finite({c.r, c.g, c.b}); }
+
+// Every parameter of the TF can be written as a number Virvo reads.
+bool finite(const TransferFunction& tf) {
+    for (const auto& p : tf.colors)
+        if (!finite({p.pos}) || !finite(p.color)) return false;
+    for (const auto& nw : tf.widgets) {
+        bool ok = std::visit(
+            [](const auto& w) {
+                using W = std::decay_t<decltype(w)>;
+                if constexpr (std::is_same_v<W, Peak>)
+                    return finite({w.pos, w.top, w.bottom, w.opacity}) && (!w.color || finite(*w.color));
+                else if constexpr (std::is_same_v<W, Ramp>)
+                    return finite({w.pos, w.width, w.opacity});
+                else if constexpr (std::is_same_v<W, Bell>)
+                    return finite({w.pos, w.width, w.peak}) && (!w.color || finite(*w.color));
+                else if constexpr (std::is_same_v<W, Blank>)
+                    return finite({w.pos, w.width});
+                else {
+                    if (!finite({w.pos, w.width})) return false;
+                    for (const auto& pt : w.points)
+                        if (!finite({pt.x, pt.opacity})) return false;
+                    return true;
+                }
+            },
+            nw.widget);
+        if (!ok) return false;
+    }
+    return true;
+}
+
 class XvfTextWriter final : public Writer {
 public:
     Status configure(const FormatOptions& options) override {
@@ -94,6 +133,13 @@ public:
                 return no("transfer function " + std::to_string(i) +
                           " is a lookup table, which text XVF (Virvo widget lines) cannot hold: "
                           "drop it with --tf-clear, or write binary XVF");
+        const Channel& c0 = s.channels[0];
+        if (!finite({s.spacing[0], s.spacing[1], s.spacing[2], s.position[0], s.position[1], s.position[2],
+                     s.frame_duration, c0.mapped.min, c0.mapped.max, c0.range.min, c0.range.max}))
+            return no("spacing, position, time step and channel 0's ranges must be finite numbers in XVF");
+        for (std::size_t i = 0; i < s.transfer_functions.size(); ++i)
+            if (!finite(s.transfer_functions[i]))
+                return no("transfer function " + std::to_string(i) + " has a parameter that is not a finite number");
         if (s.icon.size > 0 && s.icon.rgba.size() != std::uint64_t{s.icon.size} * s.icon.size * 4)
             return no("the icon has " + std::to_string(s.icon.rgba.size()) + " bytes, not " +
                       std::to_string(s.icon.size) + " x " + std::to_string(s.icon.size) + " x 4");

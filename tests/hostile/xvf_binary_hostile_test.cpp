@@ -314,7 +314,9 @@ TEST(XvfBinaryHostile, TwoToTheFortyVoxels) {
         x.comp = comp;
         Builder b = header(x);
         b.u32(0).raw({1, 2, 3});
-        EXPECT_REJECTED(run(b.b), Errc::limit_exceeded, kAny, "--max-memory");
+        // Raw: the file cannot hold it, whatever the limits; RLE: over the memory limit, or a bomb.
+        if (comp == 0) EXPECT_REJECTED(run(b.b), Errc::corrupt, 72, "truncated");
+        else EXPECT_REJECTED(run(b.b), Errc::limit_exceeded, kAny, "--max-memory");
         EXPECT_REJECTED(run(b.b, unlimited_memory()), Errc::corrupt, 72,
                         comp ? "10000:1" : "truncated");
     }

@@ -63,7 +63,30 @@ public:
     // Can this format hold the volume? The error says which option converts it.
     virtual Status accepts(const Spec& spec) const = 0;
     virtual Status write(const Volume& volume, Sink& out) = 0;
+    // What of `spec` this writer will not store, in words ("transfer functions (2)",
+    // "orientation"), so that a converter can say so. Empty: nothing is lost.
+    virtual std::vector<std::string> drops(const Spec& spec) const;
 };
+
+// The parts of the model beyond dims, type, channels and voxels that a format may keep.
+enum Keeps : unsigned {
+    keeps_spacing = 1u << 0,
+    keeps_position = 1u << 1,
+    keeps_orientation = 1u << 2,
+    keeps_frame_duration = 1u << 3,
+    keeps_ranges = 1u << 4,        // per-channel value range and mapping
+    keeps_channel_names = 1u << 5,
+    keeps_transfer_functions = 1u << 6,
+    keeps_icon = 1u << 7,
+    keeps_rescale = 1u << 8,
+    keeps_window = 1u << 9,
+    keeps_metadata = 1u << 10,
+    keeps_everything = (1u << 11) - 1,
+};
+
+// The parts of `spec` that differ from their defaults and that `keeps` does not
+// cover, in words: what a writer with those capabilities drops.
+std::vector<std::string> unkept(const Spec& spec, unsigned keeps);
 
 struct FormatInfo {
     std::string_view name;                      // "rvf", "avf", "raw" ...

@@ -19,6 +19,38 @@ Status Reader::read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t 
     return Status::success();
 }
 
+std::vector<std::string> Writer::drops(const Spec&) const { return {}; }
+
+std::vector<std::string> unkept(const Spec& s, unsigned keeps) {
+    std::vector<std::string> out;
+    const Spec d;  // the defaults
+    auto lost = [&](unsigned flag, bool differs, std::string what) {
+        if (!(keeps & flag) && differs) out.push_back(std::move(what));
+    };
+    lost(keeps_spacing, s.spacing != d.spacing, "spacing");
+    lost(keeps_position, s.position != d.position, "position");
+    lost(keeps_orientation, s.orientation != d.orientation, "orientation");
+    lost(keeps_frame_duration, s.frame_duration != d.frame_duration, "time-step duration");
+    bool ranges = false, names = false;
+    Spec typed;
+    typed.type = s.type;
+    typed.set_channels(s.channel_count());
+    typed.reset_ranges();
+    for (std::size_t c = 0; c < s.channels.size(); ++c) {
+        ranges |= s.channels[c].range != typed.channels[c].range || s.channels[c].mapped != typed.channels[c].mapped;
+        names |= !s.channels[c].name.empty();
+    }
+    lost(keeps_ranges, ranges, "value ranges and mapping");
+    lost(keeps_channel_names, names, "channel names");
+    lost(keeps_transfer_functions, !s.transfer_functions.empty(),
+         "transfer functions (" + std::to_string(s.transfer_functions.size()) + ")");
+    lost(keeps_icon, s.icon.size > 0, "icon");
+    lost(keeps_rescale, s.rescale.has_value(), "rescale slope/intercept");
+    lost(keeps_window, s.window.has_value(), "display window");
+    lost(keeps_metadata, !s.metadata.empty(), "metadata (" + std::to_string(s.metadata.size()) + " entries)");
+    return out;
+}
+
 Status Writer::configure(const FormatOptions& options) {
     if (options.empty()) return Status::success();
     return make_error(Errc::usage, "", std::nullopt,

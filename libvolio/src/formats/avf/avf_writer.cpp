@@ -72,6 +72,17 @@ private:
 
 class AvfWriter final : public Writer {
 public:
+    // AVF has one MIN/MAX for all channels and no names, TFs, icon or orientation.
+    std::vector<std::string> drops(const Spec& s) const override {
+        auto out = unkept(s, keeps_spacing | keeps_position | keeps_frame_duration | keeps_ranges);
+        for (const auto& c : s.channels)
+            if (c.range != s.channels[0].range || c.mapped != s.channels[0].mapped) {
+                out.push_back("per-channel ranges (AVF keeps channel 0's for all)");
+                break;
+            }
+        return out;
+    }
+
     Status accepts(const Spec& s) const override {
         auto no = [](std::string msg) {
             return Status(make_error(Errc::unsupported, "", std::nullopt, std::move(msg)));

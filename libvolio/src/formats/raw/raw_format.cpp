@@ -14,6 +14,8 @@ class RawWriter final : public Writer {
 public:
     Status accepts(const Spec&) const override { return Status::success(); }
 
+    std::vector<std::string> drops(const Spec& s) const override { return unkept(s, 0); }
+
     Status write(const Volume& v, Sink& out) override {
         const std::size_t ss = sample_size(v.spec.type);
         for (const auto& f : v.frames) {

@@ -30,6 +30,8 @@ public:
         return Status::success();
     }
 
+    std::vector<std::string> drops(const Spec& s) const override { return unkept(s, 0); }
+
     Status write(const Volume& v, Sink& out) override {
         VOLIO_TRY(accepts(v.spec));
         std::array<std::byte, kHeaderBytes> h{};

@@ -77,6 +77,7 @@ public:
     }
     Status accepts(const Spec& spec) const override { return inner_->accepts(spec); }
     Status write(const Volume& volume, Sink& out) override { return inner_->write(volume, out); }
+    std::vector<std::string> drops(const Spec& spec) const override { return inner_->drops(spec); }
 
 private:
     std::unique_ptr<Writer> inner_ = xvf::make_binary_writer();

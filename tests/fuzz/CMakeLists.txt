@@ -13,18 +13,13 @@ set(VOLIO_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno
 
 # The library again, instrumented for coverage and sanitizers (the `volio`
 # target itself stays as configured, since the CLI links it too).
-# The readers need no volume operations (ops/), so they are left out: fewer
-# sources to instrument, and the fuzz build does not depend on them compiling
-# with the clang at hand.
 file(GLOB_RECURSE VOLIO_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/libvolio/src/*.cpp)
-list(FILTER VOLIO_FUZZ_LIB_SOURCES EXCLUDE REGEX "/libvolio/src/ops/")
 add_library(volio_fuzz_lib STATIC ${VOLIO_FUZZ_LIB_SOURCES})
 target_include_directories(volio_fuzz_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/libvolio/include
   PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
-# No -Werror here: this is the library code as others build it, compiled by clang.
-target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB)
+target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB PRIVATE volio_warnings)
 
 add_executable(fuzz_readers fuzz_readers.cpp)
 target_compile_options(fuzz_readers PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)

@@ -4,13 +4,13 @@
 // say they hold; writing what was read gives Virvo's bytes back.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -86,6 +86,15 @@ bool is_text_xvf(const fs::path& p) {
     char m[3] = {};
     in.read(m, 3);
     return in.gcount() == 3 && std::memcmp(m, "XVF", 3) == 0;
+}
+
+// The 64 hex digits a checksum cell starts with ("<sha> dump=yes"), or "".
+std::string sha_cell(const std::string& cell) {
+    if (cell.size() < 64) return "";
+    for (std::size_t i = 0; i < 64; ++i)
+        if (!std::isdigit(static_cast<unsigned char>(cell[i])) && !(cell[i] >= 'a' && cell[i] <= 'f')) return "";
+    if (cell.size() > 64 && cell[64] != ' ') return "";
+    return cell.substr(0, 64);
 }
 
 // vconv -info prints values with 3 significant digits.
@@ -185,10 +194,9 @@ TEST(VirvoXvfText, HeaderFactsAndVoxelsMatchTheManifest) {
         }
         // Channel names as the file says (Virvo upper-cases them): UNNAMED -> empty.
         for (const auto& c : s.channels) EXPECT_TRUE(c.name.empty() || c.name == "density") << c.name;
-        std::smatch m;
-        const std::string sha = r["decoded SHA-256"];
-        if (std::regex_search(sha, m, std::regex("^([0-9a-f]{64})"))) {
-            EXPECT_EQ(volume_sha256(got.volume), m[1].str());
+        const std::string sha = sha_cell(r["decoded SHA-256"]);
+        if (!sha.empty()) {
+            EXPECT_EQ(volume_sha256(got.volume), sha);
             ++decoded;
         } else {
             EXPECT_FALSE(loaded) << "a file Virvo loaded without a decoded checksum";
@@ -205,10 +213,6 @@ std::map<std::string, std::map<std::string, std::string>> by_file(std::string& p
     return m;
 }
 
-std::string sha_cell(const std::string& cell) {
-    std::smatch m;
-    return std::regex_search(cell, m, std::regex("^([0-9a-f]{64})")) ? m[1].str() : "";
-}
 
 std::string frame_sha(const Volume& v, std::size_t f) { return sha256_hex(v.frames[f].data(), v.frames[f].size()); }
 

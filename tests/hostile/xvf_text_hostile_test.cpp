@@ -18,6 +18,14 @@
 #include "test_support.h"
 #include "volio/source.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define VOLIO_XVFT_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VOLIO_XVFT_ASAN 1
+#endif
+#endif
+
 namespace {
 
 using namespace volio;
@@ -255,7 +263,7 @@ TEST(XvfTextHostile, CustomWidgetClaimingABillionPoints) {
 TEST(XvfTextHostile, AllocatesNothingTheHeaderClaims) {
     // A forged header under a capped address space: any allocation sized by
     // it would fail.
-#if defined(__SANITIZE_ADDRESS__)
+#ifdef VOLIO_XVFT_ASAN
     GTEST_SKIP() << "RLIMIT_AS cannot be used under AddressSanitizer";
 #else
     auto icon = header("VOXELS 1 1 1\nICON 16384 16384\n");

@@ -112,8 +112,12 @@ PyramidFields ramp_pyramid(const Ramp& r, Domain d) {
         top = a - start;
         x = (start + a) / 2;
     }
-    return {static_cast<float>(x), static_cast<float>(top + 2 * w), static_cast<float>(top),
-            r.opacity};
+    // Ramps near the ends of the float range: stay finite (the hint keeps the ramp exact).
+    auto f32 = [](double v) {
+        const double m = std::numeric_limits<float>::max();
+        return static_cast<float>(std::clamp(v, -m, m));
+    };
+    return {f32(x), f32(top + 2 * w), f32(top), r.opacity};
 }
 
 std::string rgb_text(const Rgb& c) {

@@ -1,39 +1,63 @@
-// volio convert: read IN, select frames and a channel, convert the sample
-// type, write OUT. Everything that can be decided from the header (options
-// in range, the writer accepting the result, --no-clobber) is decided before
-// a single voxel is read.
+// volio convert: read IN (or several inputs as the time steps of one volume,
+// --as-frames), select frames and a channel, convert the sample type, replace
+// transfer functions or the icon, write OUT. Everything that can be decided
+// from the headers (options in range, the writer accepting the result,
+// --no-clobber) is decided before a single voxel is read; what OUT's format
+// will not keep is said in one warning line on stderr.
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "options.h"
+#include "volio/icon.h"
 #include "volio/io.h"
 #include "volio/ops.h"
+#include "volio/tf_io.h"
 
 namespace volio::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
+// The most pixels per icon side make_icon() makes (volio/icon.h).
+constexpr std::uint64_t kMaxIconSize = 4096;
+
 struct Plan {
-    std::string in, out;
+    std::vector<std::string> ins;  // one, or several with --as-frames (folders expanded later)
+    std::string out;
+    bool as_frames = false;
     ReadOptions read;
     WriteOptions write;
+    std::optional<std::string> flavor;                        // --xvf-flavor
+    bool no_compress = false;
     std::optional<std::uint64_t> frame;                       // --frame N
     std::optional<std::uint64_t> frames_first, frames_last;  // --frames A:B (either end open)
     std::optional<std::uint32_t> channel;
     std::optional<SampleType> type;
     std::optional<Range> range;
+    std::optional<std::string> tf_file;  // --tf FILE
+    bool tf_clear = false;
+    std::optional<std::uint32_t> icon;  // --icon N (0: remove)
     bool verbose = false;
+    bool quiet = false;
 };
 
 Result<Plan> plan_from(const Args& args) {
     Plan p;
-    p.in = args.positional[0];
-    p.out = args.positional[1];
+    p.as_frames = args.has("--as-frames");
+    if (!p.as_frames && args.positional.size() > 2)
+        return usage_error("unexpected argument '" + printable(args.positional[2]) + "'");
+    p.ins.assign(args.positional.begin(), args.positional.end() - 1);
+    p.out = args.positional.back();
     auto limits = limits_from(args);
     if (!limits) return limits.take_error();
     p.read.limits = *limits;
@@ -42,13 +66,24 @@ Result<Plan> plan_from(const Args& args) {
     p.read.format = *in_format;
     if (args.has("--format")) p.write.format = args.arg("--format");
     p.write.no_clobber = args.has("--no-clobber");
+    if (args.has("--xvf-flavor")) {
+        const std::string& f = args.arg("--xvf-flavor");
+        if (f != "binary" && f != "virvo")
+            return usage_error("--xvf-flavor wants binary (VIRVO-XVF, keeps everything) or virvo "
+                               "(DeskVOX's text XVF 4.0), got '" + printable(f) + "'");
+        p.flavor = f;
+        p.write.options.emplace_back("flavor", f);
+    }
     for (const auto& o : args.all("--option")) {
         auto eq = o[0].find('=');
         if (eq == std::string::npos || eq == 0)
             return usage_error("--option wants KEY=VALUE, got '" + printable(o[0]) + "'");
         p.write.options.emplace_back(o[0].substr(0, eq), o[0].substr(eq + 1));
     }
+    p.no_compress = args.has("--no-compress");
+    if (p.no_compress) p.write.options.emplace_back("compression", "none");
     p.verbose = args.has("--verbose");
+    p.quiet = args.has("--quiet");
 
     if (args.has("--frame") && args.has("--frames"))
         return usage_error("--frame and --frames exclude each other");
@@ -99,17 +134,190 @@ Result<Plan> plan_from(const Args& args) {
                                args.arg("--range", 1));
         p.range = Range{*lo, *hi};
     }
+    if (args.has("--tf") && args.has("--tf-clear"))
+        return usage_error("--tf and --tf-clear exclude each other");
+    if (args.has("--tf")) p.tf_file = args.arg("--tf");
+    p.tf_clear = args.has("--tf-clear");
+    if (args.has("--icon")) {
+        auto n = parse_uint("--icon", args.arg("--icon"));
+        if (!n) return n.take_error();
+        if (*n > kMaxIconSize)
+            return usage_error(cat("--icon ", std::to_string(*n), ": icons are 1 to ",
+                                   std::to_string(kMaxIconSize), " pixels wide (0 removes the icon)"));
+        p.icon = static_cast<std::uint32_t>(*n);
+    }
     return p;
 }
 
-// The spec the output will have, from the input's header alone.
-Result<Spec> planned_spec(const Plan& p, const OpenedVolume& ov, std::uint64_t& first,
+// --- inputs ---------------------------------------------------------------------
+
+// Natural order: runs of digits compare as numbers ("slice2" < "slice10"),
+// everything else byte by byte; names equal so ("01", "1") by their bytes.
+bool natural_less(const std::string& a, const std::string& b) {
+    auto digit = [](char c) { return c >= '0' && c <= '9'; };
+    std::size_t i = 0, j = 0;
+    while (i < a.size() && j < b.size()) {
+        if (digit(a[i]) && digit(b[j])) {
+            std::size_t ie = i, je = j;
+            while (ie < a.size() && digit(a[ie])) ++ie;
+            while (je < b.size() && digit(b[je])) ++je;
+            while (i + 1 < ie && a[i] == '0') ++i;  // leading zeros do not count
+            while (j + 1 < je && b[j] == '0') ++j;
+            if (ie - i != je - j) return ie - i < je - j;
+            if (int c = a.compare(i, ie - i, b, j, je - j); c != 0) return c < 0;
+            i = ie;
+            j = je;
+        } else {
+            if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+            ++i;
+            ++j;
+        }
+    }
+    if (i < a.size() || j < b.size()) return i == a.size();
+    return a < b;
+}
+
+// The regular files of `dir` whose names hold a number, in natural order
+// (hidden files skipped); any other regular file is an error naming it.
+Result<std::vector<std::string>> numbered_files(const std::string& dir) {
+    std::error_code ec;
+    fs::directory_iterator it(dir, ec), end;
+    if (ec) return make_error(Errc::cannot_open, dir, std::nullopt, "cannot list the folder: " + ec.message());
+    std::vector<std::string> names, unnumbered;
+    for (; it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.starts_with('.')) continue;
+        std::error_code tec;
+        if (!it->is_regular_file(tec)) continue;
+        if (name.find_first_of("0123456789") == std::string::npos) unnumbered.push_back(name);
+        else names.push_back(name);
+    }
+    if (ec) return make_error(Errc::cannot_open, dir, std::nullopt, "cannot list the folder: " + ec.message());
+    if (!unnumbered.empty()) {
+        std::sort(unnumbered.begin(), unnumbered.end());
+        std::string list;
+        for (const auto& n : unnumbered) list += cat(list.empty() ? "" : ", ", printable(n));
+        return make_error(Errc::usage, dir, std::nullopt,
+                          cat("--as-frames orders a folder's files by the number in their names; ",
+                              unnumbered.size() == 1 ? "this one has none: " : "these have none: ", list));
+    }
+    if (names.empty())
+        return make_error(Errc::usage, dir, std::nullopt, "--as-frames: the folder holds no files");
+    std::sort(names.begin(), names.end(), natural_less);
+    std::vector<std::string> paths;
+    for (const auto& n : names) paths.push_back((fs::path(dir) / n).string());
+    return paths;
+}
+
+// --as-frames: the inputs, folders replaced by their numbered files.
+Result<std::vector<std::string>> expand_inputs(const Plan& p) {
+    if (!p.as_frames) return p.ins;
+    std::vector<std::string> all;
+    for (const std::string& in : p.ins) {
+        std::error_code ec;
+        if (fs::is_directory(in, ec)) {
+            auto files = numbered_files(in);
+            if (!files) return files.take_error();
+            all.insert(all.end(), files->begin(), files->end());
+        } else {
+            all.push_back(in);
+        }
+    }
+    return all;
+}
+
+// What differs between the first input (`a`) and another, or "".
+std::string mismatch(const Spec& a, const Spec& b) {
+    if (a.dims != b.dims) return cat("dims ", dims_text(b), " differ from the first input's ", dims_text(a));
+    if (a.channel_count() != b.channel_count())
+        return cat(std::to_string(b.channel_count()), " channels differ from the first input's ",
+                   std::to_string(a.channel_count()));
+    if (a.type != b.type)
+        return cat("sample type ", sample_type_name(b.type), " differs from the first input's ",
+                   sample_type_name(a.type));
+    return "";
+}
+
+// --- the header pass --------------------------------------------------------------
+
+struct Inputs {
+    std::vector<std::string> paths;
+    std::vector<std::uint64_t> frames;  // per input
+    std::uint64_t total = 0;
+    Spec spec;                           // the first input's, frames = total
+    std::optional<OpenedVolume> only;    // a single input stays open for the read
+};
+
+Result<Inputs> scan_inputs(const Plan& p) {
+    Inputs in;
+    auto paths = expand_inputs(p);
+    if (!paths) return paths.take_error();
+    in.paths = std::move(*paths);
+    for (std::size_t i = 0; i < in.paths.size(); ++i) {
+        // One input open at a time: only its header is parsed here.
+        auto ov = volio::open(in.paths[i], p.read);
+        if (!ov) return ov.take_error();
+        if (i == 0) {
+            in.spec = ov->spec;
+        } else if (std::string what = mismatch(in.spec, ov->spec); !what.empty()) {
+            return make_error(Errc::usage, in.paths[i], std::nullopt,
+                              cat(what, " (", in.paths[0], "); --as-frames needs the same dims, "
+                                  "channels and sample type in every input"));
+        }
+        in.frames.push_back(ov->spec.frames);
+        in.total += ov->spec.frames;
+        if (in.paths.size() == 1) in.only = std::move(*ov);
+    }
+    in.spec.frames = in.total;
+    if (in.paths.size() > 1) {
+        // Each input passed the gate alone; together they must too.
+        const Limits& l = p.read.limits;
+        std::uint64_t bytes = 0;
+        if (in.total > l.max_frames)
+            return make_error(Errc::limit_exceeded, "", std::nullopt,
+                              cat("the ", std::to_string(in.paths.size()), " inputs have ",
+                                  std::to_string(in.total), " time steps together, more than the ",
+                                  std::to_string(l.max_frames), " allowed"));
+        if (!checked_mul(in.spec.bytes_per_frame(), in.total, bytes) || bytes > l.max_total_bytes)
+            return make_error(Errc::limit_exceeded, "", std::nullopt,
+                              cat("the ", std::to_string(in.paths.size()),
+                                  " inputs need more memory together than the limit of ",
+                                  std::to_string(l.max_total_bytes),
+                                  " bytes (raise it with --max-memory)"));
+    }
+    return in;
+}
+
+// Transfer functions for --tf: a .vtf file, or those of a volume file.
+Result<std::vector<TransferFunction>> load_tfs(const std::string& path, const Limits& limits) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".vtf") return read_vtf(path);
+    auto ov = volio::open(path, ReadOptions{limits, ""});
+    if (!ov) {
+        // Not a volume: perhaps a .vtf file by another name.
+        if (ov.error().code == Errc::unknown_format)
+            if (auto tfs = read_vtf(path)) return tfs;
+        return ov.take_error();
+    }
+    if (ov->spec.transfer_functions.empty())
+        return make_error(Errc::usage, path, std::nullopt,
+                          "has no transfer functions (--tf takes a .vtf file or a volume file that has some)");
+    return std::move(ov->spec.transfer_functions);
+}
+
+// The spec the output will have (before --tf/--icon), from the headers alone,
+// and which of the combined time steps it keeps.
+Result<Spec> planned_spec(const Plan& p, const Inputs& inputs, std::uint64_t& first,
                           std::uint64_t& count) {
-    const Spec& in = ov.spec;
+    const Spec& in = inputs.spec;
     const std::uint64_t last_frame = in.frames - 1;
     auto frames_text = [&] {
-        return ov.source->name() + " has " + std::to_string(in.frames) + " time step" +
-               (in.frames == 1 ? "" : "s") + " (0.." + std::to_string(last_frame) + ")";
+        std::string who = inputs.paths.size() == 1
+                              ? inputs.only->source->name() + " has "
+                              : cat("the ", std::to_string(inputs.paths.size()), " inputs have ");
+        return who + std::to_string(in.frames) + " time step" + (in.frames == 1 ? "" : "s") + " (0.." +
+               std::to_string(last_frame) + ")";
     };
     first = 0;
     count = in.frames;
@@ -129,10 +337,13 @@ Result<Spec> planned_spec(const Plan& p, const OpenedVolume& ov, std::uint64_t& 
     Spec s = in;
     s.frames = count;
     if (p.channel) {
+        const std::string who =
+            inputs.paths.size() == 1 ? inputs.only->source->name() : std::string("the inputs");
         if (*p.channel >= in.channel_count())
-            return usage_error("--channel " + std::to_string(*p.channel) + ": " +
-                               ov.source->name() + " has " + std::to_string(in.channel_count()) +
-                               " channel" + (in.channel_count() == 1 ? "" : "s") + " (0.." +
+            return usage_error("--channel " + std::to_string(*p.channel) + ": " + who + " ha" +
+                               (inputs.paths.size() == 1 ? "s " : "ve ") +
+                               std::to_string(in.channel_count()) + " channel" +
+                               (in.channel_count() == 1 ? "" : "s") + " (0.." +
                                std::to_string(in.channel_count() - 1) + ")");
         s.channels = {in.channels[*p.channel]};
     }
@@ -143,24 +354,96 @@ Result<Spec> planned_spec(const Plan& p, const OpenedVolume& ov, std::uint64_t& 
     return s;
 }
 
+// Reads time steps [first, first + count) of the inputs taken together, one
+// input open at a time.
+Result<Volume> read_inputs(const Plan& p, Inputs& inputs, std::uint64_t first, std::uint64_t count) {
+    const bool progress = ::isatty(2) != 0;
+    std::uint64_t done = 0;
+    auto show = [&](std::uint64_t n) {
+        std::fprintf(stderr, "\rreading frame %llu/%llu", static_cast<unsigned long long>(done + n),
+                     static_cast<unsigned long long>(count));
+        std::fflush(stderr);
+    };
+    auto callback = progress ? std::function<void(std::uint64_t)>(show) : std::function<void(std::uint64_t)>();
+    if (inputs.only) {
+        auto vol = inputs.only->read_frames(first, count, callback);
+        if (progress) std::fputc('\n', stderr);
+        inputs.only.reset();  // the voxels are in memory now, and the input is closed before OUT replaces it
+        return vol;
+    }
+    Volume v;
+    v.spec = inputs.spec;
+    v.spec.frames = count;
+    v.frames.reserve(count);
+    std::uint64_t at = 0;  // the combined index of this input's frame 0
+    for (std::size_t i = 0; i < inputs.paths.size() && done < count; at += inputs.frames[i], ++i) {
+        const std::uint64_t end = at + inputs.frames[i];
+        if (end <= first) continue;
+        const std::uint64_t a = std::max(first, at) - at;
+        const std::uint64_t n = std::min(end, first + count) - at - a;
+        auto ov = volio::open(inputs.paths[i], p.read);
+        if (!ov) return ov.take_error();
+        if (std::string what = mismatch(inputs.spec, ov->spec); !what.empty() || ov->spec.frames != inputs.frames[i])
+            return make_error(Errc::cannot_open, inputs.paths[i], std::nullopt,
+                              "changed while it was being read");
+        auto part = ov->read_frames(a, n, callback);
+        if (!part) {
+            if (progress) std::fputc('\n', stderr);
+            return part.take_error();
+        }
+        for (auto& f : part->frames) v.frames.push_back(std::move(f));
+        done += n;
+    }
+    if (progress) std::fputc('\n', stderr);
+    return v;
+}
+
 Status convert(const Plan& p) {
     auto fmt = writer_for(p.out, p.write);
     if (!fmt) return fmt.take_error();
-
-    auto ov = volio::open(p.in, p.read);
-    if (!ov) return ov.take_error();
-    std::uint64_t first = 0, count = 0;
-    auto spec = planned_spec(p, *ov, first, count);
-    if (!spec) return spec.take_error();
-    // The same checks volio::write() makes, before the voxels are read.
+    if (p.flavor && (*fmt)->name != "xvf")
+        return usage_error(cat("--xvf-flavor goes with an XVF output; ", printable(p.out), " is written as ",
+                               (*fmt)->name));
     auto writer = (*fmt)->make_writer();
-    Status st = writer->configure(p.write.options);
-    if (st) st = writer->accepts(*spec);
-    if (!st) {
+    Status configured = writer->configure(p.write.options);
+    if (!configured && p.no_compress) {
+        // Is it --no-compress that the writer refuses?
+        FormatOptions without(p.write.options.begin(), p.write.options.end() - 1);
+        if ((*fmt)->make_writer()->configure(without))
+            return usage_error(cat("--no-compress: ", (*fmt)->name,
+                                   " takes no compression option (its voxels are never compressed)"));
+    }
+    if (!configured) {
+        Error e = configured.take_error();
+        e.file = p.out;
+        return e;
+    }
+
+    auto inputs = scan_inputs(p);
+    if (!inputs) return inputs.take_error();
+    std::uint64_t first = 0, count = 0;
+    auto spec = planned_spec(p, *inputs, first, count);
+    if (!spec) return spec.take_error();
+    std::optional<std::vector<TransferFunction>> tfs;
+    if (p.tf_file) {
+        auto t = load_tfs(*p.tf_file, p.read.limits);
+        if (!t) return t.take_error();
+        tfs = std::move(*t);
+        spec->transfer_functions = *tfs;
+    }
+    if (p.tf_clear) spec->transfer_functions.clear();
+    if (p.icon) {
+        // A stand-in of the icon's size, for the writer's check.
+        spec->icon.size = *p.icon;
+        spec->icon.rgba.assign(std::size_t{*p.icon} * *p.icon * 4, 0);
+    }
+    // The same checks volio::write() makes, before the voxels are read.
+    if (Status st = writer->accepts(*spec); !st) {
         Error e = st.take_error();
         e.file = p.out;
         return e;
     }
+    if (p.icon) spec->icon = Icon{};
     // The library checks again when it creates the file; this is only to fail
     // before the (possibly long) read.
     std::error_code ec;
@@ -168,19 +451,8 @@ Status convert(const Plan& p) {
         return make_error(Errc::output_exists, p.out, std::nullopt,
                           "exists and --no-clobber was given");
 
-    const bool progress = ::isatty(2) != 0;
-    auto show = [&](std::uint64_t done) {
-        std::fprintf(stderr, "\rreading frame %llu/%llu", static_cast<unsigned long long>(done),
-                     static_cast<unsigned long long>(count));
-        std::fflush(stderr);
-    };
-    auto vol = ov->read_frames(first, count, progress ? std::function<void(std::uint64_t)>(show)
-                                                      : std::function<void(std::uint64_t)>());
-    if (progress) std::fputc('\n', stderr);
+    auto vol = read_inputs(p, *inputs, first, count);
     if (!vol) return vol.take_error();
-    ov->reader.reset();  // the voxels are in memory now
-    ov->source.reset();  // and the input is closed before OUT replaces it
-
     Volume v = std::move(*vol);
     if (p.channel) {
         auto c = select_channel(v, *p.channel);
@@ -193,6 +465,29 @@ Status convert(const Plan& p) {
         auto c = convert_type(v, *p.type, p.range);
         if (!c) return c.take_error();
         v = std::move(*c);
+    }
+    if (tfs) v.spec.transfer_functions = std::move(*tfs);
+    if (p.tf_clear) v.spec.transfer_functions.clear();
+    if (p.icon) {
+        if (*p.icon == 0) {
+            v.spec.icon = Icon{};
+        } else {
+            auto icon = make_icon(v, *p.icon);
+            if (!icon) return icon.take_error();
+            v.spec.icon = std::move(*icon);
+        }
+    }
+    if (!p.quiet) {
+        const auto dropped = writer->drops(v.spec);
+        if (!dropped.empty()) {
+            std::string list;
+            for (const auto& d : dropped) list += cat(list.empty() ? "" : ", ", d);
+            std::string line = cat("volio convert: warning: ", printable(p.out), ": ", (*fmt)->name,
+                                   " does not keep: ", printable(list), "\n");
+            std::fflush(stdout);
+            std::fwrite(line.data(), 1, line.size(), stderr);
+            std::fflush(stderr);
+        }
     }
     VOLIO_TRY(volio::write(v, p.out, p.write));
     if (p.verbose) {
@@ -220,17 +515,27 @@ const Command& convert_command() {
     static const Command c{
         .name = "convert",
         .synopsis = "IN OUT [--format F] [--type T [--range MIN MAX]] [--frame N | --frames A:B]\n"
-                    "                     [--channel N] [--option KEY=VALUE]... [--no-clobber]\n"
-                    "                     [--in-format F] [--max-memory SIZE] [--verbose]",
+                    "                     [--channel N] [--tf FILE | --tf-clear] [--icon N]\n"
+                    "                     [--xvf-flavor binary|virvo] [--no-compress] [--option KEY=VALUE]...\n"
+                    "                     [--no-clobber] [--in-format F] [--max-memory SIZE] [--verbose] [--quiet]\n"
+                    "       volio convert IN... OUT --as-frames [options as above]\n"
+                    "       volio convert DIR OUT --as-frames [options as above]",
         .summary = "convert IN to OUT (format from OUT's extension or --format)",
         .description =
             "Reads IN, then in this order keeps the selected time steps (--frame, --frames),\n"
-            "keeps one channel (--channel), converts the sample type (--type, --range), and\n"
-            "writes OUT atomically (a temporary file in OUT's folder, renamed at the end;\n"
-            "OUT may be IN). Whether OUT's format can hold the result is checked from the\n"
-            "header before any voxel is read; the error names the option that fixes it.\n"
-            "Only the selected time steps are read. Progress goes to stderr when it is a\n"
-            "terminal; nothing is printed on success unless --verbose.",
+            "keeps one channel (--channel), converts the sample type (--type, --range),\n"
+            "replaces or removes the transfer functions (--tf, --tf-clear), makes an icon\n"
+            "(--icon), and writes OUT atomically (a temporary file in OUT's folder, renamed\n"
+            "at the end; OUT may be IN). Whether OUT's format can hold the result is checked\n"
+            "from the header before any voxel is read; the error names the option that fixes\n"
+            "it. Only the selected time steps are read. Everything else (transfer functions,\n"
+            "icon, spacing, metadata ...) is kept where OUT's format can hold it; what it\n"
+            "cannot is named in one line \"volio convert: warning: OUT: FORMAT does not keep:\n"
+            "...\" on stderr (exit status 0; --quiet drops it). With --as-frames every\n"
+            "argument but the last is an input (a folder: its numbered files), read one\n"
+            "after the other as the time steps of OUT; --frame and --frames count over all\n"
+            "of them. Progress goes to stderr when it is a terminal; nothing is printed on\n"
+            "success unless --verbose.",
         .options =
             {
                 {"--format", "F", "write format F (default: from OUT's extension)"},
@@ -245,15 +550,28 @@ const Command& convert_command() {
                 {"--frame", "N", "keep time step N only (0-based)"},
                 {"--frames", "A:B", "keep time steps A to B, inclusive (A: or :B leave an end open)"},
                 {"--channel", "N", "keep channel N only (0-based)"},
+                {"--tf", "FILE", "replace the transfer functions with those of FILE: a .vtf\n"
+                                 "file, or a volume file that has some (e.g. an .xvf)"},
+                {"--tf-clear", "", "remove the transfer functions"},
+                {"--icon", "N", "attach an N x N icon: the maximum-intensity projection\n"
+                                "along z of time step 0, channel 0 (1..4096; 0 removes the icon)"},
+                {"--as-frames", "", "the inputs (IN... or the files of DIR whose names hold a\n"
+                                    "number, in natural order: 2 before 10) become OUT's time\n"
+                                    "steps, in order. They must agree in dims, channels and\n"
+                                    "sample type; the rest of the header comes from the first"},
+                {"--xvf-flavor", "F", "XVF output: binary (default: VIRVO-XVF, keeps everything)\n"
+                                      "or virvo (DeskVOX's text XVF 4.0)"},
+                {"--no-compress", "", "store the voxels uncompressed (XVF: no RLE)"},
                 {"--option", "KEY=VALUE", "a writer option of OUT's format (spec/ documents those\n"
                                                 "a format takes; most take none)", true},
                 {"--no-clobber", "", "fail (exit 9) instead of replacing an existing OUT"},
                 {"--max-memory", "SIZE", "refuse inputs larger than SIZE bytes (suffix K, M, G,\n"
                                          "T: base 1024; default min(32G, half the RAM))"},
                 {"--verbose", "", "print \"wrote OUT (format, dims, frames, type, bytes)\""},
+                {"--quiet", "", "no warning about what OUT's format does not keep"},
             },
         .min_positional = 2,
-        .max_positional = 2,
+        .max_positional = SIZE_MAX,  // more than 2 only with --as-frames
         .positional_name = "IN and OUT",
         .run = run,
     };

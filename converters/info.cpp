@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "json.h"
@@ -45,7 +47,167 @@ void more(std::string& s, std::string_view value) {
     s += '\n';
 }
 
-std::string text_block(const std::string& path, const OpenedVolume& ov) {
+// --- transfer functions in full (--tf) ---------------------------------------
+
+const char* widget_kind(const Widget& w) {
+    return std::visit(
+        [](const auto& x) -> const char* {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, Peak>) return "peak";
+            else if constexpr (std::is_same_v<T, Ramp>) return "ramp";
+            else if constexpr (std::is_same_v<T, Bell>) return "bell";
+            else if constexpr (std::is_same_v<T, Blank>) return "blank";
+            else return "custom";
+        },
+        w);
+}
+
+std::string rgb_text(const Rgb& c) {
+    return cat(shortest(c.r), " ", shortest(c.g), " ", shortest(c.b));
+}
+
+// "pos 0.5 top 0 bottom 0.2 opacity 1 color 1 0 0": the parameters by their tf.h names.
+std::string widget_text(const Widget& w) {
+    auto kv = [](std::string_view k, float v) { return cat(" ", k, " ", shortest(v)); };
+    return std::visit(
+        [&](const auto& x) -> std::string {
+            using T = std::decay_t<decltype(x)>;
+            std::string s;
+            if constexpr (std::is_same_v<T, Peak>) {
+                s = cat(kv("pos", x.pos), kv("top", x.top), kv("bottom", x.bottom), kv("opacity", x.opacity));
+                if (x.color) s += cat(" color ", rgb_text(*x.color));
+            } else if constexpr (std::is_same_v<T, Ramp>) {
+                s = cat(kv("pos", x.pos), kv("width", x.width), " ascending ",
+                        x.ascending ? "true" : "false", kv("opacity", x.opacity));
+            } else if constexpr (std::is_same_v<T, Bell>) {
+                s = cat(kv("pos", x.pos), kv("width", x.width), kv("peak", x.peak));
+                if (x.color) s += cat(" color ", rgb_text(*x.color));
+            } else if constexpr (std::is_same_v<T, Blank>) {
+                s = cat(kv("pos", x.pos), kv("width", x.width));
+            } else {
+                s = cat(kv("pos", x.pos), kv("width", x.width), " points");
+                if (x.points.empty()) s += " none";
+                for (const auto& p : x.points) s += cat(" (", shortest(p.x), ", ", shortest(p.opacity), ")");
+            }
+            return s.substr(1);
+        },
+        w);
+}
+
+const char* interpolation_name(ColorSpace c) { return c == ColorSpace::hsv ? "hsv" : "rgb"; }
+
+void tf_text(std::string& s, std::size_t index, const TransferFunction& tf) {
+    std::string head = cat("\"", printable(tf.name), "\", ");
+    if (tf.is_table()) {
+        head += cat("lookup table of ", std::to_string(tf.table_entries()), " entries (RGBA, hex)");
+    } else {
+        head += cat(std::to_string(tf.colors.size()), tf.colors.size() == 1 ? " colour pin, " : " colour pins, ",
+                    std::to_string(tf.widgets.size()), tf.widgets.size() == 1 ? " widget, " : " widgets, ",
+                    interpolation_name(tf.interpolation), " interpolation");
+        if (tf.discrete_colors) head += cat(", ", std::to_string(tf.discrete_colors), " discrete colours");
+    }
+    field(s, cat("transfer function ", std::to_string(index)), head);
+    if (tf.is_table()) {
+        // RGBA as 8 hex digits, 8 entries a line, each line led by its first index.
+        static const char* hex = "0123456789abcdef";
+        const std::size_t n = tf.table_entries();
+        const std::size_t width = std::to_string(n - 1).size();
+        for (std::size_t i = 0; i < n; i += 8) {
+            std::string at = std::to_string(i);
+            std::string line = cat("  ", std::string(width - at.size(), ' '), at, ":");
+            for (std::size_t k = i; k < std::min(n, i + 8); ++k) {
+                line += ' ';
+                for (std::size_t c = 0; c < 4; ++c) {
+                    line += hex[tf.table[4 * k + c] >> 4];
+                    line += hex[tf.table[4 * k + c] & 15];
+                }
+            }
+            more(s, line);
+        }
+        return;
+    }
+    for (const ColorPin& p : tf.colors) more(s, cat("  colour pin pos ", shortest(p.pos), " rgb ", rgb_text(p.color)));
+    for (const NamedWidget& w : tf.widgets)
+        more(s, cat("  ", widget_kind(w.widget), w.name.empty() ? "" : cat(" \"", printable(w.name), "\""), ": ",
+                    widget_text(w.widget)));
+}
+
+Json rgb_json(const Rgb& c) {
+    Json a = Json::array();
+    a.push(c.r);
+    a.push(c.g);
+    a.push(c.b);
+    return a;
+}
+
+Json widget_json(const NamedWidget& nw) {
+    Json o = Json::object();
+    o.set("name", nw.name);
+    o.set("kind", widget_kind(nw.widget));
+    std::visit(
+        [&](const auto& x) {
+            using T = std::decay_t<decltype(x)>;
+            o.set("pos", x.pos);
+            if constexpr (std::is_same_v<T, Peak>) {
+                o.set("top", x.top);
+                o.set("bottom", x.bottom);
+                o.set("opacity", x.opacity);
+                if (x.color) o.set("color", rgb_json(*x.color));
+            } else if constexpr (std::is_same_v<T, Ramp>) {
+                o.set("width", x.width);
+                o.set("ascending", x.ascending);
+                o.set("opacity", x.opacity);
+            } else if constexpr (std::is_same_v<T, Bell>) {
+                o.set("width", x.width);
+                o.set("peak", x.peak);
+                if (x.color) o.set("color", rgb_json(*x.color));
+            } else if constexpr (std::is_same_v<T, Blank>) {
+                o.set("width", x.width);
+            } else {
+                o.set("width", x.width);
+                Json pts = Json::array();
+                for (const auto& p : x.points) {
+                    Json q = Json::object();
+                    q.set("x", p.x);
+                    q.set("opacity", p.opacity);
+                    pts.push(std::move(q));
+                }
+                o.set("points", std::move(pts));
+            }
+        },
+        nw.widget);
+    return o;
+}
+
+Json tf_json(const TransferFunction& tf) {
+    Json o = Json::object();
+    o.set("name", tf.name);
+    o.set("kind", tf.is_table() ? "table" : "widgets");
+    o.set("interpolation", interpolation_name(tf.interpolation));
+    o.set("discrete_colors", tf.discrete_colors);
+    Json pins = Json::array();
+    for (const ColorPin& p : tf.colors) {
+        Json q = Json::object();
+        q.set("pos", p.pos);
+        q.set("rgb", rgb_json(p.color));
+        pins.push(std::move(q));
+    }
+    o.set("colors", std::move(pins));
+    Json widgets = Json::array();
+    for (const NamedWidget& w : tf.widgets) widgets.push(widget_json(w));
+    o.set("widgets", std::move(widgets));
+    o.set("table_entries", tf.table_entries());
+    Json table = Json::array();
+    for (std::size_t i = 0; i < tf.table_entries(); ++i) {
+        Json e = Json::array();
+        for (std::size_t k = 0; k < 4; ++k) e.push(static_cast<unsigned>(tf.table[4 * i + k]));
+        table.push(std::move(e));
+    }
+    o.set("table", std::move(table));
+    return o;
+}
+
+std::string text_block(const std::string& path, const OpenedVolume& ov, bool tfs) {
     const Spec& sp = ov.spec;
     std::string s;
     field(s, "path", printable(path));
@@ -73,6 +235,8 @@ std::string text_block(const std::string& path, const OpenedVolume& ov) {
                                shortest(sp.window->width));
     field(s, "compression", printable(sp.compression));
     field(s, "transfer functions", std::to_string(sp.transfer_functions.size()));
+    if (tfs)
+        for (std::size_t i = 0; i < sp.transfer_functions.size(); ++i) tf_text(s, i, sp.transfer_functions[i]);
     field(s, "icon", sp.icon.size ? std::to_string(sp.icon.size) + "x" + std::to_string(sp.icon.size)
                                   : std::string("none"));
     field(s, "file bytes", std::to_string(ov.source->size()));
@@ -124,7 +288,7 @@ Json metadata_json(const Spec& sp) {
     return m;
 }
 
-Json json_object(const std::string& path, const OpenedVolume& ov) {
+Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs) {
     const Spec& sp = ov.spec;
     Json j = Json::object();
     j.set("schema", "volio-info/1");
@@ -169,6 +333,11 @@ Json json_object(const std::string& path, const OpenedVolume& ov) {
     Json tf_names = Json::array();
     for (const auto& tf : sp.transfer_functions) tf_names.push(tf.name);
     j.set("transfer_function_names", std::move(tf_names));
+    if (tfs) {
+        Json list = Json::array();
+        for (const auto& tf : sp.transfer_functions) list.push(tf_json(tf));
+        j.set("transfer_function_details", std::move(list));
+    }
     j.set("icon", sp.icon.size);
     j.set("file_bytes", ov.source->size());
     j.set("bytes_per_frame", sp.bytes_per_frame());
@@ -204,6 +373,7 @@ int run(const Command& cmd, const Args& args) {
     auto format = read_format_from(args);
     if (!format) return report(cmd.name, format.error());
     const bool json = args.has("--json");
+    const bool tfs = args.has("--tf");
     ReadOptions ro{*limits, *format};
 
     int status = 0;
@@ -217,10 +387,10 @@ int run(const Command& cmd, const Args& args) {
             continue;
         }
         if (json) {
-            results.push_back(json_object(path, *ov));
+            results.push_back(json_object(path, *ov, tfs));
         } else {
             // Blocks go out as they are made, so a slow file does not hold back the others.
-            out(cat(first_block ? "" : "\n", text_block(path, *ov)));
+            out(cat(first_block ? "" : "\n", text_block(path, *ov, tfs)));
             first_block = false;
         }
     }
@@ -233,7 +403,7 @@ int run(const Command& cmd, const Args& args) {
 const Command& info_command() {
     static const Command c{
         .name = "info",
-        .synopsis = "FILE... [--json] [--format F] [--max-memory SIZE]",
+        .synopsis = "FILE... [--json] [--tf] [--format F] [--max-memory SIZE]",
         .summary = "print what the header of each FILE says (reads no voxel data)",
         .description =
             "For each FILE: format, dims, frames, channels, sample type, spacing, position,\n"
@@ -247,6 +417,8 @@ const Command& info_command() {
             {
                 {"--json", "", "one JSON object per FILE (an array when several),\n"
                                "schema \"volio-info/1\" (spec/cli-json.md)"},
+                {"--tf", "", "list every transfer function in full: colour pins,\n"
+                             "widgets and their parameters, lookup tables"},
                 {"--format", "F", "read with format F instead of detecting it\n"
                                   "(`volio formats` lists the names)"},
                 {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"

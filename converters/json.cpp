@@ -13,6 +13,14 @@ std::string shortest(double x) {
     return std::string(buf, r.ptr);
 }
 
+std::string shortest(float x) {
+    if (std::isnan(x)) return "nan";
+    if (std::isinf(x)) return x < 0 ? "-inf" : "inf";
+    char buf[64];
+    auto r = std::to_chars(buf, buf + sizeof buf, x);
+    return std::string(buf, r.ptr);
+}
+
 std::size_t utf8_length(std::string_view s, std::size_t i) {
     auto at = [&](std::size_t k) -> unsigned {
         return i + k < s.size() ? static_cast<unsigned char>(s[i + k]) : 0x100u;
@@ -107,6 +115,7 @@ void Json::write(std::string& out, int indent, int depth, bool one_line) const {
         case Kind::integer: out += std::to_string(i_); return;
         case Kind::unsigned_integer: out += std::to_string(u_); return;
         case Kind::number: out += std::isfinite(d_) ? shortest(d_) : "null"; return;
+        case Kind::single: out += std::isfinite(f_) ? shortest(f_) : "null"; return;
         case Kind::string: out += json_quote(s_); return;
         case Kind::array:
         case Kind::object: break;

@@ -15,6 +15,9 @@ namespace volio::cli {
 // Shortest text that reads back as exactly `x` (std::to_chars); "nan", "inf"
 // and "-inf" for the non-finite values (text output; JSON writes null).
 std::string shortest(double x);
+// The same for a float32 value: the shortest text that reads back as exactly
+// `x` when read as a float32 ("0.1" for 0.1f, not 0.10000000149011612).
+std::string shortest(float x);
 
 // `s` as a JSON string literal, quotes included. Control characters, '"',
 // '\\', DEL and U+2028/U+2029 are escaped; bytes that are not part of valid
@@ -42,7 +45,9 @@ public:
         }
     }
     Json(double d) : kind_(Kind::number), d_(d) {}
-    Json(float f) : Json(static_cast<double>(f)) {}
+    // Written as the shortest text that reads back as the same float32
+    // (transfer-function parameters are float32).
+    Json(float f) : kind_(Kind::single), f_(f) {}
     Json(std::string s) : kind_(Kind::string), s_(std::move(s)) {}
     Json(std::string_view s) : Json(std::string(s)) {}
     Json(const char* s) : Json(std::string(s)) {}
@@ -70,7 +75,7 @@ public:
     std::string dump(int indent = 2) const;
 
 private:
-    enum class Kind { null, boolean, integer, unsigned_integer, number, string, array, object };
+    enum class Kind { null, boolean, integer, unsigned_integer, number, single, string, array, object };
     bool is_container() const { return kind_ == Kind::array || kind_ == Kind::object; }
     bool is_flat() const;
     void write(std::string& out, int indent, int depth, bool one_line) const;
@@ -80,6 +85,7 @@ private:
     std::int64_t i_ = 0;
     std::uint64_t u_ = 0;
     double d_ = 0.0;
+    float f_ = 0.0f;
     std::string s_;
     std::vector<std::string> keys_;  // objects: keys_[i] names items_[i]
     std::vector<Json> items_;

@@ -4,11 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -66,8 +66,6 @@ std::vector<ManifestRow> parse_manifest(const fs::path& path, std::string& probl
     std::vector<ManifestRow> rows;
     std::map<std::string, std::size_t> col;
     std::string line;
-    const std::regex vox_re(R"(^(\d+) x (\d+) x (\d+)$)");
-    const std::regex sha_re(R"(^([0-9a-f]{64})\b)");
     while (std::getline(in, line)) {
         if (line.rfind("| ", 0) != 0) continue;
         auto cells = split_row(line);
@@ -83,13 +81,18 @@ std::vector<ManifestRow> parse_manifest(const fs::path& path, std::string& probl
         if (cells.size() < col.size()) continue;
         ManifestRow r;
         r.file = cells[col["file"]];
-        std::smatch m;
         const std::string vox = cells[col["vox"]];
         const std::string sha = cells[col["decoded SHA-256"]];
-        if (!std::regex_match(vox, m, vox_re)) continue;  // "*not written*", empty
-        r.dims = {std::stoull(m[1]), std::stoull(m[2]), std::stoull(m[3])};
-        if (!std::regex_search(sha, m, sha_re)) continue;  // "load failed" ...
-        r.decoded_sha256 = m[1];
+        unsigned long long w = 0, h = 0, d = 0;
+        int used = 0;
+        if (std::sscanf(vox.c_str(), "%llu x %llu x %llu%n", &w, &h, &d, &used) != 3 ||
+            static_cast<std::size_t>(used) != vox.size())
+            continue;  // "*not written*", empty
+        r.dims = {w, h, d};
+        if (sha.size() < 64 || sha.find_first_not_of("0123456789abcdef") < 64 ||
+            (sha.size() > 64 && sha[64] != ' '))
+            continue;  // "load failed" ...
+        r.decoded_sha256 = sha.substr(0, 64);
         r.bytes = std::stoull(cells[col["bytes"]]);
         r.frames = std::stoull(cells[col["frames"]]);
         r.bpc = std::stoull(cells[col["bpc"]]);

@@ -25,6 +25,9 @@ target_compile_options(volio_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Werror)
 
 if(VOLIO_SANITIZE)
+  # ASan instrumentation makes GCC's flow analysis report false "maybe
+  # uninitialized" inside the standard library; keep them as warnings there.
+  target_compile_options(volio_warnings INTERFACE -Wno-error=maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -164,4 +164,19 @@ BENCHMARK(BM_XvfReadFile)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// `xvf_bench --write-rvf PATH` writes the CT-like volume as RVF and exits:
+// the input of bench/cli_bench.sh, which times the `volio` CLI on it.
+int main(int argc, char** argv) {
+    if (argc == 3 && std::string_view(argv[1]) == "--write-rvf") {
+        auto st = volio::write(ct_volume(), argv[2]);
+        if (!st) {
+            std::fprintf(stderr, "%s\n", st.error().to_string().c_str());
+            return 1;
+        }
+        return 0;
+    }
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

@@ -103,6 +103,8 @@ struct Spec {
 };
 
 // One time step's voxels. Not zero-initialised: readers fill every byte.
+// Large buffers are mapped in 2 MiB huge pages where the kernel allows it:
+// first-touch page faults, not copying, dominate loading on many machines.
 class FrameBuffer {
 public:
     FrameBuffer() = default;
@@ -114,7 +116,11 @@ public:
     std::span<const std::byte> bytes() const { return {data_.get(), size_}; }
 
 private:
-    std::unique_ptr<std::byte[]> data_;
+    struct Release {
+        std::size_t mapped;  // bytes mapped with mmap; 0: allocated with new[]
+        void operator()(std::byte* p) const;
+    };
+    std::unique_ptr<std::byte, Release> data_;
     std::size_t size_ = 0;
 };
 

@@ -1,3 +1,8 @@
+#include <sys/mman.h>
+
+#include <cstdint>
+#include <new>
+
 #include "volio/volume.h"
 
 namespace volio {
@@ -21,10 +26,38 @@ void Spec::reset_ranges() {
     }
 }
 
-// new T[] without "()" leaves the bytes uninitialised: the reader's first
-// write is the first touch of each page, which matters on big volumes.
-FrameBuffer::FrameBuffer(std::size_t bytes)
-    : data_(bytes ? new std::byte[bytes] : nullptr), size_(bytes) {}
+namespace {
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kMapAbove = std::size_t{4} << 20;
+}  // namespace
+
+void FrameBuffer::Release::operator()(std::byte* p) const {
+    if (mapped) ::munmap(p, mapped);
+    else delete[] p;
+}
+
+// Uninitialised on purpose: the reader's first write is the first touch of
+// each page. Big buffers: an anonymous mapping aligned to 2 MiB and marked for
+// transparent huge pages, so one fault maps 2 MiB instead of 4 KiB.
+FrameBuffer::FrameBuffer(std::size_t bytes) : size_(bytes) {
+    if (bytes == 0) return;
+    if (bytes >= kMapAbove) {
+        std::size_t len = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+        void* raw = ::mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE,
+                           MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (raw == MAP_FAILED) throw std::bad_alloc();
+        auto base = reinterpret_cast<std::uintptr_t>(raw);
+        std::uintptr_t aligned = (base + kHugePage - 1) / kHugePage * kHugePage;
+        // Give back the slack before and after the aligned block.
+        if (aligned > base) ::munmap(raw, aligned - base);
+        std::size_t tail = (base + len + kHugePage) - (aligned + len);
+        if (tail) ::munmap(reinterpret_cast<void*>(aligned + len), tail);
+        ::madvise(reinterpret_cast<void*>(aligned), len, MADV_HUGEPAGE);
+        data_ = std::unique_ptr<std::byte, Release>(reinterpret_cast<std::byte*>(aligned), Release{len});
+        return;
+    }
+    data_ = std::unique_ptr<std::byte, Release>(new std::byte[bytes], Release{0});
+}
 
 Volume Volume::allocate(Spec spec) {
     Volume v;

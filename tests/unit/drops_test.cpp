@@ -61,3 +61,19 @@ TEST(Drops, UnkeptHonoursEachFlag) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Drops, XvfFlavours) {
+    using namespace volio;
+    Spec s = rich();
+    s.orientation = {0, 1, 0, 1, 0, 0, 0, 0, 1};
+    auto binary = find_format("xvf")->make_writer();
+    EXPECT_TRUE(binary->drops(s).empty());
+    auto text = find_format("xvf")->make_writer();
+    ASSERT_TRUE(text->configure({{"flavor", "virvo"}}).ok());
+    EXPECT_EQ(text->drops(s),
+              (std::vector<std::string>{"orientation", "rescale slope/intercept", "metadata (1 entries)"}));
+}
+
+}  // namespace

@@ -113,6 +113,19 @@ public:
         return Status::success();
     }
 
+    // Virvo's keywords have no orientation, rescale, window or metadata, one
+    // MINMAX/RANGE for all channels, and no names for TF widgets.
+    std::vector<std::string> drops(const Spec& s) const override {
+        auto out = unkept(s, keeps_spacing | keeps_position | keeps_frame_duration | keeps_ranges |
+                                 keeps_channel_names | keeps_transfer_functions | keeps_icon);
+        for (const auto& c : s.channels)
+            if (c.range != s.channels[0].range || c.mapped != s.channels[0].mapped) {
+                out.push_back("per-channel ranges (text XVF keeps channel 0's for all)");
+                break;
+            }
+        return out;
+    }
+
     Status accepts(const Spec& s) const override {
         auto no = [](std::string msg) {
             return Status(make_error(Errc::unsupported, "", std::nullopt, std::move(msg)));

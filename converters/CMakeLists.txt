@@ -4,3 +4,8 @@ set_target_properties(volio-cli PROPERTIES OUTPUT_NAME volio)
 target_link_libraries(volio-cli PRIVATE volio volio_warnings)
 install(TARGETS volio-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_compile_definitions(volio-cli PRIVATE VOLIO_VERSION="${PROJECT_VERSION}")
+# Start-up time is most of `volio info`: linking the C++ runtime statically
+# saves the dynamic loader about a millisecond per run (bench/RESULTS.md).
+if(NOT VOLIO_SANITIZE)
+  target_link_options(volio-cli PRIVATE -static-libstdc++ -static-libgcc)
+endif()

@@ -95,3 +95,55 @@ TEST(Rle, DecodeRejectsRepeatWithoutSymbol) {
 }
 
 }  // namespace
+
+namespace {
+
+// The word-at-a-time 8-bit encoder gives the same bytes as the generic one
+// (symbol size 1 through the generic path is reached with a 1-byte symbol
+// disguised as no fast path: compare against a reference written here).
+std::vector<std::byte> reference_encode(const std::vector<std::byte>& p) {
+    std::vector<std::byte> out;
+    std::size_t i = 0, n = p.size();
+    while (i < n) {
+        std::size_t run = 1;
+        while (i + run < n && run < 129 && p[i + run] == p[i]) ++run;
+        if (run >= 2) {
+            out.push_back(std::byte(126 + run));
+            out.push_back(p[i]);
+            i += run;
+            continue;
+        }
+        std::size_t len = 1;
+        while (i + len < n && len < 128 && !(i + len + 1 < n && p[i + len] == p[i + len + 1])) ++len;
+        out.push_back(std::byte(len - 1));
+        out.insert(out.end(), p.begin() + static_cast<long>(i), p.begin() + static_cast<long>(i + len));
+        i += len;
+    }
+    return out;
+}
+
+TEST(Rle, FastByteEncoderMatchesTheReference) {
+    std::uint32_t state = 12345;
+    auto rnd = [&] { return state = state * 1664525u + 1013904223u; };
+    for (int trial = 0; trial < 400; ++trial) {
+        std::size_t n = rnd() % 700;
+        std::vector<std::byte> in;
+        while (in.size() < n) {
+            // Mix runs of every length (1..300) and literal stretches.
+            std::size_t len = 1 + rnd() % (trial % 3 == 0 ? 300 : 12);
+            auto v = std::byte(rnd() % (trial % 2 ? 3 : 256));
+            bool literal = rnd() % 2;
+            for (std::size_t k = 0; k < len && in.size() < n; ++k)
+                in.push_back(literal ? std::byte(rnd() % 256) : v);
+        }
+        auto fast = volio::rle::encode(in, 1, in.size() * 2 + 16);
+        ASSERT_TRUE(fast.has_value());
+        ASSERT_EQ(*fast, reference_encode(in)) << "trial " << trial << " n " << n;
+        std::vector<std::byte> back(in.size());
+        std::size_t bad = 0;
+        ASSERT_FALSE(volio::rle::decode(*fast, 1, back, bad).has_value());
+        ASSERT_EQ(back, in);
+    }
+}
+
+}  // namespace

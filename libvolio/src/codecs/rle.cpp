@@ -1,5 +1,8 @@
 #include "codecs/rle.h"
 
+#include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cstring>
 
 namespace volio::rle {
@@ -48,6 +51,76 @@ std::optional<std::vector<std::byte>> encode_impl(std::span<const std::byte> in,
         if (out.size() + 1 + len * s > max_out) return std::nullopt;
         out.push_back(std::byte(len - 1));
         out.insert(out.end(), p + i * s, p + (i + len) * s);
+        i += len;
+    }
+    return out;
+}
+
+// Symbol size 1 (8-bit volumes, the common case), eight bytes at a time.
+// Produces exactly the bytes of encode_impl<1>: the same runs, the same splits.
+std::uint64_t load64(const std::byte* p) {
+    std::uint64_t v;
+    std::memcpy(&v, p, 8);
+    return v;
+}
+
+// Index of the first zero byte of x (x has one): little-endian byte order.
+unsigned first_zero_byte(std::uint64_t x) {
+    constexpr std::uint64_t lo = 0x0101010101010101ull, hi = 0x8080808080808080ull;
+    std::uint64_t m = (x - lo) & ~x & hi;  // lowest flagged byte is exact
+    return static_cast<unsigned>(__builtin_ctzll(m)) / 8;
+}
+
+std::optional<std::vector<std::byte>> encode_bytes(std::span<const std::byte> in, std::size_t max_out) {
+    static_assert(std::endian::native == std::endian::little, "word-at-a-time scan assumes little-endian");
+    const std::byte* p = in.data();
+    const std::size_t n = in.size();
+    std::vector<std::byte> out;
+    out.reserve(std::min(max_out, n / 4 + 16));
+    std::size_t i = 0;
+    while (i < n) {
+        // Length of the run of p[i], up to kMaxRepeat.
+        std::size_t run = 1;
+        const std::uint64_t b = std::to_integer<std::uint64_t>(p[i]) * 0x0101010101010101ull;
+        while (run < kMaxRepeat && i + run + 8 <= n) {
+            std::uint64_t d = load64(p + i + run) ^ b;
+            if (d) {
+                run += static_cast<std::size_t>(__builtin_ctzll(d)) / 8;
+                goto counted;
+            }
+            run += 8;
+        }
+        while (i + run < n && run < kMaxRepeat && p[i + run] == p[i]) ++run;
+    counted:
+        if (run > kMaxRepeat) run = kMaxRepeat;
+        if (run >= 2) {
+            if (out.size() + 2 > max_out) return std::nullopt;
+            out.push_back(std::byte(126 + run));
+            out.push_back(p[i]);
+            i += run;
+            continue;
+        }
+        // Literal run: up to the first k > i with p[k] == p[k+1], at most kMaxLiteral.
+        std::size_t k = i + 1;
+        const std::size_t stop = std::min(n, i + kMaxLiteral);
+        while (k < stop) {
+            if (k + 9 <= n) {
+                std::uint64_t x = load64(p + k) ^ load64(p + k + 1);
+                constexpr std::uint64_t lo = 0x0101010101010101ull, hi = 0x8080808080808080ull;
+                if (((x - lo) & ~x & hi) == 0) {
+                    k += 8;
+                    continue;
+                }
+                k += first_zero_byte(x);
+                break;
+            }
+            if (k + 1 < n && p[k] == p[k + 1]) break;
+            ++k;
+        }
+        std::size_t len = std::min(k, stop) - i;
+        if (out.size() + 1 + len > max_out) return std::nullopt;
+        out.push_back(std::byte(len - 1));
+        out.insert(out.end(), p + i, p + i + len);
         i += len;
     }
     return out;
@@ -109,7 +182,7 @@ std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std:
                                              std::size_t max_out) {
     if (symbol_size == 0 || in.size() % symbol_size != 0) return std::nullopt;
     switch (symbol_size) {
-        case 1: return encode_impl(in, Sym<1>{1}, max_out);
+        case 1: return encode_bytes(in, max_out);
         case 2: return encode_impl(in, Sym<2>{2}, max_out);
         case 4: return encode_impl(in, Sym<4>{4}, max_out);
         default: return encode_impl(in, Sym<0>{symbol_size}, max_out);

@@ -24,28 +24,7 @@ using volio::test::corpus_dir;
 using volio::test::read_file_bytes;
 using volio::test::volume_sha256;
 
-std::string trim(const std::string& s) {
-    auto b = s.find_first_not_of(" \t\r");
-    if (b == std::string::npos) return "";
-    auto e = s.find_last_not_of(" \t\r");
-    return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_row(const std::string& line) {
-    // "| a | b | c |" -> {"a", "b", "c"}
-    std::vector<std::string> cells;
-    std::string cur;
-    for (std::size_t i = 1; i < line.size(); ++i) {
-        if (line[i] == '|') {
-            cells.push_back(trim(cur));
-            cur.clear();
-        } else {
-            cur += line[i];
-        }
-    }
-    return cells;
-}
-
+// The rows of MANIFEST.md whose file was written and has a decoded checksum.
 struct ManifestRow {
     std::string file;
     std::uint64_t bytes = 0;
@@ -56,50 +35,27 @@ struct ManifestRow {
     std::string decoded_sha256;
 };
 
-// The rows of MANIFEST.md whose file was written and has a decoded checksum.
 std::vector<ManifestRow> parse_manifest(const fs::path& path, std::string& problem) {
-    std::ifstream in(path);
-    if (!in) {
-        problem = "cannot read " + path.string();
-        return {};
-    }
     std::vector<ManifestRow> rows;
-    std::map<std::string, std::size_t> col;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.rfind("| ", 0) != 0) continue;
-        auto cells = split_row(line);
-        if (col.empty()) {
-            for (std::size_t i = 0; i < cells.size(); ++i) col[cells[i]] = i;
-            for (const char* need : {"file", "bytes", "vox", "frames", "bpc", "ch", "decoded SHA-256"})
-                if (!col.count(need)) {
-                    problem = std::string("MANIFEST header has no column '") + need + "'";
-                    return {};
-                }
-            continue;
-        }
-        if (cells.size() < col.size()) continue;
+    for (auto& cells : volio::test::read_manifest_table(
+             path, {"file", "bytes", "vox", "frames", "bpc", "ch", "decoded SHA-256"}, problem)) {
         ManifestRow r;
-        r.file = cells[col["file"]];
-        const std::string vox = cells[col["vox"]];
-        const std::string sha = cells[col["decoded SHA-256"]];
+        r.file = cells["file"];
+        const std::string& vox = cells["vox"];
         unsigned long long w = 0, h = 0, d = 0;
         int used = 0;
         if (std::sscanf(vox.c_str(), "%llu x %llu x %llu%n", &w, &h, &d, &used) != 3 ||
             static_cast<std::size_t>(used) != vox.size())
             continue;  // "*not written*", empty
         r.dims = {w, h, d};
-        if (sha.size() < 64 || sha.find_first_not_of("0123456789abcdef") < 64 ||
-            (sha.size() > 64 && sha[64] != ' '))
-            continue;  // "load failed" ...
-        r.decoded_sha256 = sha.substr(0, 64);
-        r.bytes = std::stoull(cells[col["bytes"]]);
-        r.frames = std::stoull(cells[col["frames"]]);
-        r.bpc = std::stoull(cells[col["bpc"]]);
-        r.channels = std::stoull(cells[col["ch"]]);
+        r.decoded_sha256 = volio::test::manifest_sha(cells["decoded SHA-256"]);
+        if (r.decoded_sha256.empty()) continue;  // "load failed" ...
+        r.bytes = std::stoull(cells["bytes"]);
+        r.frames = std::stoull(cells["frames"]);
+        r.bpc = std::stoull(cells["bpc"]);
+        r.channels = std::stoull(cells["ch"]);
         rows.push_back(r);
     }
-    if (col.empty()) problem = "no table in " + path.string();
     return rows;
 }
 

@@ -29,55 +29,13 @@ using volio::test::read_file_bytes;
 using volio::test::sha256_hex;
 using volio::test::volume_sha256;
 
-std::string trim(const std::string& s) {
-    auto b = s.find_first_not_of(" \t\r");
-    if (b == std::string::npos) return "";
-    auto e = s.find_last_not_of(" \t\r");
-    return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_row(const std::string& line) {
-    std::vector<std::string> cells;
-    std::string cur;
-    for (std::size_t i = 1; i < line.size(); ++i) {
-        if (line[i] == '|') {
-            cells.push_back(trim(cur));
-            cur.clear();
-        } else {
-            cur += line[i];
-        }
-    }
-    return cells;
-}
-
 // Every row of MANIFEST.md, as column name -> cell.
-std::vector<std::map<std::string, std::string>> manifest(std::string& problem) {
-    const fs::path path = corpus_dir() / "virvo" / "MANIFEST.md";
-    std::ifstream in(path);
-    if (!in) {
-        problem = "cannot read " + path.string();
-        return {};
-    }
-    std::vector<std::string> cols;
-    std::vector<std::map<std::string, std::string>> rows;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.rfind("| ", 0) != 0) continue;
-        auto cells = split_row(line);
-        if (cols.empty()) {
-            cols = cells;
-            continue;
-        }
-        if (cells.size() < cols.size()) continue;
-        std::map<std::string, std::string> r;
-        for (std::size_t i = 0; i < cols.size(); ++i) r[cols[i]] = cells[i];
-        rows.push_back(std::move(r));
-    }
-    for (const char* need : {"file", "vox", "frames", "bpc", "ch", "dist", "pos", "dt", "mapped",
-                             "stored range", "icon", "TFs (widgets)", "decoded SHA-256", "file SHA-256"})
-        if (std::find(cols.begin(), cols.end(), need) == cols.end())
-            problem = std::string("MANIFEST has no column '") + need + "'";
-    return rows;
+std::vector<volio::test::ManifestRow> manifest(std::string& problem) {
+    return volio::test::read_manifest_table(
+        corpus_dir() / "virvo" / "MANIFEST.md",
+        {"file", "vox", "frames", "bpc", "ch", "dist", "pos", "dt", "mapped", "stored range", "icon",
+         "TFs (widgets)", "decoded SHA-256", "file SHA-256"},
+        problem);
 }
 
 bool is_text_xvf(const fs::path& p) {
@@ -88,14 +46,7 @@ bool is_text_xvf(const fs::path& p) {
     return in.gcount() == 3 && std::memcmp(m, "XVF", 3) == 0;
 }
 
-// The 64 hex digits a checksum cell starts with ("<sha> dump=yes"), or "".
-std::string sha_cell(const std::string& cell) {
-    if (cell.size() < 64) return "";
-    for (std::size_t i = 0; i < 64; ++i)
-        if (!std::isdigit(static_cast<unsigned char>(cell[i])) && !(cell[i] >= 'a' && cell[i] <= 'f')) return "";
-    if (cell.size() > 64 && cell[64] != ' ') return "";
-    return cell.substr(0, 64);
-}
+std::string sha_cell(const std::string& cell) { return volio::test::manifest_sha(cell); }
 
 // vconv -info prints values with 3 significant digits.
 std::string g3(double v) {

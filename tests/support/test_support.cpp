@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -29,10 +31,69 @@ fs::path corpus_dir() {
 
 fs::path samples_dir() { return fs::path(VOLIO_SAMPLES_DIR); }
 
-std::string sha256_hex(const void* data, std::size_t n) {
-    unsigned char md[EVP_MAX_MD_SIZE];
-    unsigned int len = 0;
-    EVP_Digest(data, n, md, &len, EVP_sha256(), nullptr);
+namespace {
+std::string trim(const std::string& s) {
+    auto b = s.find_first_not_of(" \t\r");
+    if (b == std::string::npos) return "";
+    auto e = s.find_last_not_of(" \t\r");
+    return s.substr(b, e - b + 1);
+}
+
+// "| a | b | c |" -> {"a", "b", "c"}
+std::vector<std::string> split_row(const std::string& line) {
+    std::vector<std::string> cells;
+    std::string cur;
+    for (std::size_t i = 1; i < line.size(); ++i) {
+        if (line[i] == '|') {
+            cells.push_back(trim(cur));
+            cur.clear();
+        } else {
+            cur += line[i];
+        }
+    }
+    return cells;
+}
+}  // namespace
+
+std::vector<ManifestRow> read_manifest_table(const fs::path& path,
+                                             const std::vector<std::string>& required,
+                                             std::string& problem) {
+    std::ifstream in(path);
+    if (!in) {
+        problem = "cannot read " + path.string();
+        return {};
+    }
+    std::vector<std::string> cols;
+    std::vector<ManifestRow> rows;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.rfind("| ", 0) != 0) continue;
+        auto cells = split_row(line);
+        if (cols.empty()) {
+            cols = cells;
+            continue;
+        }
+        if (cells.size() < cols.size()) continue;  // the |---| line has as many; short rows are prose
+        ManifestRow r;
+        for (std::size_t i = 0; i < cols.size(); ++i) r[cols[i]] = cells[i];
+        rows.push_back(std::move(r));
+    }
+    if (cols.empty()) problem = "no table in " + path.string();
+    for (const auto& need : required)
+        if (std::find(cols.begin(), cols.end(), need) == cols.end())
+            problem = "MANIFEST has no column '" + need + "'";
+    return rows;
+}
+
+std::string manifest_sha(const std::string& cell) {
+    if (cell.size() < 64 || (cell.size() > 64 && cell[64] != ' ')) return "";
+    for (std::size_t i = 0; i < 64; ++i)
+        if (!std::isdigit(static_cast<unsigned char>(cell[i])) && !(cell[i] >= 'a' && cell[i] <= 'f')) return "";
+    return cell.substr(0, 64);
+}
+
+namespace {
+std::string to_hex(const unsigned char* md, unsigned len) {
     static const char* hex = "0123456789abcdef";
     std::string s;
     for (unsigned i = 0; i < len; ++i) {
@@ -40,6 +101,14 @@ std::string sha256_hex(const void* data, std::size_t n) {
         s += hex[md[i] & 15];
     }
     return s;
+}
+}  // namespace
+
+std::string sha256_hex(const void* data, std::size_t n) {
+    unsigned char md[EVP_MAX_MD_SIZE];
+    unsigned int len = 0;
+    EVP_Digest(data, n, md, &len, EVP_sha256(), nullptr);
+    return to_hex(md, len);
 }
 
 std::string volume_sha256(const Volume& v) {
@@ -50,13 +119,7 @@ std::string volume_sha256(const Volume& v) {
     unsigned int len = 0;
     EVP_DigestFinal_ex(ctx, md, &len);
     EVP_MD_CTX_free(ctx);
-    static const char* hex = "0123456789abcdef";
-    std::string s;
-    for (unsigned i = 0; i < len; ++i) {
-        s += hex[md[i] >> 4];
-        s += hex[md[i] & 15];
-    }
-    return s;
+    return to_hex(md, len);
 }
 
 std::vector<std::byte> read_file_bytes(const fs::path& p) {

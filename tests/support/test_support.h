@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,15 @@ std::filesystem::path corpus_dir();
     } while (0)
 
 std::filesystem::path samples_dir();
+
+// The table of a corpus MANIFEST.md: one map (column name -> cell, trimmed)
+// per row. Sets `problem` when the file is unreadable or lacks a `required` column.
+using ManifestRow = std::map<std::string, std::string>;
+std::vector<ManifestRow> read_manifest_table(const std::filesystem::path& path,
+                                             const std::vector<std::string>& required,
+                                             std::string& problem);
+// The 64 hex digits a checksum cell starts with ("<sha> dump=yes"), or "".
+std::string manifest_sha(const std::string& cell);
 
 // Lower-case hex SHA-256.
 std::string sha256_hex(const void* data, std::size_t n);

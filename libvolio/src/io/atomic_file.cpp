@@ -72,16 +72,21 @@ Result<std::unique_ptr<AtomicFile>> AtomicFile::create(const std::string& path, 
         new AtomicFile(path, std::string(name.data()), fd, no_clobber));
 }
 
-Status AtomicFile::flush() {
+Status AtomicFile::write_all(const std::byte* p, std::size_t n) {
     std::size_t done = 0;
-    while (done < buf_.size()) {
-        ssize_t n = ::write(fd_, buf_.data() + done, buf_.size() - done);
-        if (n < 0) {
+    while (done < n) {
+        ssize_t w = ::write(fd_, p + done, n - done);
+        if (w < 0) {
             if (errno == EINTR) continue;
             return fail("write failed", errno);
         }
-        done += static_cast<std::size_t>(n);
+        done += static_cast<std::size_t>(w);
     }
+    return Status::success();
+}
+
+Status AtomicFile::flush() {
+    VOLIO_TRY(write_all(buf_.data(), buf_.size()));
     buf_.clear();
     return Status::success();
 }
@@ -100,16 +105,7 @@ Status AtomicFile::write(std::span<const std::byte> bytes) {
         return Status::success();
     }
     // Large blocks (whole frames) go straight to the file.
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-        ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            return fail("write failed", errno);
-        }
-        done += static_cast<std::size_t>(n);
-    }
-    return Status::success();
+    return write_all(bytes.data(), bytes.size());
 }
 
 Status AtomicFile::commit() {

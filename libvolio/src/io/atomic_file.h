@@ -30,6 +30,7 @@ public:
 private:
     AtomicFile(std::string path, std::string temp, int fd, bool no_clobber);
     Status flush();
+    Status write_all(const std::byte* p, std::size_t n);
     Error fail(const std::string& what, int err) const;
 
     std::string path_, temp_;

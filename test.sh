@@ -17,8 +17,9 @@ if [ -f tests/fuzz/CMakeLists.txt ]; then
   echo "== libFuzzer corpus replay"
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DVOLIO_BUILD_FUZZ=ON -DVOLIO_BUILD_TESTS=OFF -DVOLIO_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-fuzz -j "$JOBS" --target fuzz_readers
+  cmake --build build-fuzz -j "$JOBS" --target fuzz_readers fuzz_codecs
   build-fuzz/tests/fuzz/fuzz_readers -runs=0 tests/fuzz/corpus samples
+  build-fuzz/tests/fuzz/fuzz_codecs -runs=0 tests/fuzz/corpus_codecs
 fi
 
 echo "== ASan+UBSan build and tests"

@@ -21,7 +21,12 @@ target_include_directories(volio_fuzz_lib
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB PRIVATE volio_warnings)
 
-add_executable(fuzz_readers fuzz_readers.cpp)
-target_compile_options(fuzz_readers PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
-target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(fuzz_readers PRIVATE volio_fuzz_lib volio_warnings)
+# fuzz_readers: every reader through the registry; fuzz_codecs: RLE, zlib and
+# the transfer-function text parsers.
+foreach(target fuzz_readers fuzz_codecs)
+  add_executable(${target} ${target}.cpp)
+  target_compile_options(${target} PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
+  target_link_libraries(${target} PRIVATE volio_fuzz_lib volio_warnings)
+endforeach()

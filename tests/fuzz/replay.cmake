@@ -8,6 +8,14 @@ target_link_libraries(fuzz_replay PRIVATE volio volio_warnings)
 add_test(NAME fuzz_replay_corpus
          COMMAND fuzz_replay ${CMAKE_CURRENT_LIST_DIR}/corpus ${PROJECT_SOURCE_DIR}/samples)
 set_tests_properties(fuzz_replay_corpus PROPERTIES TIMEOUT 300)
+
+add_executable(fuzz_codecs_replay
+  ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/fuzz_codecs.cpp)
+target_link_libraries(fuzz_codecs_replay PRIVATE volio_internal volio_warnings)
+add_test(NAME fuzz_codecs_replay_corpus
+         COMMAND fuzz_codecs_replay ${CMAKE_CURRENT_LIST_DIR}/corpus_codecs)
+set_tests_properties(fuzz_codecs_replay_corpus PROPERTIES TIMEOUT 300)
 # The shared Virvo corpus too, when it is there (valid files of every format).
 if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}")
   add_test(NAME fuzz_replay_shared_corpus COMMAND fuzz_replay ${VOLIO_CORPUS_DIR})

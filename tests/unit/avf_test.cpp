@@ -403,7 +403,8 @@ TEST(Avf, SliceRangesDecodeOnlyThoseSlices) {
     for (auto [f, z0, z1] : {std::array<std::uint64_t, 3>{2, 1, 4}, {0, 0, 1}, {1, 4, 5}, {2, 0, 5}, {1, 2, 2}}) {
         std::vector<std::byte> buf((z1 - z0) * slice);
         ASSERT_TRUE(r->read_slices(f, z0, z1, buf).ok()) << f << " " << z0 << " " << z1;
-        EXPECT_EQ(std::memcmp(buf.data(), v.frames[f].data() + z0 * slice, buf.size()), 0)
+        // (an empty range leaves buf.data() null, which memcmp must not see)
+        EXPECT_TRUE(std::equal(buf.begin(), buf.end(), v.frames[f].data() + z0 * slice))
             << f << " " << z0 << " " << z1;
     }
     // Slices after z1 are not looked at.

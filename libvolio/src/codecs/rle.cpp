@@ -24,22 +24,32 @@ struct Sym {
     }
 };
 
+// Output cursor with a hard end: every token is checked to fit before it is written.
+struct Out {
+    std::byte* p;
+    std::size_t n = 0, cap;
+    bool room(std::size_t k) const { return k <= cap - n; }
+    void put(std::byte b) { p[n++] = b; }
+    void put(const std::byte* src, std::size_t k) {
+        std::memcpy(p + n, src, k);
+        n += k;
+    }
+};
+
 template <std::size_t S>
-std::optional<std::vector<std::byte>> encode_impl(std::span<const std::byte> in, Sym<S> sym,
-                                                  std::size_t max_out) {
+std::optional<std::size_t> encode_impl(std::span<const std::byte> in, Sym<S> sym, std::span<std::byte> dst) {
     const std::size_t s = sym.size();
     const std::size_t n = in.size() / s;
     const std::byte* p = in.data();
-    std::vector<std::byte> out;
-    out.reserve(std::min(max_out, in.size() / 4 + 16));
+    Out out{dst.data(), 0, dst.size()};
     std::size_t i = 0;
     while (i < n) {
         std::size_t run = 1;
         while (i + run < n && run < kMaxRepeat && sym.equal(p + (i + run) * s, p + i * s)) ++run;
         if (run >= 2) {
-            if (out.size() + 1 + s > max_out) return std::nullopt;
-            out.push_back(std::byte(126 + run));
-            out.insert(out.end(), p + i * s, p + (i + 1) * s);
+            if (!out.room(1 + s)) return std::nullopt;
+            out.put(std::byte(126 + run));
+            out.put(p + i * s, s);
             i += run;
             continue;
         }
@@ -48,12 +58,12 @@ std::optional<std::vector<std::byte>> encode_impl(std::span<const std::byte> in,
         while (i + len < n && len < kMaxLiteral &&
                !(i + len + 1 < n && sym.equal(p + (i + len) * s, p + (i + len + 1) * s)))
             ++len;
-        if (out.size() + 1 + len * s > max_out) return std::nullopt;
-        out.push_back(std::byte(len - 1));
-        out.insert(out.end(), p + i * s, p + (i + len) * s);
+        if (!out.room(1 + len * s)) return std::nullopt;
+        out.put(std::byte(len - 1));
+        out.put(p + i * s, len * s);
         i += len;
     }
-    return out;
+    return out.n;
 }
 
 // Symbol size 1 (8-bit volumes, the common case), eight bytes at a time.
@@ -71,12 +81,11 @@ unsigned first_zero_byte(std::uint64_t x) {
     return static_cast<unsigned>(__builtin_ctzll(m)) / 8;
 }
 
-std::optional<std::vector<std::byte>> encode_bytes(std::span<const std::byte> in, std::size_t max_out) {
+std::optional<std::size_t> encode_bytes(std::span<const std::byte> in, std::span<std::byte> dst) {
     static_assert(std::endian::native == std::endian::little, "word-at-a-time scan assumes little-endian");
     const std::byte* p = in.data();
     const std::size_t n = in.size();
-    std::vector<std::byte> out;
-    out.reserve(std::min(max_out, n / 4 + 16));
+    Out out{dst.data(), 0, dst.size()};
     std::size_t i = 0;
     while (i < n) {
         // Length of the run of p[i], up to kMaxRepeat.
@@ -94,9 +103,9 @@ std::optional<std::vector<std::byte>> encode_bytes(std::span<const std::byte> in
     counted:
         if (run > kMaxRepeat) run = kMaxRepeat;
         if (run >= 2) {
-            if (out.size() + 2 > max_out) return std::nullopt;
-            out.push_back(std::byte(126 + run));
-            out.push_back(p[i]);
+            if (!out.room(2)) return std::nullopt;
+            out.put(std::byte(126 + run));
+            out.put(p[i]);
             i += run;
             continue;
         }
@@ -118,12 +127,12 @@ std::optional<std::vector<std::byte>> encode_bytes(std::span<const std::byte> in
             ++k;
         }
         std::size_t len = std::min(k, stop) - i;
-        if (out.size() + 1 + len > max_out) return std::nullopt;
-        out.push_back(std::byte(len - 1));
-        out.insert(out.end(), p + i, p + i + len);
+        if (!out.room(1 + len)) return std::nullopt;
+        out.put(std::byte(len - 1));
+        out.put(p + i, len);
         i += len;
     }
-    return out;
+    return out.n;
 }
 
 template <std::size_t S>
@@ -178,15 +187,25 @@ std::optional<std::string> decode_impl(std::span<const std::byte> in, Sym<S> sym
 
 }  // namespace
 
-std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
-                                             std::size_t max_out) {
+std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_t symbol_size,
+                                       std::span<std::byte> out) {
     if (symbol_size == 0 || in.size() % symbol_size != 0) return std::nullopt;
     switch (symbol_size) {
-        case 1: return encode_bytes(in, max_out);
-        case 2: return encode_impl(in, Sym<2>{2}, max_out);
-        case 4: return encode_impl(in, Sym<4>{4}, max_out);
-        default: return encode_impl(in, Sym<0>{symbol_size}, max_out);
+        case 1: return encode_bytes(in, out);
+        case 2: return encode_impl(in, Sym<2>{2}, out);
+        case 4: return encode_impl(in, Sym<4>{4}, out);
+        default: return encode_impl(in, Sym<0>{symbol_size}, out);
     }
+}
+
+std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
+                                             std::size_t max_out) {
+    // Never more than one control byte per symbol on top of the input.
+    std::vector<std::byte> out(std::min(max_out, in.size() + in.size() / std::max<std::size_t>(symbol_size, 1) + 1));
+    auto n = encode_into(in, symbol_size, out);
+    if (!n) return std::nullopt;
+    out.resize(*n);
+    return out;
 }
 
 std::optional<std::string> decode(std::span<const std::byte> in, std::size_t symbol_size,

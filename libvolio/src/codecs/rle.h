@@ -11,8 +11,12 @@
 
 namespace volio::rle {
 
-// Encodes `in` (a multiple of symbol_size bytes). Returns nullopt when the
-// result would be larger than `max_out` bytes (store raw then).
+// Encodes `in` (a multiple of symbol_size bytes) into `out`; returns the
+// encoded size, or nullopt when it would not fit in `out` (store raw then).
+std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_t symbol_size,
+                                       std::span<std::byte> out);
+
+// The same into a new vector; nullopt when larger than `max_out` bytes.
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
                                              std::size_t max_out);
 

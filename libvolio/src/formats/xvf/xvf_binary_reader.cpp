@@ -259,9 +259,11 @@ public:
             if (!src_->memory().empty()) {
                 in = src_->memory().subspan(loc.offset, loc.rle);
             } else {
-                buf_.resize(loc.rle);
-                VOLIO_TRY(src_->read_exact(loc.offset, buf_, what.c_str()));
-                in = buf_;
+                // Grown, never zero-filled: the read is the first touch.
+                if (buf_.size() < loc.rle) buf_ = FrameBuffer(static_cast<std::size_t>(loc.rle));
+                auto b = buf_.bytes().first(static_cast<std::size_t>(loc.rle));
+                VOLIO_TRY(src_->read_exact(loc.offset, b, what.c_str()));
+                in = b;
             }
             std::size_t bad = 0;
             if (auto e = rle::decode(in, bpv_, out, bad))
@@ -429,7 +431,7 @@ private:
     std::uint64_t frame_bytes_ = 0;
     std::size_t bpv_ = 1, bpc_ = 1;
     bool signed_ = false;
-    std::vector<std::byte> buf_;
+    FrameBuffer buf_;
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <limits>
 #include <string>
 #include <vector>
@@ -204,8 +205,13 @@ public:
         // Frames: big-endian, signed types offset to unsigned.
         const bool is_signed_type = s.type == SampleType::i8 || s.type == SampleType::i16;
         const bool convert = is_signed_type || (bpc > 1 && endian::host_is_little);
-        std::vector<std::byte> tmp(convert ? frame_bytes : 0);
+        // Scratch buffers reused for every frame and never zero-filled. The RLE
+        // output is plain new[] (4 KiB pages): only the pages the encoder
+        // writes are ever touched, which keeps peak memory near the volume's.
+        FrameBuffer tmp(convert ? static_cast<std::size_t>(frame_bytes) : 0);
         const std::uint64_t max_rle = std::min<std::uint64_t>(frame_bytes - 1, 0xffffffffu);
+        std::unique_ptr<std::byte[]> rle_buf(rle_ ? new std::byte[max_rle] : nullptr);
+        const std::span<std::byte> rle_out(rle_buf.get(), rle_ ? static_cast<std::size_t>(max_rle) : 0);
         for (std::uint64_t f = 0; f < s.frames; ++f) {
             std::span<const std::byte> data = v.frames[f].bytes();
             if (data.size() != frame_bytes)
@@ -215,18 +221,17 @@ public:
                 std::memcpy(tmp.data(), data.data(), frame_bytes);
                 if (is_signed_type) {
                     const std::size_t hi = bpc == 1 ? 0 : (endian::host_is_little ? 1 : 0);
-                    for (std::size_t i = hi; i < tmp.size(); i += bpc) tmp[i] ^= std::byte{0x80};
+                    for (std::size_t i = hi; i < tmp.size(); i += bpc) tmp.data()[i] ^= std::byte{0x80};
                 }
-                if (bpc > 1) endian::host_to_big(tmp, bpc);
-                data = tmp;
+                if (bpc > 1) endian::host_to_big(tmp.bytes(), bpc);
+                data = tmp.bytes();
             }
             if (rle_) {
                 std::array<std::byte, 4> len{};
-                auto enc = rle::encode(data, bpv, static_cast<std::size_t>(max_rle));
-                if (enc) {
-                    endian::store_be32(len.data(), static_cast<std::uint32_t>(enc->size()));
+                if (auto n = rle::encode_into(data, bpv, rle_out)) {
+                    endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
                     VOLIO_TRY(out.write(len));
-                    VOLIO_TRY(out.write(*enc));
+                    VOLIO_TRY(out.write(rle_out.first(*n)));
                     continue;
                 }
                 VOLIO_TRY(out.write(len));  // 0: a raw frame follows

@@ -257,6 +257,13 @@ inline std::optional<JValue> parse_json(std::string_view s, std::string* error =
     ASSERT_TRUE(var##_opt_.has_value()) << var##_error_ << "\n" << (text);       \
     const ::volio::test::cli::JValue& var = *var##_opt_
 
+// Reads a file the CLI wrote back with the library (throws on failure).
+inline Volume read_back(const std::string& path) {
+    auto v = volio::read(path);
+    if (!v) throw std::runtime_error(v.error().to_string());
+    return std::move(*v);
+}
+
 inline bool contains(const std::string& haystack, std::string_view needle) {
     return haystack.find(needle) != std::string::npos;
 }

@@ -11,12 +11,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Volume read_back(const std::string& path) {
-    auto v = volio::read(path);
-    if (!v) throw std::runtime_error(v.error().to_string());
-    return std::move(*v);
-}
-
 std::size_t entries_in(const TempDir& dir) {
     return static_cast<std::size_t>(
         std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()));

@@ -19,12 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Volume read_back(const std::string& path) {
-    auto v = volio::read(path);
-    if (!v) throw std::runtime_error(v.error().to_string());
-    return std::move(*v);
-}
-
 Spec spec_of(const std::string& path) {
     auto s = volio::read_spec(path);
     if (!s) throw std::runtime_error(s.error().to_string());

@@ -15,13 +15,6 @@
 #include "test_support.h"
 #include "volio/io.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define VOLIO_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define VOLIO_TEST_ASAN 1
-#endif
-#endif
 
 namespace {
 
@@ -114,17 +107,8 @@ TEST(RvfHostile, HugeDimsAllocateNothingUnderAddressSpaceLimit) {
     pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-        // Current mapping + 64 MiB.
-        long pages = 0;
-        if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-            if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
-            std::fclose(f);
-        }
-        if (pages <= 0) ::_exit(90);
-        rlim_t cap = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::sysconf(_SC_PAGESIZE)) +
-                     (rlim_t{64} << 20);
-        struct rlimit rl {cap, cap};
-        if (::setrlimit(RLIMIT_AS, &rl) != 0) ::_exit(91);
+        // What is mapped now + 64 MiB.
+        if (!volio::test::cap_address_space(std::size_t{64} << 20)) ::_exit(91);
         volio::ReadOptions o;
         o.limits = unlimited_memory();
         auto a = volio::open(p.string(), o);

@@ -18,13 +18,6 @@
 #include "test_support.h"
 #include "volio/source.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define VOLIO_XVFT_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define VOLIO_XVFT_ASAN 1
-#endif
-#endif
 
 namespace {
 
@@ -263,7 +256,7 @@ TEST(XvfTextHostile, CustomWidgetClaimingABillionPoints) {
 TEST(XvfTextHostile, AllocatesNothingTheHeaderClaims) {
     // A forged header under a capped address space: any allocation sized by
     // it would fail.
-#ifdef VOLIO_XVFT_ASAN
+#ifdef VOLIO_TEST_ASAN
     GTEST_SKIP() << "RLIMIT_AS cannot be used under AddressSanitizer";
 #else
     auto icon = header("VOXELS 1 1 1\nICON 16384 16384\n");
@@ -275,15 +268,7 @@ TEST(XvfTextHostile, AllocatesNothingTheHeaderClaims) {
     pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-        long pages = 0;
-        if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-            if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
-            std::fclose(f);
-        }
-        if (pages <= 0) ::_exit(90);
-        rlim_t cap = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::sysconf(_SC_PAGESIZE)) + (rlim_t{64} << 20);
-        struct rlimit rl {cap, cap};
-        if (::setrlimit(RLIMIT_AS, &rl) != 0) ::_exit(91);
+        if (!volio::test::cap_address_space(std::size_t{64} << 20)) ::_exit(91);
         Limits unlimited;
         unlimited.max_total_bytes = ~std::uint64_t{0};
         auto a = memory_source(icon);

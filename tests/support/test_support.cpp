@@ -3,12 +3,14 @@
 #include <fcntl.h>
 #include <openssl/evp.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -197,6 +199,19 @@ Volume pattern_volume(std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, std:
         }
     }
     return ::testing::AssertionSuccess();
+}
+
+bool cap_address_space(std::size_t extra) {
+    long pages = 0;
+    if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+        if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+        std::fclose(f);
+    }
+    if (pages <= 0) return false;
+    rlim_t cap = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::sysconf(_SC_PAGESIZE)) +
+                 static_cast<rlim_t>(extra);
+    struct rlimit rl {cap, cap};
+    return ::setrlimit(RLIMIT_AS, &rl) == 0;
 }
 
 namespace {

@@ -64,6 +64,19 @@ Volume pattern_volume(std::uint64_t nx, std::uint64_t ny, std::uint64_t nz,
 // True when the two volumes have the same dims, frames, channels, type and bytes.
 ::testing::AssertionResult same_voxels(const Volume& a, const Volume& b);
 
+// Set when the tests run under AddressSanitizer, which cannot live with RLIMIT_AS.
+#if defined(__SANITIZE_ADDRESS__)
+#define VOLIO_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VOLIO_TEST_ASAN 1
+#endif
+#endif
+
+// In a forked child: caps the address space at what is mapped now plus
+// `extra` bytes, so any large allocation fails. False when it cannot.
+bool cap_address_space(std::size_t extra);
+
 struct CommandResult {
     int exit_code = -1;
     std::string out, err;

@@ -58,12 +58,9 @@ Result<Plan> plan_from(const Args& args) {
         return usage_error("unexpected argument '" + printable(args.positional[2]) + "'");
     p.ins.assign(args.positional.begin(), args.positional.end() - 1);
     p.out = args.positional.back();
-    auto limits = limits_from(args);
-    if (!limits) return limits.take_error();
-    p.read.limits = *limits;
-    auto in_format = read_format_from(args, "--in-format");
-    if (!in_format) return in_format.take_error();
-    p.read.format = *in_format;
+    auto read = read_options_from(args, "--in-format");
+    if (!read) return read.take_error();
+    p.read = std::move(*read);
     if (args.has("--format")) p.write.format = args.arg("--format");
     p.write.no_clobber = args.has("--no-clobber");
     if (args.has("--xvf-flavor")) {
@@ -293,7 +290,7 @@ Result<std::vector<TransferFunction>> load_tfs(const std::string& path, const Li
     std::string ext = fs::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (ext == ".vtf") return read_vtf(path);
-    auto ov = volio::open(path, ReadOptions{limits, ""});
+    auto ov = volio::open(path, ReadOptions{limits, "", {}});
     if (!ov) {
         // Not a volume: perhaps a .vtf file by another name.
         if (ov.error().code == Errc::unknown_format)
@@ -536,7 +533,7 @@ const Command& convert_command() {
             "after the other as the time steps of OUT; --frame and --frames count over all\n"
             "of them. Progress goes to stderr when it is a terminal; nothing is printed on\n"
             "success unless --verbose.",
-        .options =
+        .options = with_reader_options(
             {
                 {"--format", "F", "write format F (default: from OUT's extension)"},
                 {"--in-format", "F", "read IN as format F instead of detecting it"},
@@ -569,7 +566,7 @@ const Command& convert_command() {
                                          "T: base 1024; default min(32G, half the RAM))"},
                 {"--verbose", "", "print \"wrote OUT (format, dims, frames, type, bytes)\""},
                 {"--quiet", "", "no warning about what OUT's format does not keep"},
-            },
+            }),
         .min_positional = 2,
         .max_positional = SIZE_MAX,  // more than 2 only with --as-frames
         .positional_name = "IN and OUT",

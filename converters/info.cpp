@@ -368,13 +368,11 @@ Json json_error(const std::string& path, const Error& e) {
 }
 
 int run(const Command& cmd, const Args& args) {
-    auto limits = limits_from(args);
-    if (!limits) return report(cmd.name, limits.error());
-    auto format = read_format_from(args);
-    if (!format) return report(cmd.name, format.error());
+    auto read = read_options_from(args);
+    if (!read) return report(cmd.name, read.error());
+    const ReadOptions& ro = *read;
     const bool json = args.has("--json");
     const bool tfs = args.has("--tf");
-    ReadOptions ro{*limits, *format};
 
     int status = 0;
     std::vector<Json> results;
@@ -413,7 +411,7 @@ const Command& info_command() {
             "never read, so this is fast on any file size. A failing FILE is reported on\n"
             "stderr and the others are still shown; the exit status is that of the first\n"
             "failure.",
-        .options =
+        .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per FILE (an array when several),\n"
                                "schema \"volio-info/1\" (spec/cli-json.md)"},
@@ -423,7 +421,7 @@ const Command& info_command() {
                                   "(`volio formats` lists the names)"},
                 {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
                                          "T: base 1024; default min(32G, half the RAM))"},
-            },
+            }, /*show_phi=*/true),
         .min_positional = 1,
         .max_positional = SIZE_MAX,
         .positional_name = "FILE",

@@ -272,6 +272,74 @@ Result<std::string> read_format_from(const Args& args, std::string_view option) 
     return std::string(f->name);
 }
 
+// --- reader options ---------------------------------------------------------------
+
+namespace {
+// Flag -> reader option key. Flags without an argument become "KEY=1".
+struct ReaderFlag {
+    OptionSpec spec;
+    std::string_view key;
+};
+const std::vector<ReaderFlag>& reader_flags() {
+    static const std::vector<ReaderFlag> flags{
+        {{"--series", "ID", "DICOM: read series ID (its SeriesInstanceUID, or its number\n"
+                            "as `volio info` lists them)"}, "series"},
+        {{"--allow-irregular", "", "DICOM: keep a series with gaps, uneven spacing or\n"
+                                   "duplicates (the real positions go into the metadata)"}, "allow-irregular"},
+        {{"--rescale", "", "DICOM: apply RescaleSlope/Intercept (int16 when the result\n"
+                           "is integral and fits, float32 otherwise)"}, "rescale"},
+        {{"--invert-monochrome1", "", "DICOM: invert MONOCHROME1 images so that higher is brighter"},
+         "invert-monochrome1"},
+        {{"--expand-palette", "", "TIFF: palette images as RGB instead of indices plus a\n"
+                                  "lookup-table transfer function"}, "expand-palette"},
+        {{"--allow-external-data", "", "Nrrd: allow detached data files outside the header's\n"
+                                       "folder (absolute paths, .., links out, devices)"}, "allow-external-data"},
+        {{"--raw", "SPEC", "read a headerless file as WxHxD[xT]:TYPE[:cN][:big|little][:skipN]\n"
+                           "(e.g. 128x128x84:uint8:skip62); implies --format raw"}, "raw"},
+        {{"--read-option", "KEY=VALUE", "pass a reader option by name (spec/ of the format lists them)",
+          true}, ""},
+    };
+    return flags;
+}
+const ReaderFlag kShowPhi{{"--show-phi", "", "DICOM: print patient-identifying fields (hidden by default:\n"
+                                             "CI logs are public)"}, "show-phi"};
+}  // namespace
+
+std::vector<OptionSpec> with_reader_options(std::vector<OptionSpec> own, bool show_phi) {
+    for (const ReaderFlag& f : reader_flags()) own.push_back(f.spec);
+    if (show_phi) own.push_back(kShowPhi.spec);
+    return own;
+}
+
+Result<ReadOptions> read_options_from(const Args& args, std::string_view format_option) {
+    ReadOptions ro;
+    auto limits = limits_from(args);
+    if (!limits) return limits.take_error();
+    ro.limits = *limits;
+    auto format = read_format_from(args, format_option);
+    if (!format) return format.take_error();
+    ro.format = *format;
+    auto add = [&](const ReaderFlag& f) {
+        if (f.key.empty() || !args.has(f.spec.name)) return;
+        ro.options.emplace_back(std::string(f.key),
+                                f.spec.arg_count() ? args.arg(f.spec.name) : std::string("1"));
+    };
+    for (const ReaderFlag& f : reader_flags()) add(f);
+    add(kShowPhi);
+    for (const auto& o : args.all("--read-option")) {
+        auto eq = o[0].find('=');
+        if (eq == std::string::npos || eq == 0)
+            return usage_error("--read-option wants KEY=VALUE, got '" + printable(o[0]) + "'");
+        ro.options.emplace_back(o[0].substr(0, eq), o[0].substr(eq + 1));
+    }
+    if (args.has("--raw")) {
+        if (ro.format.empty()) ro.format = "raw";
+        else if (ro.format != "raw")
+            return usage_error("--raw describes a headerless file; it cannot be read as " + ro.format);
+    }
+    return ro;
+}
+
 // --- output helpers ---------------------------------------------------------------
 
 std::string printable(std::string_view s) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "volio/error.h"
+#include "volio/io.h"
 #include "volio/limits.h"
 #include "volio/volume.h"
 
@@ -96,6 +97,15 @@ Result<SampleType> parse_type(std::string_view option, std::string_view text);
 Result<Limits> limits_from(const Args& args);
 // --format F naming a format that can be read (checked once, before any file).
 Result<std::string> read_format_from(const Args& args, std::string_view option = "--format");
+
+// --- reader options ---------------------------------------------------------------
+
+// The options every reading command takes for particular input formats (--series,
+// --raw, --allow-external-data ...), appended to `own`. `info` also gets --show-phi.
+std::vector<OptionSpec> with_reader_options(std::vector<OptionSpec> own, bool show_phi = false);
+// Limits, the forced format (`format_option`, or "raw" when --raw is given) and the
+// reader options, as ReadOptions.
+Result<ReadOptions> read_options_from(const Args& args, std::string_view format_option = "--format");
 
 // --- output helpers ---------------------------------------------------------------
 

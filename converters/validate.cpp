@@ -153,12 +153,10 @@ Json json_report(const Verdict& v, bool strict) {
 }
 
 int run(const Command& cmd, const Args& args) {
-    auto limits = limits_from(args);
-    if (!limits) return report(cmd.name, limits.error());
-    auto format = read_format_from(args);
-    if (!format) return report(cmd.name, format.error());
+    auto read = read_options_from(args);
+    if (!read) return report(cmd.name, read.error());
+    const ReadOptions& ro = *read;
     const bool json = args.has("--json"), strict = args.has("--strict");
-    ReadOptions ro{*limits, *format};
 
     int status = 0;
     std::vector<Json> results;
@@ -187,7 +185,7 @@ const Command& validate_command() {
             "one line per note on stdout. Exit status: 0 when every FILE is ok, else that\n"
             "of the first failing FILE: the error's code (3 cannot open, 4 unknown format,\n"
             "5 corrupt, 6 limit exceeded ...), or 1 when --strict fails a file for notes.",
-        .options =
+        .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per FILE (an array when several),\n"
                                "schema \"volio-validate/1\" (spec/cli-json.md)"},
@@ -195,7 +193,7 @@ const Command& validate_command() {
                 {"--format", "F", "read with format F instead of detecting it"},
                 {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
                                          "T: base 1024; default min(32G, half the RAM))"},
-            },
+            }),
         .min_positional = 1,
         .max_positional = SIZE_MAX,
         .positional_name = "FILE",

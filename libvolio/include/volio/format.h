@@ -27,11 +27,23 @@ struct Note {
 
 // Two-phase reading: open() parses the header into a Spec (and calls the gate);
 // the voxels come later, one frame or a range of slices at a time.
+// Format-specific options ("flavor" = "virvo", "series" = "2" ...), in the order given.
+using FormatOptions = std::vector<std::pair<std::string, std::string>>;
+
 class Reader {
 public:
     virtual ~Reader() = default;
+    // Reader options (ReadOptions::options, e.g. "series", "raw", "allow-external-data").
+    // Called once, before open(). Each reader takes the keys it knows and ignores the
+    // others, so one command line can carry options for inputs of several formats;
+    // a value it cannot use is a usage error.
+    virtual Status configure(const FormatOptions& options);
     // Parse the header. The reader keeps `src`, which must outlive it.
     virtual Result<Spec> open(const Source& src, const Limits& limits) = 0;
+    // Inputs that are not one regular file: a folder (of slices, of series), a printf
+    // pattern ("slice%03d.pgm"). Formats that take them set FormatInfo::sniff_path and
+    // override this; the default says the format reads single files only.
+    virtual Result<Spec> open_path(const std::string& path, const Limits& limits);
     // Decode frame `frame` into `out` (exactly spec.bytes_per_frame() bytes).
     virtual Status read_frame(std::uint64_t frame, std::span<std::byte> out) = 0;
     // Decode slices [z0, z1) of a frame into `out` (bytes_per_slice * (z1 - z0)).
@@ -50,10 +62,6 @@ protected:
 private:
     std::vector<Note> notes_;
 };
-
-// Format-specific write options ("flavor" = "virvo", "compression" = "none" ...),
-// in the order given.
-using FormatOptions = std::vector<std::pair<std::string, std::string>>;
 
 class Writer {
 public:
@@ -95,6 +103,9 @@ struct FormatInfo {
     // How sure the content looks like this format: 0 = no, 100 = magic matched.
     // `head` is the first bytes of the file (up to 4096), `size` the whole size.
     int (*sniff)(std::span<const std::byte> head, std::uint64_t size) = nullptr;
+    // For a path that is not a regular file (a folder, a pattern): how sure it is
+    // this format's input, 0..100 as above. Such inputs go to Reader::open_path().
+    int (*sniff_path)(const std::string& path) = nullptr;
     std::unique_ptr<Reader> (*make_reader)() = nullptr;
     std::unique_ptr<Writer> (*make_writer)() = nullptr;
     // Human-readable capability line for the README/`volio formats`.

@@ -17,6 +17,7 @@ namespace volio {
 struct ReadOptions {
     Limits limits;
     std::string format;  // force a reader by name; empty = sniff, then extension
+    FormatOptions options;  // passed to the reader's configure()
 };
 
 // An opened input: the spec is parsed and accepted by the gate; voxels are not read.
@@ -35,7 +36,9 @@ struct OpenedVolume {
     Result<Volume> read_all() { return read_frames(0, spec.frames); }
 };
 
-// Chooses the reader by content (sniffers), then by extension.
+// Chooses the reader by content (sniffers), then by extension. A path that is not
+// a regular file (a folder, a printf pattern) goes to the format whose sniff_path
+// claims it; its OpenedVolume::source is then empty and named after the path.
 Result<OpenedVolume> open(const std::string& path, const ReadOptions& opts = {});
 Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opts = {});
 

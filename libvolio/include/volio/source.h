@@ -28,6 +28,10 @@ public:
     virtual Result<std::size_t> read_some(std::uint64_t offset, std::span<std::byte> out) const = 0;
     // Contiguous view of the whole content when it is already in memory, else empty.
     virtual std::span<const std::byte> memory() const { return {}; }
+    // The file's path when the bytes come from a file on disk, else empty. Readers
+    // that need the files next to this one (a detached Nrrd's data, a DICOMDIR's
+    // images) find them from here; from memory they cannot.
+    virtual std::string path() const { return {}; }
 
     Error error(Errc code, std::uint64_t offset, std::string message) const;
 };

@@ -19,6 +19,13 @@ Status Reader::read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t 
     return Status::success();
 }
 
+Status Reader::configure(const FormatOptions&) { return Status::success(); }
+
+Result<Spec> Reader::open_path(const std::string& path, const Limits&) {
+    return make_error(Errc::cannot_open, path, std::nullopt,
+                      "not a regular file (this format reads single files only)");
+}
+
 std::vector<std::string> Writer::drops(const Spec&) const { return {}; }
 
 std::vector<std::string> unkept(const Spec& s, unsigned keeps) {
@@ -103,13 +110,58 @@ Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opt
     ov.format = *fmt;
     ov.source = std::move(source);
     ov.reader = ov.format->make_reader();
+    if (Status st = ov.reader->configure(opts.options); !st) {
+        Error e = st.take_error();
+        e.file = ov.source->name();
+        return e;
+    }
     auto spec = ov.reader->open(*ov.source, opts.limits);
     if (!spec) return spec.take_error();
     ov.spec = std::move(*spec);
     return ov;
 }
 
+namespace {
+
+// A folder or a pattern: the format whose sniff_path is surest takes it
+// (nullptr: none does, and the path is reported as for a file).
+const FormatInfo* path_taker(const std::string& path) {
+    const FormatInfo* best = nullptr;
+    int best_score = 0;
+    for (const FormatInfo* f : formats()) {
+        if (!f->sniff_path || !f->make_reader) continue;
+        int s = f->sniff_path(path);
+        if (s > best_score) { best = f; best_score = s; }
+    }
+    return best;
+}
+
+Result<OpenedVolume> open_non_file(const FormatInfo* format, const std::string& path,
+                                   const ReadOptions& opts) {
+    OpenedVolume ov;
+    ov.format = format;
+    ov.source = memory_source({}, path);
+    ov.reader = format->make_reader();
+    if (Status st = ov.reader->configure(opts.options); !st) {
+        Error e = st.take_error();
+        e.file = path;
+        return e;
+    }
+    auto spec = ov.reader->open_path(path, opts.limits);
+    if (!spec) return spec.take_error();
+    ov.spec = std::move(*spec);
+    return ov;
+}
+
+}  // namespace
+
 Result<OpenedVolume> open(const std::string& path, const ReadOptions& opts) {
+    struct stat st {};
+    const bool exists = ::stat(path.c_str(), &st) == 0;
+    if ((exists && !S_ISREG(st.st_mode)) || (!exists && path.find('%') != std::string::npos)) {
+        const FormatInfo* f = opts.format.empty() ? path_taker(path) : find_format(opts.format);
+        if (f && f->make_reader) return open_non_file(f, path, opts);
+    }
     auto src = open_file(path);
     if (!src) return src.take_error();
     return open(std::move(*src), opts);

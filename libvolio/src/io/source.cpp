@@ -21,6 +21,7 @@ public:
         : path_(std::move(path)), fd_(fd), size_(size) {}
     ~FileSource() override { ::close(fd_); }
     const std::string& name() const override { return path_; }
+    std::string path() const override { return path_; }
     std::uint64_t size() const override { return size_; }
 
     Result<std::size_t> read_some(std::uint64_t offset, std::span<std::byte> out) const override {

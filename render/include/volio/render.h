@@ -1,0 +1,94 @@
+// The preview renderer: one entry point for every mode (spec/render.md fixes the
+// conventions, so any mode's image can be compared with any other's).
+//
+// A Renderer is made once per volume and kept: it caches what a mode builds the
+// first time it needs it (classified slice stacks per principal axis, min-max
+// blocks, the pre-integration table), so a turntable pays for that once.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "volio/error.h"
+#include "volio/tf.h"
+#include "volio/volume.h"
+
+namespace volio::render {
+
+enum class Mode {
+    reference,      // exact, slow: float64 post-classified trilinear ray integration
+    shearwarp,      // pre-classified shear-warp (orthographic or perspective)
+    preintegrated,  // shear-warp over slabs with a pre-integration table
+    mip,            // maximum-intensity projection
+};
+
+struct Camera {
+    double azimuth_deg = 0;    // about +y
+    double elevation_deg = 0;  // towards +y
+    // Orthographic half-height in world units (mm); 0 = half the box diagonal.
+    double scale = 0;
+    // Perspective when set: eye distance from the origin (mm) and vertical field of view.
+    std::optional<double> distance;
+    double fov_deg = 30;
+};
+
+struct ClipPlane {
+    std::array<double, 3> normal{0, 0, 1};  // world units; the side the normal points to is cut
+    double offset = 0;                      // plane: dot(normal, x) = offset
+    bool opaque = false;                    // draw the cut face opaque instead of removing
+};
+
+struct Probe {  // the detail probe: only this axis-aligned box (world units) is drawn
+    std::array<double, 3> min{}, max{};
+};
+
+struct Options {
+    Mode mode = Mode::shearwarp;
+    Camera camera;
+    int width = 256, height = 256;
+    std::uint64_t frame = 0;
+    unsigned channel = 0;      // the channel the transfer function classifies
+    TransferFunction tf;       // in the channel's mapped units (volio/tf.h)
+    double ert_threshold = 0.99;        // early ray termination; 1 = off
+    bool empty_space_skipping = true;
+    std::optional<ClipPlane> clip;
+    std::optional<Probe> probe;
+    double quality = 1.0;      // intermediate-image / slice-count factor (shear-warp modes)
+    bool preint_bilinear = true;  // pre-integration table lookup: bilinear, else nearest
+    int threads = 0;           // 0 = all cores
+};
+
+// Premultiplied float RGBA, row 0 at the top, over a black background.
+struct Image {
+    int width = 0, height = 0;
+    std::vector<float> rgba;  // width * height * 4
+    float* pixel(int c, int r) { return rgba.data() + (static_cast<std::size_t>(r) * width + c) * 4; }
+    const float* pixel(int c, int r) const {
+        return rgba.data() + (static_cast<std::size_t>(r) * width + c) * 4;
+    }
+};
+
+class Renderer {
+public:
+    // Keeps a reference to `volume`, which must outlive the renderer.
+    explicit Renderer(const Volume& volume);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    Result<Image> render(const Options& options);
+
+private:
+    struct Cache;
+    const Volume& volume_;
+    std::unique_ptr<Cache> cache_;
+};
+
+// Image error measures over all four channels of every pixel.
+double rmse(const Image& a, const Image& b);
+double psnr(const Image& a, const Image& b);  // peak 1.0; infinity when identical
+
+}  // namespace volio::render

@@ -9,6 +9,12 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev         # tests and benchmarks
   libssl-dev                            # tests only: SHA-256 of decoded voxels
   clang libclang-rt-14-dev              # libFuzzer targets and their corpus replay
+  libdcmtk-dev dcmtk libopenjp2-7-dev   # DICOM (DCMTK, JPEG 2000 through OpenJPEG); dcmtk: test data
+  libtiff-dev libbz2-dev                # TIFF; Nrrd bzip2
+  libopenimageio-dev openimageio-tools  # 2-D image stacks, PNG/TIFF/EXR images of the renderer
+  libglm-dev libosmesa6-dev             # renderer maths, offscreen OpenGL
+  libvolpack1-dev                       # benchmarks only: VolPack, the shear-warp peer, and its brain data
+  teem-apps dcm2niix                    # tests and benchmarks: teem's unu, dcm2niix (peers)
 )
 
 missing=()

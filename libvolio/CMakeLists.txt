@@ -1,3 +1,4 @@
+find_package(TIFF REQUIRED)  # TIFF::TIFF (formats/tiff)
 file(GLOB_RECURSE VOLIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(volio ${VOLIO_SOURCES})
 add_library(volio::volio ALIAS volio)
@@ -6,6 +7,7 @@ target_include_directories(volio
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(volio PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:volio_warnings>)
+target_link_libraries(volio PRIVATE TIFF::TIFF)
 target_compile_features(volio PUBLIC cxx_std_20)
 set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -13,6 +15,7 @@ set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(volio_internal INTERFACE)
 target_include_directories(volio_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(volio_internal INTERFACE volio ZLIB::ZLIB)
+target_link_libraries(volio_internal INTERFACE TIFF::TIFF)  # tests and benches write TIFF with libtiff
 
 install(TARGETS volio EXPORT volioTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

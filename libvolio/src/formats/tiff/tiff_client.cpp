@@ -1,0 +1,203 @@
+#include "formats/tiff/tiff_client.h"
+
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <mutex>
+
+#include "volio/limits.h"
+
+namespace volio::tiff {
+
+namespace {
+
+constexpr std::size_t kMaxMessages = 32;
+
+// libtiff prints through process-wide handlers unless a handle has its own; a
+// library must not write to stderr, so those are switched off once. Every
+// handle opened here has per-handle handlers that keep the messages.
+void silence_global_handlers() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        TIFFSetErrorHandler(nullptr);
+        TIFFSetWarningHandler(nullptr);
+    });
+}
+
+std::string format_message(const char* module, const char* fmt, va_list ap) {
+    char text[512];
+    std::vsnprintf(text, sizeof text, fmt, ap);
+    std::string m = module && *module ? std::string(module) + ": " : std::string();
+    return m + text;
+}
+
+int on_error(TIFF*, void* user, const char* module, const char* fmt, va_list ap) {
+    auto* m = static_cast<Messages*>(user);
+    if (m->errors.size() < kMaxMessages) m->errors.push_back(format_message(module, fmt, ap));
+    return 1;  // handled: the global handler is not called
+}
+
+int on_warning(TIFF*, void* user, const char* module, const char* fmt, va_list ap) {
+    auto* m = static_cast<Messages*>(user);
+    if (m->warnings.size() < kMaxMessages) m->warnings.push_back(format_message(module, fmt, ap));
+    return 1;
+}
+
+struct Options {
+    TIFFOpenOptions* o = TIFFOpenOptionsAlloc();
+    ~Options() { TIFFOpenOptionsFree(o); }
+};
+
+// --- reading from a Source -------------------------------------------------
+
+tmsize_t source_read(thandle_t h, void* buf, tmsize_t n) {
+    auto* t = static_cast<SourceTiff*>(h);
+    if (n <= 0) return 0;
+    auto r = t->source().read_some(t->pos, {static_cast<std::byte*>(buf), static_cast<std::size_t>(n)});
+    if (!r) {
+        t->set_io_error(r.take_error());
+        return -1;
+    }
+    t->pos += *r;
+    return static_cast<tmsize_t>(*r);
+}
+
+tmsize_t no_write(thandle_t, void*, tmsize_t) { return -1; }
+
+toff_t seek_to(std::uint64_t& pos, std::uint64_t size, toff_t off, int whence) {
+    std::uint64_t base = whence == SEEK_CUR ? pos : whence == SEEK_END ? size : 0;
+    std::uint64_t to = 0;
+    // libtiff passes negative relative offsets as huge unsigned values.
+    if (whence != SEEK_SET && static_cast<std::int64_t>(off) < 0) {
+        std::uint64_t back = static_cast<std::uint64_t>(-static_cast<std::int64_t>(off));
+        if (back > base) return static_cast<toff_t>(-1);
+        to = base - back;
+    } else if (!checked_add(base, off, to)) {
+        return static_cast<toff_t>(-1);
+    }
+    pos = to;
+    return to;
+}
+
+toff_t source_seek(thandle_t h, toff_t off, int whence) {
+    auto* t = static_cast<SourceTiff*>(h);
+    return seek_to(t->pos, t->source().size(), off, whence);
+}
+
+int no_close(thandle_t) { return 0; }
+
+toff_t source_size(thandle_t h) { return static_cast<SourceTiff*>(h)->source().size(); }
+
+// Memory sources are "mapped": libtiff then copies uncompressed strips
+// straight from the buffer.
+int source_map(thandle_t h, void** base, toff_t* size) {
+    auto mem = static_cast<SourceTiff*>(h)->source().memory();
+    if (mem.empty()) return 0;
+    *base = const_cast<std::byte*>(mem.data());
+    *size = mem.size();
+    return 1;
+}
+
+void source_unmap(thandle_t, void*, toff_t) {}
+
+// --- writing into memory ---------------------------------------------------
+
+tmsize_t memory_read(thandle_t h, void* buf, tmsize_t n) {
+    auto* t = static_cast<MemoryTiff*>(h);
+    auto& b = t->buffer();
+    if (n <= 0 || t->pos >= b.size()) return 0;
+    std::size_t k = std::min<std::uint64_t>(static_cast<std::uint64_t>(n), b.size() - t->pos);
+    std::memcpy(buf, b.data() + t->pos, k);
+    t->pos += k;
+    return static_cast<tmsize_t>(k);
+}
+
+tmsize_t memory_write(thandle_t h, void* buf, tmsize_t n) {
+    auto* t = static_cast<MemoryTiff*>(h);
+    auto& b = t->buffer();
+    if (n <= 0) return 0;
+    std::uint64_t end = 0;
+    if (!checked_add(t->pos, static_cast<std::uint64_t>(n), end) ||
+        end > std::numeric_limits<std::size_t>::max() / 2)
+        return -1;
+    try {
+        if (end > b.size()) {
+            if (end > b.capacity()) b.reserve(std::max<std::size_t>(end, b.capacity() * 2));
+            b.resize(end);
+        }
+    } catch (const std::bad_alloc&) {
+        return -1;
+    }
+    std::memcpy(b.data() + t->pos, buf, static_cast<std::size_t>(n));
+    t->pos = end;
+    return n;
+}
+
+toff_t memory_seek(thandle_t h, toff_t off, int whence) {
+    auto* t = static_cast<MemoryTiff*>(h);
+    return seek_to(t->pos, t->buffer().size(), off, whence);
+}
+
+toff_t memory_size(thandle_t h) { return static_cast<MemoryTiff*>(h)->buffer().size(); }
+
+int no_map(thandle_t, void**, toff_t*) { return 0; }
+
+}  // namespace
+
+std::string Messages::last_error(const std::string& fallback) const {
+    return errors.empty() ? fallback : errors.back();
+}
+
+Result<std::unique_ptr<SourceTiff>> SourceTiff::open(const Source& src, std::uint64_t max_alloc) {
+    silence_global_handlers();
+    std::unique_ptr<SourceTiff> t(new SourceTiff(src));
+    Options opts;
+    TIFFOpenOptionsSetMaxSingleMemAlloc(
+        opts.o, static_cast<tmsize_t>(std::min<std::uint64_t>(max_alloc, std::numeric_limits<tmsize_t>::max())));
+    TIFFOpenOptionsSetErrorHandlerExtR(opts.o, on_error, &t->messages_);
+    TIFFOpenOptionsSetWarningHandlerExtR(opts.o, on_warning, &t->messages_);
+    // r: read; c: no strip chopping (one read per uncompressed strip, into our
+    // buffer); O: strip offsets and counts loaded on demand, so that a forged
+    // count allocates nothing.
+    t->tif_ = TIFFClientOpenExt(src.name().c_str(), "rcO", t.get(), source_read, no_write, source_seek,
+                                no_close, source_size, source_map, source_unmap, opts.o);
+    if (!t->tif_) {
+        if (t->io_error_) return *t->io_error_;
+        return src.error(Errc::corrupt, 0, "not a readable TIFF (libtiff: " +
+                                               t->messages_.last_error("no reason given") + ")");
+    }
+    return t;
+}
+
+SourceTiff::~SourceTiff() {
+    if (tif_) TIFFClose(tif_);
+}
+
+Result<std::unique_ptr<MemoryTiff>> MemoryTiff::create(const std::string& name, const char* mode) {
+    silence_global_handlers();
+    std::unique_ptr<MemoryTiff> t(new MemoryTiff());
+    Options opts;
+    TIFFOpenOptionsSetErrorHandlerExtR(opts.o, on_error, &t->messages_);
+    TIFFOpenOptionsSetWarningHandlerExtR(opts.o, on_warning, &t->messages_);
+    t->tif_ = TIFFClientOpenExt(name.c_str(), mode, t.get(), memory_read, memory_write, memory_seek,
+                                no_close, memory_size, no_map, source_unmap, opts.o);
+    if (!t->tif_)
+        return make_error(Errc::internal, name, std::nullopt,
+                          "libtiff cannot start a file: " + t->messages_.last_error("no reason given"));
+    return t;
+}
+
+bool MemoryTiff::close() {
+    if (!tif_) return true;
+    std::size_t before = messages_.errors.size();
+    TIFFClose(tif_);
+    tif_ = nullptr;
+    return messages_.errors.size() == before;
+}
+
+MemoryTiff::~MemoryTiff() {
+    if (tif_) TIFFClose(tif_);
+}
+
+}  // namespace volio::tiff

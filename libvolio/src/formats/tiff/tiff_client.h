@@ -1,0 +1,84 @@
+// libtiff handles over volio's byte sources and sinks (TIFFClientOpenExt), so
+// that memory buffers read like files, and libtiff's messages become values
+// instead of lines on stderr.
+#pragma once
+
+#include <tiffio.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "volio/error.h"
+#include "volio/source.h"
+
+namespace volio::tiff {
+
+// What libtiff said about one handle, in order (a few dozen at most).
+struct Messages {
+    std::vector<std::string> errors;
+    std::vector<std::string> warnings;
+    // The last error, or `fallback` when libtiff gave none.
+    std::string last_error(const std::string& fallback) const;
+};
+
+// A TIFF being read from a Source. The Source must outlive it.
+class SourceTiff {
+public:
+    // max_alloc caps each allocation libtiff makes for this handle.
+    static Result<std::unique_ptr<SourceTiff>> open(const Source& src, std::uint64_t max_alloc);
+    ~SourceTiff();
+    SourceTiff(const SourceTiff&) = delete;
+    SourceTiff& operator=(const SourceTiff&) = delete;
+
+    TIFF* get() const { return tif_; }
+    const Source& source() const { return *src_; }
+    Messages& messages() { return messages_; }
+    // The first read error of the Source itself (an I/O failure, not bad content).
+    const std::optional<Error>& io_error() const { return io_error_; }
+
+    // For libtiff's callbacks.
+    std::uint64_t pos = 0;
+    void set_io_error(Error e) {
+        if (!io_error_) io_error_ = std::move(e);
+    }
+
+private:
+    explicit SourceTiff(const Source& src) : src_(&src) {}
+    const Source* src_;
+    TIFF* tif_ = nullptr;
+    Messages messages_;
+    std::optional<Error> io_error_;
+};
+
+// A TIFF being written into memory (libtiff seeks back to link directories,
+// and a Sink cannot seek); bytes() is the finished file after close().
+class MemoryTiff {
+public:
+    // mode: "w" (classic) or "w8" (BigTIFF), plus libtiff's byte-order letters.
+    static Result<std::unique_ptr<MemoryTiff>> create(const std::string& name, const char* mode);
+    ~MemoryTiff();
+    MemoryTiff(const MemoryTiff&) = delete;
+    MemoryTiff& operator=(const MemoryTiff&) = delete;
+
+    TIFF* get() const { return tif_; }
+    Messages& messages() { return messages_; }
+    // Flushes and closes the handle; false when libtiff reported an error.
+    bool close();
+    const std::vector<std::byte>& bytes() const { return bytes_; }
+
+    // For libtiff's callbacks.
+    std::uint64_t pos = 0;
+    std::vector<std::byte>& buffer() { return bytes_; }
+
+private:
+    MemoryTiff() = default;
+    TIFF* tif_ = nullptr;
+    Messages messages_;
+    std::vector<std::byte> bytes_;
+};
+
+}  // namespace volio::tiff

@@ -1,0 +1,33 @@
+#include <cstring>
+
+#include "formats/tiff/tiff.h"
+
+namespace volio {
+
+namespace tiff {
+
+// "II*\0" / "MM\0*" (classic), "II+\0" / "MM\0+" (BigTIFF).
+int sniff(std::span<const std::byte> head, std::uint64_t) {
+    if (head.size() < 8) return 0;
+    static const unsigned char magics[4][4] = {
+        {'I', 'I', 42, 0}, {'M', 'M', 0, 42}, {'I', 'I', 43, 0}, {'M', 'M', 0, 43}};
+    for (const auto& m : magics)
+        if (std::memcmp(head.data(), m, 4) == 0) return 100;
+    return 0;
+}
+
+}  // namespace tiff
+
+extern const FormatInfo tiff_format{
+    .name = "tiff",
+    .description = "TIFF through libtiff: a page per slice (ImageJ hyperstacks: slices, frames, channels)",
+    .extensions = {"tif", "tiff", "btf", "tf8"},
+    .sniff = tiff::sniff,
+    .make_reader = tiff::make_reader,
+    .make_writer = tiff::make_writer,
+    .holds = "every sample type; any channels (8-bit RGB as RGB pages, others as ImageJ channel pages) "
+             "and time steps; x/y spacing (resolution), z spacing and time step (ImageJ description); "
+             "a palette as a lookup-table transfer function",
+};
+
+}  // namespace volio

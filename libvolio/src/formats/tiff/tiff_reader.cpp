@@ -1,0 +1,502 @@
+// TIFF reader: the main IFD chain is walked once at open (capped, loops
+// refused by libtiff), every page checked against the first, and the pages
+// mapped onto (channel group, z, time) from the ImageJ description. Voxels
+// are decoded page by page with libtiff into the caller's buffer: directly
+// for contiguous strips, through one strip or tile of scratch otherwise.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "formats/tiff/tiff.h"
+#include "formats/tiff/tiff_client.h"
+#include "formats/tiff/tiff_imagej.h"
+
+namespace volio::tiff {
+
+namespace {
+
+// The smallest IFD: an entry count, no entries and the next offset (classic TIFF).
+constexpr std::uint64_t kMinIfdBytes = 6;
+// One strip or tile of scratch may exceed the page this much before it is absurd.
+constexpr std::uint64_t kMinScratchCap = std::uint64_t{16} << 20;
+// libtiff's own allocations (strip buffers of compressed data, codec state).
+constexpr std::uint64_t kMaxLibtiffAlloc = std::uint64_t{1} << 30;
+
+// One page's layout, as its IFD says.
+struct Page {
+    tdir_t dir = 0;  // index in the main IFD chain
+    std::uint32_t width = 0, height = 0;
+    std::uint16_t spp = 1, bits = 1, sample_format = SAMPLEFORMAT_UINT;
+    std::uint16_t planar = PLANARCONFIG_CONTIG, photometric = PHOTOMETRIC_MINISBLACK;
+    std::uint16_t compression = COMPRESSION_NONE;
+    bool tiled = false;
+    std::uint32_t tile_w = 0, tile_h = 0, rows_per_strip = 0;
+};
+
+bool same_samples(const Page& a, const Page& b) {
+    return a.width == b.width && a.height == b.height && a.spp == b.spp && a.bits == b.bits &&
+           a.sample_format == b.sample_format && (a.photometric == PHOTOMETRIC_PALETTE) == (b.photometric == PHOTOMETRIC_PALETTE);
+}
+
+std::string describe(const Page& p) {
+    return std::to_string(p.width) + "x" + std::to_string(p.height) + ", " + std::to_string(p.spp) +
+           " sample(s) of " + std::to_string(p.bits) + " bits" +
+           (p.sample_format == SAMPLEFORMAT_IEEEFP ? " float" : p.sample_format == SAMPLEFORMAT_INT ? " signed" : "");
+}
+
+std::string codec_name(std::uint16_t c) {
+    switch (c) {
+        case COMPRESSION_NONE: return "none";
+        case COMPRESSION_LZW: return "lzw";
+        case COMPRESSION_ADOBE_DEFLATE:
+        case COMPRESSION_DEFLATE: return "deflate";
+        case COMPRESSION_PACKBITS: return "packbits";
+        case COMPRESSION_JPEG: return "jpeg";
+        case COMPRESSION_OJPEG: return "old-jpeg";
+        default: break;
+    }
+    const TIFFCodec* codec = TIFFFindCODEC(c);
+    if (!codec || !codec->name) return "compression " + std::to_string(c);
+    std::string n = codec->name;
+    for (char& ch : n) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return n;
+}
+
+bool truthy(const std::string& v) { return v.empty() || v == "1" || v == "true" || v == "yes" || v == "on"; }
+
+// Printable ASCII of a tag's text, at most `max` bytes (metadata must stay displayable).
+std::string printable(const char* s, std::size_t max = 4096) {
+    std::string out;
+    for (; s && *s && out.size() < max; ++s) {
+        unsigned char c = static_cast<unsigned char>(*s);
+        out += (c >= 0x20 && c < 0x7f) || c == '\n' || c == '\t' ? static_cast<char>(c) : '?';
+    }
+    return out;
+}
+
+class TiffReader final : public Reader {
+public:
+    Status configure(const FormatOptions& options) override {
+        for (const auto& [k, v] : options)
+            if (k == "expand-palette") expand_palette_ = truthy(v);
+        return Status::success();
+    }
+
+    Result<Spec> open(const Source& src, const Limits& limits) override {
+        src_ = &src;
+        auto t = SourceTiff::open(src, kMaxLibtiffAlloc);
+        if (!t) return t.take_error();
+        tiff_ = std::move(*t);
+        TIFF* tif = tiff_->get();
+
+        // The first page decides the shape; it goes through the gate alone
+        // before anything else is walked.
+        Page first;
+        VOLIO_TRY(read_page_layout(0, first));
+        VOLIO_TRY(check_supported(first, 1));
+        Spec s;
+        s.dims = {first.width, first.height, 1};
+        VOLIO_TRY(set_type(first, s));
+        const std::uint16_t page_channels = output_channels(first);
+        s.set_channels(page_channels);
+        s.reset_ranges();
+        bool compressed = first.compression != COMPRESSION_NONE;
+        VOLIO_TRY(check_spec(s, limits, {src.size(), compressed, 0}, src.name()));
+
+        // At most this many pages can be real: each needs an IFD of its own, and
+        // all of them together must fit the memory limit.
+        const std::uint64_t page_bytes = s.bytes_per_slice();
+        std::uint64_t cap = std::max<std::uint64_t>(1, src.size() / kMinIfdBytes);
+        cap = std::min(cap, std::max<std::uint64_t>(1, limits.max_total_bytes / page_bytes));
+        std::uint64_t axis_frames = 0;
+        if (checked_mul(limits.max_axis, limits.max_frames, axis_frames)) cap = std::min(cap, axis_frames);
+
+        std::string description;
+        if (char* d = nullptr; TIFFGetField(tif, TIFFTAG_IMAGEDESCRIPTION, &d) && d) description = printable(d, 1 << 16);
+        std::string software;
+        if (char* d = nullptr; TIFFGetField(tif, TIFFTAG_SOFTWARE, &d) && d) software = printable(d, 256);
+        read_spacing(s);
+        if (first.photometric == PHOTOMETRIC_PALETTE) VOLIO_TRY(read_palette(first, s));
+
+        pages_.push_back(first);
+        tdir_t dir = 0;
+        while (!TIFFLastDirectory(tif)) {
+            if (pages_.size() >= cap)
+                return src.error(Errc::limit_exceeded, 0,
+                                 "more than " + std::to_string(cap) + " pages of " + describe(first) +
+                                     ": over what the limits allow (raise --max-memory) or the file can hold");
+            ++dir;
+            if (!TIFFReadDirectory(tif))
+                return libtiff_error("page " + std::to_string(dir + 1) + ": cannot read its IFD");
+            Page p;
+            VOLIO_TRY(read_page_layout(dir, p, false));
+            std::uint32_t subfile = 0;
+            if (TIFFGetField(tif, TIFFTAG_SUBFILETYPE, &subfile) && (subfile & FILETYPE_REDUCEDIMAGE)) {
+                note("reduced-page", std::nullopt,
+                     "page " + std::to_string(dir + 1) + " is a reduced-resolution copy and is skipped");
+                continue;
+            }
+            if (!same_samples(first, p))
+                return src.error(Errc::unsupported, 0,
+                                 "page " + std::to_string(dir + 1) + " is " + describe(p) + " but page 1 is " +
+                                     describe(first) + ": all pages of a stack must agree");
+            VOLIO_TRY(check_supported(p, dir + 1));
+            compressed |= p.compression != COMPRESSION_NONE;
+            pages_.push_back(p);
+        }
+        for (const auto& w : tiff_->messages().warnings) note("libtiff", std::nullopt, w);
+        tiff_->messages().warnings.clear();
+
+        // Pages onto channel groups, slices and frames.
+        const std::uint64_t n = pages_.size();
+        groups_ = 1;
+        std::uint64_t slices = n, frames = 1;
+        if (auto ij = parse_imagej(description)) {
+            std::uint64_t c = ij->channels, z = ij->slices, f = ij->frames, czf = 0;
+            if (!ij->slices_given && !ij->frames_given) z = n / std::max<std::uint64_t>(c, 1);
+            bool fits = checked_mul(c, z, czf) && checked_mul(czf, f, czf) && czf == n;
+            // RGB pages: ImageJ's "channels=3" then means the samples, not pages.
+            if (!fits && c == first.spp && checked_mul(z, f, czf) && czf == n) {
+                c = 1;
+                fits = true;
+            }
+            if (fits) {
+                groups_ = c;
+                slices = z;
+                frames = f;
+            } else {
+                note("imagej-shape", std::nullopt,
+                     "the ImageJ description's channels x slices x frames (" + std::to_string(ij->channels) +
+                         " x " + std::to_string(ij->slices) + " x " + std::to_string(ij->frames) +
+                         ") does not match the " + std::to_string(n) + " pages; reading them as slices");
+            }
+            if (ij->spacing) s.spacing[2] = *ij->spacing;
+            if (ij->finterval) s.frame_duration = *ij->finterval;
+            if (!ij->unit.empty()) set_meta(s, "unit", ij->unit);
+            s.metadata.emplace_back("imagej", ij->version);
+        } else if (!description.empty()) {
+            s.metadata.emplace_back("description", description);
+        }
+        if (!software.empty()) s.metadata.emplace_back("software", software);
+
+        s.dims[2] = slices;
+        s.frames = frames;
+        if (groups_ > 1) {
+            std::vector<Channel> keep = s.channels;
+            s.set_channels(static_cast<std::uint32_t>(groups_ * page_channels));
+            s.reset_ranges();
+            if (!keep.front().name.empty())
+                for (std::uint64_t i = 0; i < s.channels.size(); ++i) s.channels[i].name = keep[i % page_channels].name;
+        }
+        s.compression = codec_name(first.compression);
+        if (first.photometric == PHOTOMETRIC_MINISWHITE)
+            note("miniswhite", std::nullopt, "photometric MinIsWhite: stored values are kept (0 is white)");
+        VOLIO_TRY(check_spec(s, limits, {src.size(), compressed, 0}, src.name()));
+        spec_ = s;
+        return s;
+    }
+
+    Status read_frame(std::uint64_t frame, std::span<std::byte> out) override {
+        return read_slices(frame, 0, spec_.dims[2], out);
+    }
+
+    Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
+                       std::span<std::byte> out) override {
+        const std::uint64_t slice = spec_.bytes_per_slice();
+        if (frame >= spec_.frames || z0 > z1 || z1 > spec_.dims[2] || out.size() != (z1 - z0) * slice)
+            return src_->error(Errc::internal, 0, "TIFF: bad frame or slice range");
+        for (std::uint64_t z = z0; z < z1; ++z)
+            for (std::uint64_t g = 0; g < groups_; ++g) {
+                const std::uint64_t index = g + groups_ * (z + spec_.dims[2] * frame);
+                VOLIO_TRY(read_page(index, out.data() + (z - z0) * slice, static_cast<std::size_t>(g)));
+            }
+        return Status::success();
+    }
+
+private:
+    // --- layout and checks ---------------------------------------------------
+
+    Status read_page_layout(tdir_t dir, Page& p, bool first = true) {
+        TIFF* tif = tiff_->get();
+        p.dir = dir;
+        const std::string page = "page " + std::to_string(dir + 1);
+        if (!TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &p.width) || !TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &p.height))
+            return src_->error(Errc::corrupt, 0, page + " has no ImageWidth or ImageLength");
+        TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &p.spp);
+        TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &p.bits);
+        TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &p.sample_format);
+        TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &p.planar);
+        TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &p.compression);
+        if (!TIFFGetField(tif, TIFFTAG_PHOTOMETRIC, &p.photometric)) {
+            p.photometric = p.spp >= 3 ? PHOTOMETRIC_RGB : PHOTOMETRIC_MINISBLACK;
+            if (first) note("no-photometric", std::nullopt, page + " has no PhotometricInterpretation; assumed " +
+                                                                 (p.spp >= 3 ? "RGB" : "MinIsBlack"));
+        }
+        // JPEG-compressed YCbCr: libtiff's codec converts to RGB (also after each directory change).
+        if (p.compression == COMPRESSION_JPEG && p.photometric == PHOTOMETRIC_YCBCR) {
+            TIFFSetField(tif, TIFFTAG_JPEGCOLORMODE, JPEGCOLORMODE_RGB);
+            p.photometric = PHOTOMETRIC_RGB;
+        }
+        p.tiled = TIFFIsTiled(tif) != 0;
+        if (p.tiled) {
+            TIFFGetField(tif, TIFFTAG_TILEWIDTH, &p.tile_w);
+            TIFFGetField(tif, TIFFTAG_TILELENGTH, &p.tile_h);
+        } else {
+            TIFFGetFieldDefaulted(tif, TIFFTAG_ROWSPERSTRIP, &p.rows_per_strip);
+            if (p.rows_per_strip == 0 || p.rows_per_strip > p.height) p.rows_per_strip = p.height;
+        }
+        return Status::success();
+    }
+
+    Status check_supported(const Page& p, std::uint64_t number) {
+        const std::string page = "page " + std::to_string(number);
+        auto no = [&](std::string why) { return src_->error(Errc::unsupported, 0, page + ": " + why); };
+        if (p.width == 0 || p.height == 0) return src_->error(Errc::corrupt, 0, page + " has a side of 0");
+        if (p.spp == 0) return src_->error(Errc::corrupt, 0, page + " has 0 samples per pixel");
+        if (!TIFFIsCODECConfigured(p.compression))
+            return no(codec_name(p.compression) + " compression is not decodable by this libtiff");
+        if (p.photometric == PHOTOMETRIC_YCBCR)
+            return no("YCbCr without JPEG compression is not read (convert it with tiffcp or an image editor)");
+        if (p.photometric == PHOTOMETRIC_LOGL || p.photometric == PHOTOMETRIC_LOGLUV)
+            return no("LogL/LogLuv images are not read");
+        if (p.photometric == PHOTOMETRIC_PALETTE && (p.spp != 1 || (p.bits != 8 && p.bits != 16)))
+            return no("palette images must have one 8- or 16-bit sample per pixel");
+        if (p.tiled) {
+            if (p.tile_w == 0 || p.tile_h == 0) return src_->error(Errc::corrupt, 0, page + " has a tile side of 0");
+            // A tile may overhang the page, but not absurdly: it is decoded whole.
+            const std::uint64_t tile = TIFFTileSize64(tiff_->get());
+            std::uint64_t page_bytes = 0;
+            checked_mul(std::uint64_t{p.width} * p.height, std::uint64_t{p.spp} * ((p.bits + 7u) / 8u), page_bytes);
+            if (tile == 0 || tile > std::max(4 * page_bytes, kMinScratchCap))
+                return src_->error(Errc::corrupt, 0,
+                                   page + " has tiles of " + std::to_string(p.tile_w) + "x" + std::to_string(p.tile_h) +
+                                       " for a page of " + std::to_string(p.width) + "x" + std::to_string(p.height) +
+                                       " (absurd tile size)");
+        }
+        return Status::success();
+    }
+
+    Status set_type(const Page& p, Spec& s) {
+        auto no = [&](std::string why) { return src_->error(Errc::unsupported, 0, "page 1: " + why); };
+        const bool sign = p.sample_format == SAMPLEFORMAT_INT;
+        if (p.sample_format == SAMPLEFORMAT_COMPLEXINT || p.sample_format == SAMPLEFORMAT_COMPLEXIEEEFP)
+            return no("complex samples are not read");
+        if (p.sample_format == SAMPLEFORMAT_VOID) note("void-samples", std::nullopt, "SampleFormat void: read as unsigned");
+        if (p.sample_format == SAMPLEFORMAT_IEEEFP) {
+            if (p.bits == 32) s.type = SampleType::f32;
+            else if (p.bits == 64) s.type = SampleType::f64;
+            else return no(std::to_string(p.bits) + "-bit floating-point samples are not read (32 and 64 are)");
+        } else if (p.bits == 8) {
+            s.type = sign ? SampleType::i8 : SampleType::u8;
+        } else if (p.bits == 16) {
+            s.type = sign ? SampleType::i16 : SampleType::u16;
+        } else if (p.bits == 32) {
+            s.type = sign ? SampleType::i32 : SampleType::u32;
+        } else {
+            return no(std::to_string(p.bits) + "-bit integer samples are not read (8, 16 and 32 are)");
+        }
+        if (p.photometric == PHOTOMETRIC_PALETTE && expand_palette_) s.type = SampleType::u8;
+        return Status::success();
+    }
+
+    std::uint16_t output_channels(const Page& p) const {
+        return p.photometric == PHOTOMETRIC_PALETTE && expand_palette_ ? 3 : p.spp;
+    }
+
+    void read_spacing(Spec& s) {
+        TIFF* tif = tiff_->get();
+        float xr = 0, yr = 0;
+        std::uint16_t unit = RESUNIT_NONE;
+        const bool has_x = TIFFGetField(tif, TIFFTAG_XRESOLUTION, &xr) && std::isfinite(xr) && xr > 0;
+        const bool has_y = TIFFGetField(tif, TIFFTAG_YRESOLUTION, &yr) && std::isfinite(yr) && yr > 0;
+        if (has_x) s.spacing[0] = 1.0 / static_cast<double>(xr);
+        if (has_y) s.spacing[1] = 1.0 / static_cast<double>(yr);
+        if ((has_x || has_y) && TIFFGetFieldDefaulted(tif, TIFFTAG_RESOLUTIONUNIT, &unit)) {
+            if (unit == RESUNIT_INCH) set_meta(s, "unit", "inch");
+            else if (unit == RESUNIT_CENTIMETER) set_meta(s, "unit", "cm");
+        }
+        // Channel names where the photometric interpretation gives them.
+        std::uint16_t photometric = 0;
+        TIFFGetField(tif, TIFFTAG_PHOTOMETRIC, &photometric);
+        const char* names = nullptr;
+        if (photometric == PHOTOMETRIC_RGB || photometric == PHOTOMETRIC_YCBCR ||
+            (photometric == PHOTOMETRIC_PALETTE && expand_palette_))
+            names = "RGBA";
+        else if (photometric == PHOTOMETRIC_SEPARATED)
+            names = "CMYK";
+        if (names)
+            for (std::size_t c = 0; c < s.channels.size() && c < 4; ++c) s.channels[c].name = std::string(1, names[c]);
+    }
+
+    static void set_meta(Spec& s, const std::string& key, const std::string& value) {
+        for (auto& kv : s.metadata)
+            if (kv.first == key) {
+                kv.second = value;
+                return;
+            }
+        s.metadata.emplace_back(key, value);
+    }
+
+    // The colour map as 8-bit RGB per index; kept as a lookup-table transfer
+    // function, or used to expand the indices.
+    Status read_palette(const Page& p, Spec& s) {
+        std::uint16_t *r = nullptr, *g = nullptr, *b = nullptr;
+        if (!TIFFGetField(tiff_->get(), TIFFTAG_COLORMAP, &r, &g, &b) || !r || !g || !b)
+            return src_->error(Errc::corrupt, 0, "page 1 is a palette image without a ColorMap");
+        const std::size_t n = std::size_t{1} << p.bits;
+        // Some writers store 8-bit values in the 16-bit map: then there is nothing to shift.
+        bool eight = true;
+        for (std::size_t i = 0; i < n && eight; ++i) eight = r[i] < 256 && g[i] < 256 && b[i] < 256;
+        if (eight) note("palette-8bit", std::nullopt, "ColorMap holds 8-bit values; read as such");
+        palette_.resize(3 * n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const unsigned shift = eight ? 0 : 8;
+            palette_[3 * i] = static_cast<std::uint8_t>(r[i] >> shift);
+            palette_[3 * i + 1] = static_cast<std::uint8_t>(g[i] >> shift);
+            palette_[3 * i + 2] = static_cast<std::uint8_t>(b[i] >> shift);
+        }
+        palette_bits_ = p.bits;
+        if (!expand_palette_) {
+            TransferFunction tf;
+            tf.name = "palette";
+            tf.table.resize(4 * n);
+            for (std::size_t i = 0; i < n; ++i) {
+                std::copy_n(&palette_[3 * i], 3, &tf.table[4 * i]);
+                tf.table[4 * i + 3] = 255;
+            }
+            s.transfer_functions.push_back(std::move(tf));
+        }
+        return Status::success();
+    }
+
+    Error libtiff_error(const std::string& what) {
+        if (tiff_->io_error()) return *tiff_->io_error();
+        return src_->error(Errc::corrupt, 0, what + " (libtiff: " + tiff_->messages().last_error("no reason given") + ")");
+    }
+
+    // --- decoding ------------------------------------------------------------
+
+    // Makes page `index` the current directory and checks it is still what open() saw.
+    Status go_to(const Page& p, std::uint64_t index) {
+        TIFF* tif = tiff_->get();
+        if (TIFFCurrentDirectory(tif) != p.dir && !TIFFSetDirectory(tif, p.dir))
+            return libtiff_error("page " + std::to_string(p.dir + 1) + ": cannot read its IFD");
+        Page now;
+        VOLIO_TRY(read_page_layout(p.dir, now, false));
+        if (!same_samples(now, p) || now.tiled != p.tiled || now.planar != p.planar)
+            return src_->error(Errc::corrupt, 0, "page " + std::to_string(index + 1) + " changed since the file was opened");
+        return Status::success();
+    }
+
+    // Decodes page `index` into a slice at `dst` whose voxels hold all channels;
+    // this page's samples go to channel group `group`.
+    Status read_page(std::uint64_t index, std::byte* dst, std::size_t group) {
+        const Page& p = pages_[index];
+        VOLIO_TRY(go_to(p, index));
+        const std::size_t bps = (p.bits + 7u) / 8u;  // bytes per sample
+        const std::size_t out_bpv = spec_.bytes_per_voxel();
+        const bool palette = p.photometric == PHOTOMETRIC_PALETTE && expand_palette_;
+        if (palette) {
+            // Indices first (one sample per pixel), then the colours.
+            const std::size_t px = std::size_t{p.width} * p.height;
+            scratch_page_.resize(px * bps);
+            VOLIO_TRY(decode(p, index, scratch_page_.data(), bps, 0));
+            const std::size_t n = std::size_t{1} << palette_bits_;
+            for (std::size_t i = 0; i < px; ++i) {
+                std::size_t k = bps == 1 ? std::to_integer<std::size_t>(scratch_page_[i])
+                                         : *reinterpret_cast<const std::uint16_t*>(&scratch_page_[2 * i]);
+                k = std::min(k, n - 1);
+                std::memcpy(dst + i * out_bpv + group * 3, &palette_[3 * k], 3);
+            }
+            return Status::success();
+        }
+        return decode(p, index, dst, out_bpv, group * p.spp * bps);
+    }
+
+    // The page's samples into dst: voxel i at dst + i * stride + offset, samples
+    // of one pixel contiguous there.
+    Status decode(const Page& p, std::uint64_t index, std::byte* dst, std::size_t stride, std::size_t offset) {
+        TIFF* tif = tiff_->get();
+        const std::size_t bps = (p.bits + 7u) / 8u;
+        const bool separate = p.planar == PLANARCONFIG_SEPARATE && p.spp > 1;
+        const std::size_t planes = separate ? p.spp : 1;
+        const std::size_t unit = separate ? bps : bps * p.spp;  // bytes per pixel in one plane
+        const std::size_t row = unit * p.width;
+        const std::string page = "page " + std::to_string(index + 1);
+        // Direct: the page's rows are the output rows.
+        const bool direct = !separate && stride == unit && offset == 0;
+
+        auto place = [&](const std::byte* src, std::size_t n_px, std::size_t x0, std::size_t y, std::size_t plane) {
+            std::byte* d = dst + (y * p.width + x0) * stride + offset + plane * bps;
+            if (stride == unit) {
+                std::memcpy(d, src, n_px * unit);
+                return;
+            }
+            for (std::size_t i = 0; i < n_px; ++i) std::memcpy(d + i * stride, src + i * unit, unit);
+        };
+
+        if (!p.tiled) {
+            const std::uint32_t per_plane = TIFFNumberOfStrips(tif) / static_cast<std::uint32_t>(planes);
+            const std::uint64_t rps = p.rows_per_strip;
+            if (std::uint64_t{per_plane} * rps < p.height)
+                return src_->error(Errc::corrupt, 0, page + " has too few strips for its height");
+            for (std::size_t plane = 0; plane < planes; ++plane)
+                for (std::uint32_t s = 0; s < per_plane; ++s) {
+                    const std::uint64_t y0 = s * rps;
+                    if (y0 >= p.height) break;
+                    const std::uint64_t rows = std::min<std::uint64_t>(rps, p.height - y0);
+                    const std::uint64_t want = rows * row;
+                    const std::uint32_t strip = static_cast<std::uint32_t>(plane * per_plane + s);
+                    std::byte* into = dst + y0 * row;
+                    if (!direct) {
+                        scratch_.resize(want);
+                        into = scratch_.data();
+                    }
+                    tmsize_t got = TIFFReadEncodedStrip(tif, strip, into, static_cast<tmsize_t>(want));
+                    if (got != static_cast<tmsize_t>(want))
+                        return libtiff_error(page + ", strip " + std::to_string(strip) + ": " +
+                                             (got < 0 ? "cannot be decoded" : "decodes to " + std::to_string(got) +
+                                                                                  " of " + std::to_string(want) + " bytes"));
+                    if (!direct)
+                        for (std::uint64_t r = 0; r < rows; ++r) place(into + r * row, p.width, 0, y0 + r, plane);
+                }
+            return Status::success();
+        }
+
+        const std::uint64_t tile_bytes = TIFFTileSize64(tif);
+        const std::uint64_t tile_row = std::uint64_t{p.tile_w} * unit;
+        if (tile_bytes < tile_row * p.tile_h)
+            return src_->error(Errc::corrupt, 0, page + ": tile size does not match its layout");
+        scratch_.resize(tile_bytes);
+        for (std::size_t plane = 0; plane < planes; ++plane)
+            for (std::uint32_t ty = 0; ty < p.height; ty += p.tile_h)
+                for (std::uint32_t tx = 0; tx < p.width; tx += p.tile_w) {
+                    const std::uint32_t tile = TIFFComputeTile(tif, tx, ty, 0, static_cast<std::uint16_t>(plane));
+                    tmsize_t got = TIFFReadEncodedTile(tif, tile, scratch_.data(), static_cast<tmsize_t>(tile_bytes));
+                    if (got != static_cast<tmsize_t>(tile_bytes))
+                        return libtiff_error(page + ", tile " + std::to_string(tile) + ": " +
+                                             (got < 0 ? "cannot be decoded" : "decodes short"));
+                    const std::size_t w = std::min<std::uint32_t>(p.tile_w, p.width - tx);
+                    const std::size_t h = std::min<std::uint32_t>(p.tile_h, p.height - ty);
+                    for (std::size_t r = 0; r < h; ++r) place(scratch_.data() + r * tile_row, w, tx, ty + r, plane);
+                }
+        return Status::success();
+    }
+
+    const Source* src_ = nullptr;
+    std::unique_ptr<SourceTiff> tiff_;
+    std::vector<Page> pages_;
+    std::uint64_t groups_ = 1;  // ImageJ channel pages per slice
+    bool expand_palette_ = false;
+    std::vector<std::uint8_t> palette_;  // 3 bytes per index
+    unsigned palette_bits_ = 8;
+    std::vector<std::byte> scratch_, scratch_page_;
+};
+
+}  // namespace
+
+std::unique_ptr<Reader> make_reader() { return std::make_unique<TiffReader>(); }
+
+}  // namespace volio::tiff

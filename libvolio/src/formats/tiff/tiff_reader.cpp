@@ -103,7 +103,11 @@ public:
         s.set_channels(page_channels);
         s.reset_ranges();
         bool compressed = first.compression != COMPRESSION_NONE;
-        VOLIO_TRY(check_spec(s, limits, {src.size(), compressed, 0}, src.name()));
+        // Expanded palette voxels are up to 3 times the stored indices.
+        std::uint64_t available = src.size();
+        if (first.photometric == PHOTOMETRIC_PALETTE && expand_palette_ && !checked_mul(available, 3, available))
+            available = ~std::uint64_t{0};
+        VOLIO_TRY(check_spec(s, limits, {available, compressed, 0}, src.name()));
 
         // At most this many pages can be real: each needs an IFD of its own, and
         // all of them together must fit the memory limit.
@@ -193,7 +197,7 @@ public:
         s.compression = codec_name(first.compression);
         if (first.photometric == PHOTOMETRIC_MINISWHITE)
             note("miniswhite", std::nullopt, "photometric MinIsWhite: stored values are kept (0 is white)");
-        VOLIO_TRY(check_spec(s, limits, {src.size(), compressed, 0}, src.name()));
+        VOLIO_TRY(check_spec(s, limits, {available, compressed, 0}, src.name()));
         spec_ = s;
         return s;
     }

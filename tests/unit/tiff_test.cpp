@@ -106,10 +106,14 @@ void expect_stack(const fs::path& f, const std::vector<PageSpec>& pages, SampleT
     auto mv = ov->read_all();
     ASSERT_TRUE(mv.ok()) << mv.error().to_string();
     EXPECT_TRUE(volio::test::same_voxels(v, *mv));
+    // Random access: every slice alone, last to first, then the first again.
     std::vector<std::byte> one(slice);
-    const std::uint64_t last = pages.size() - 1;
-    ASSERT_TRUE(ov->reader->read_slices(0, last, last + 1, one).ok());
-    EXPECT_EQ(std::memcmp(one.data(), v.frames[0].data() + last * slice, slice), 0);
+    for (std::uint64_t z = pages.size(); z-- > 0;) {
+        ASSERT_TRUE(ov->reader->read_slices(0, z, z + 1, one).ok()) << z;
+        EXPECT_EQ(std::memcmp(one.data(), v.frames[0].data() + z * slice, slice), 0) << z;
+    }
+    ASSERT_TRUE(ov->reader->read_slices(0, 0, 1, one).ok());
+    EXPECT_EQ(std::memcmp(one.data(), v.frames[0].data(), slice), 0);
 }
 
 TEST(TiffRead, TiledDeflate16BitWithPredictor) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "formats/tiff/tiff.h"
@@ -27,6 +28,7 @@ constexpr std::uint64_t kMaxLibtiffAlloc = std::uint64_t{1} << 30;
 // One page's layout, as its IFD says.
 struct Page {
     tdir_t dir = 0;  // index in the main IFD chain
+    std::uint64_t offset = 0;  // of its IFD
     std::uint32_t width = 0, height = 0;
     std::uint16_t spp = 1, bits = 1, sample_format = SAMPLEFORMAT_UINT;
     std::uint16_t planar = PLANARCONFIG_CONTIG, photometric = PHOTOMETRIC_MINISBLACK;
@@ -126,12 +128,21 @@ public:
 
         pages_.push_back(first);
         tdir_t dir = 0;
+        // IFD offset -> page number, to name both ends of a loop.
+        std::unordered_map<std::uint64_t, std::uint64_t> seen{{first.offset, 1}};
         while (!TIFFLastDirectory(tif)) {
-            if (pages_.size() >= cap)
+            if (dir + 1 >= cap)
                 return src.error(Errc::limit_exceeded, 0,
                                  "more than " + std::to_string(cap) + " pages of " + describe(first) +
                                      ": over what the limits allow (raise --max-memory) or the file can hold");
+            auto next = next_ifd_offset();
+            if (!next) return next.take_error();
+            if (auto it = seen.find(*next); it != seen.end())
+                return src.error(Errc::corrupt, *next,
+                                 "IFD loop: page " + std::to_string(dir + 1) + " links back to the IFD of page " +
+                                     std::to_string(it->second));
             ++dir;
+            seen.emplace(*next, dir + 1);
             if (!TIFFReadDirectory(tif))
                 return libtiff_error("page " + std::to_string(dir + 1) + ": cannot read its IFD");
             Page p;
@@ -225,6 +236,7 @@ private:
     Status read_page_layout(tdir_t dir, Page& p, bool first = true) {
         TIFF* tif = tiff_->get();
         p.dir = dir;
+        p.offset = TIFFCurrentDirOffset(tif);
         const std::string page = "page " + std::to_string(dir + 1);
         if (!TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &p.width) || !TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &p.height))
             return src_->error(Errc::corrupt, 0, page + " has no ImageWidth or ImageLength");
@@ -375,6 +387,28 @@ private:
         return Status::success();
     }
 
+    // Where the current IFD says the next one is (libtiff does not tell): after
+    // its entry count and entries.
+    Result<std::uint64_t> next_ifd_offset() {
+        TIFF* tif = tiff_->get();
+        const bool big = TIFFIsBigTIFF(tif), be = TIFFIsBigEndian(tif);
+        const std::uint64_t at = TIFFCurrentDirOffset(tif);
+        auto load = [&](std::uint64_t off, unsigned n) -> Result<std::uint64_t> {
+            std::byte b[8];
+            VOLIO_TRY(src_->read_exact(off, {b, n}, "IFD"));
+            std::uint64_t v = 0;
+            for (unsigned i = 0; i < n; ++i) v |= std::to_integer<std::uint64_t>(b[be ? n - 1 - i : i]) << (8 * i);
+            return v;
+        };
+        auto count = load(at, big ? 8 : 2);
+        if (!count) return count.take_error();
+        std::uint64_t link = 0;
+        if (*count > (std::uint64_t{1} << 32) ||
+            !checked_add(at + (big ? 8 : 2), *count * (big ? 20 : 12), link))
+            return src_->error(Errc::corrupt, at, "IFD with " + std::to_string(*count) + " entries");
+        return load(link, big ? 8 : 4);
+    }
+
     Error libtiff_error(const std::string& what) {
         if (tiff_->io_error()) return *tiff_->io_error();
         return src_->error(Errc::corrupt, 0, what + " (libtiff: " + tiff_->messages().last_error("no reason given") + ")");
@@ -385,8 +419,18 @@ private:
     // Makes page `index` the current directory and checks it is still what open() saw.
     Status go_to(const Page& p, std::uint64_t index) {
         TIFF* tif = tiff_->get();
-        if (TIFFCurrentDirectory(tif) != p.dir && !TIFFSetDirectory(tif, p.dir))
-            return libtiff_error("page " + std::to_string(p.dir + 1) + ": cannot read its IFD");
+        // The next page: one step along the chain; any other: straight to its IFD
+        // (TIFFSetDirectory would walk the chain from the start each time).
+        // Offsets, not directory numbers, say where libtiff is: its numbering
+        // after TIFFSetSubDirectory is not the chain's.
+        const std::uint64_t cur = TIFFCurrentDirOffset(tif);
+        if (cur != p.offset) {
+            const bool ok = index > 0 && pages_[index - 1].offset == cur && pages_[index - 1].dir + 1 == p.dir
+                                ? TIFFReadDirectory(tif) != 0
+                                : TIFFSetSubDirectory(tif, p.offset) != 0;
+            if (!ok || TIFFCurrentDirOffset(tif) != p.offset)
+                return libtiff_error("page " + std::to_string(p.dir + 1) + ": cannot read its IFD");
+        }
         Page now;
         VOLIO_TRY(read_page_layout(p.dir, now, false));
         if (!same_samples(now, p) || now.tiled != p.tiled || now.planar != p.planar)

@@ -174,9 +174,16 @@ SourceTiff::~SourceTiff() {
     if (tif_) TIFFClose(tif_);
 }
 
-Result<std::unique_ptr<MemoryTiff>> MemoryTiff::create(const std::string& name, const char* mode) {
+Result<std::unique_ptr<MemoryTiff>> MemoryTiff::create(const std::string& name, const char* mode,
+                                                      std::uint64_t expected_bytes) {
     silence_global_handlers();
     std::unique_ptr<MemoryTiff> t(new MemoryTiff());
+    try {
+        t->bytes_.reserve(static_cast<std::size_t>(expected_bytes));
+    } catch (const std::exception&) {
+        return make_error(Errc::output_failed, name, std::nullopt,
+                          "cannot hold " + std::to_string(expected_bytes) + " bytes of TIFF in memory");
+    }
     Options opts;
     TIFFOpenOptionsSetErrorHandlerExtR(opts.o, on_error, &t->messages_);
     TIFFOpenOptionsSetWarningHandlerExtR(opts.o, on_warning, &t->messages_);

@@ -59,7 +59,10 @@ private:
 class MemoryTiff {
 public:
     // mode: "w" (classic) or "w8" (BigTIFF), plus libtiff's byte-order letters.
-    static Result<std::unique_ptr<MemoryTiff>> create(const std::string& name, const char* mode);
+    // `expected_bytes` is reserved up front: growing by copies would touch every
+    // page of a large file twice more.
+    static Result<std::unique_ptr<MemoryTiff>> create(const std::string& name, const char* mode,
+                                                      std::uint64_t expected_bytes = 0);
     ~MemoryTiff();
     MemoryTiff(const MemoryTiff&) = delete;
     MemoryTiff& operator=(const MemoryTiff&) = delete;

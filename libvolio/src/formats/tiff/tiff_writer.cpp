@@ -112,8 +112,12 @@ public:
         const std::size_t row = pixel * W;
         const std::size_t voxel = s.bytes_per_voxel();
 
-        const bool big = s.bytes_per_frame() * s.frames > kClassicLimit;
-        auto mt = MemoryTiff::create(out.name(), big ? "w8" : "w");
+        const std::uint64_t voxel_bytes = s.bytes_per_frame() * s.frames;
+        const bool big = voxel_bytes > kClassicLimit;
+        // Uncompressed: the voxels, a few hundred bytes of IFD per page, the description.
+        const std::uint64_t pages = C * Z * T;
+        const std::uint64_t expected = deflate_ ? voxel_bytes / 2 : voxel_bytes + pages * 512 + (64u << 10);
+        auto mt = MemoryTiff::create(out.name(), big ? "w8" : "w", expected);
         if (!mt) return mt.take_error();
         TIFF* tif = (*mt)->get();
         auto failed = [&](const std::string& what) {

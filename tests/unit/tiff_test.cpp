@@ -369,3 +369,81 @@ TEST(TiffRead, SniffsWithoutAnExtension) {
 }
 
 }  // namespace
+
+namespace {
+
+// ImageJ's layout for stacks over 4 GiB: one IFD, images= in the description,
+// all images' data in one run after the first page's (here small, and big-endian).
+TEST(TiffRead, ImageJSingleIfdContiguousStack) {
+    TempDir tmp;
+    const unsigned C = 2, Z = 3, W = 7, H = 5;
+    PageSpec p = page(W, H, 1, 16, 200);
+    p.rows_per_strip = 2;  // several strips, still one run of bytes
+    p.description = "ImageJ=1.54f\nimages=6\nchannels=2\nslices=3\nhyperstack=true\n";
+    ASSERT_EQ(write_tiff(tmp / "one.tif", {p}, "b"), "");
+    // Append the other five images in the file's (big-endian) order right after the
+    // first page's strips. libtiff writes the strips before the IFD, so move the
+    // IFD: rebuild the file as header + strips + more data + IFD copy.
+    auto bytes = volio::test::read_file_bytes(tmp / "one.tif");
+    TIFF* tif = TIFFOpen((tmp / "one.tif").c_str(), "r");
+    ASSERT_NE(tif, nullptr);
+    const std::uint64_t data = TIFFGetStrileOffset(tif, 0);
+    const std::uint64_t ifd = TIFFCurrentDirOffset(tif);
+    TIFFClose(tif);
+    const std::size_t page_bytes = W * H * 2;
+    ASSERT_EQ(data + page_bytes, ifd);  // strips, then the IFD (and its values after it)
+    std::vector<PageSpec> all{p};
+    std::vector<std::byte> more;
+    for (unsigned i = 1; i < C * Z; ++i) {
+        all.push_back(page(W, H, 1, 16, 200 + i));
+        for (std::size_t k = 0; k < page_bytes; k += 2) {  // host (little) to big-endian
+            more.push_back(all.back().samples[k + 1]);
+            more.push_back(all.back().samples[k]);
+        }
+    }
+    // Insert the extra data between the strips and the IFD; every offset at or after
+    // the IFD moves by more.size(): simplest is to keep the IFD where it is and put the
+    // data there instead, moving the IFD block to the end.
+    std::vector<std::byte> out(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(ifd));
+    out.insert(out.end(), more.begin(), more.end());
+    const std::uint64_t shift = more.size();
+    std::vector<std::byte> tail(bytes.begin() + static_cast<std::ptrdiff_t>(ifd), bytes.end());
+    // Fix the IFD's own offsets (entry values pointing into the tail) and the header.
+    auto be16 = [&](const std::byte* q) { return (std::to_integer<unsigned>(q[0]) << 8) | std::to_integer<unsigned>(q[1]); };
+    auto be32 = [&](const std::byte* q) { return (std::uint32_t{be16(q)} << 16) | be16(q + 2); };
+    auto put32 = [&](std::byte* q, std::uint32_t v) {
+        for (int i = 0; i < 4; ++i) q[i] = std::byte((v >> (24 - 8 * i)) & 0xff);
+    };
+    const unsigned entries = be16(tail.data());
+    for (unsigned e = 0; e < entries; ++e) {
+        std::byte* ent = tail.data() + 2 + 12 * e;
+        const unsigned type = be16(ent + 2);
+        const std::uint32_t count = be32(ent + 4);
+        const unsigned size = type == TIFF_SHORT ? 2 : type == TIFF_LONG ? 4 : type == TIFF_RATIONAL ? 8 : 1;
+        if (std::uint64_t{count} * size > 4 && be32(ent + 8) >= ifd) put32(ent + 8, static_cast<std::uint32_t>(be32(ent + 8) + shift));
+    }
+    out.insert(out.end(), tail.begin(), tail.end());
+    put32(out.data() + 4, static_cast<std::uint32_t>(ifd + shift));
+    volio::test::write_file_bytes(tmp / "stack.tif", out);
+
+    volio::Volume v = read_ok(tmp / "stack.tif");
+    ASSERT_EQ(v.spec.dims[2], Z);
+    ASSERT_EQ(v.spec.channel_count(), C);
+    for (unsigned z = 0; z < Z; ++z)
+        for (unsigned c = 0; c < C; ++c)
+            for (std::size_t i = 0; i < W * H; ++i)
+                ASSERT_EQ(std::memcmp(v.frames[0].data() + ((z * W * H + i) * C + c) * 2, &all[c + C * z].samples[2 * i], 2), 0)
+                    << "z " << z << " c " << c << " voxel " << i;
+    // Claiming more images than the file holds is a truncated file.
+    auto bad = out;
+    auto pos = std::search(bad.begin(), bad.end(), reinterpret_cast<const std::byte*>("images=6"),
+                           reinterpret_cast<const std::byte*>("images=6") + 8);
+    ASSERT_NE(pos, bad.end());
+    pos[7] = std::byte{'9'};
+    volio::test::write_file_bytes(tmp / "short.tif", bad);
+    auto r = volio::open((tmp / "short.tif").string());
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, Errc::corrupt) << r.error().to_string();
+}
+
+}  // namespace

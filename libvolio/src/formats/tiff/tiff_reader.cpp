@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "codecs/endian.h"
 #include "formats/tiff/tiff.h"
 #include "formats/tiff/tiff_client.h"
 #include "formats/tiff/tiff_imagej.h"
@@ -165,10 +167,24 @@ public:
         tiff_->messages().warnings.clear();
 
         // Pages onto channel groups, slices and frames.
-        const std::uint64_t n = pages_.size();
+        std::uint64_t n = pages_.size();
         groups_ = 1;
         std::uint64_t slices = n, frames = 1;
-        if (auto ij = parse_imagej(description)) {
+        Evidence evidence{available, compressed, 0};
+        auto ij = parse_imagej(description);
+        // ImageJ's files over 4 GiB: one IFD, the other images' data right after the first's.
+        if (ij && n == 1 && ij->images_given && ij->images > 1) {
+            if (auto at = contiguous_data(first)) {
+                n = ij->images;
+                slices = n;
+                contiguous_ = true;
+                data_offset_ = *at;
+                // The run ends at the end of the file, or at the IFD when that follows it.
+                const std::uint64_t end = first.offset > *at ? first.offset : src.size();
+                evidence = {end - std::min(end, *at), false, *at};
+            }
+        }
+        if (ij) {
             std::uint64_t c = ij->channels, z = ij->slices, f = ij->frames, czf = 0;
             if (!ij->slices_given && !ij->frames_given) z = n / std::max<std::uint64_t>(c, 1);
             bool fits = checked_mul(c, z, czf) && checked_mul(czf, f, czf) && czf == n;
@@ -199,6 +215,12 @@ public:
         s.dims[2] = slices;
         s.frames = frames;
         if (groups_ > 1) {
+            std::uint64_t all = 0;
+            if (!checked_mul(groups_, page_channels, all) || all > limits.max_channels)
+                return src.error(Errc::limit_exceeded, 0,
+                                 "the ImageJ description declares " + std::to_string(groups_) +
+                                     " channel pages per slice, over the limit of " +
+                                     std::to_string(limits.max_channels) + " channels");
             std::vector<Channel> keep = s.channels;
             s.set_channels(static_cast<std::uint32_t>(groups_ * page_channels));
             s.reset_ranges();
@@ -208,7 +230,7 @@ public:
         s.compression = codec_name(first.compression);
         if (first.photometric == PHOTOMETRIC_MINISWHITE)
             note("miniswhite", std::nullopt, "photometric MinIsWhite: stored values are kept (0 is white)");
-        VOLIO_TRY(check_spec(s, limits, {available, compressed, 0}, src.name()));
+        VOLIO_TRY(check_spec(s, limits, evidence, src.name()));
         spec_ = s;
         return s;
     }
@@ -387,6 +409,26 @@ private:
         return Status::success();
     }
 
+    // The offset of the first page's data when it is uncompressed, contiguous
+    // strips, one plane, stored as one run of bytes (ImageJ's layout); else nullopt.
+    std::optional<std::uint64_t> contiguous_data(const Page& p) {
+        TIFF* tif = tiff_->get();
+        if (p.compression != COMPRESSION_NONE || p.tiled || (p.planar == PLANARCONFIG_SEPARATE && p.spp > 1))
+            return std::nullopt;
+        const std::uint32_t strips = TIFFNumberOfStrips(tif);
+        if (strips == 0 || strips > (1u << 20)) return std::nullopt;
+        int err = 0;
+        const std::uint64_t start = TIFFGetStrileOffsetWithErr(tif, 0, &err);
+        std::uint64_t at = start;
+        for (std::uint32_t i = 0; i < strips && !err; ++i) {
+            if (TIFFGetStrileOffsetWithErr(tif, i, &err) != at) return std::nullopt;
+            if (!checked_add(at, TIFFGetStrileByteCountWithErr(tif, i, &err), at)) return std::nullopt;
+        }
+        const std::uint64_t page = std::uint64_t{p.width} * p.height * p.spp * ((p.bits + 7u) / 8u);
+        if (err || at - start != page) return std::nullopt;
+        return start;
+    }
+
     // Where the current IFD says the next one is (libtiff does not tell): after
     // its entry count and entries.
     Result<std::uint64_t> next_ifd_offset() {
@@ -441,8 +483,8 @@ private:
     // Decodes page `index` into a slice at `dst` whose voxels hold all channels;
     // this page's samples go to channel group `group`.
     Status read_page(std::uint64_t index, std::byte* dst, std::size_t group) {
-        const Page& p = pages_[index];
-        VOLIO_TRY(go_to(p, index));
+        const Page& p = pages_[contiguous_ ? 0 : index];
+        VOLIO_TRY(go_to(p, contiguous_ ? 0 : index));
         const std::size_t bps = (p.bits + 7u) / 8u;  // bytes per sample
         const std::size_t out_bpv = spec_.bytes_per_voxel();
         const bool palette = p.photometric == PHOTOMETRIC_PALETTE && expand_palette_;
@@ -484,6 +526,24 @@ private:
             }
             for (std::size_t i = 0; i < n_px; ++i) std::memcpy(d + i * stride, src + i * unit, unit);
         };
+
+        if (contiguous_) {
+            // Page `index` of ImageJ's single run of data, in the file's byte order.
+            const std::uint64_t page_bytes = std::uint64_t{row} * p.height;
+            std::uint64_t at = 0;
+            if (!checked_mul(index, page_bytes, at) || !checked_add(at, data_offset_, at))
+                return src_->error(Errc::corrupt, data_offset_, page + " lies beyond any file");
+            std::byte* into = dst;
+            if (!direct) {
+                scratch_.resize(page_bytes);
+                into = scratch_.data();
+            }
+            VOLIO_TRY(src_->read_exact(at, {into, static_cast<std::size_t>(page_bytes)}, "ImageJ image data"));
+            if (TIFFIsByteSwapped(tif) && bps > 1) endian::swap_samples({into, static_cast<std::size_t>(page_bytes)}, bps);
+            if (!direct)
+                for (std::uint32_t y = 0; y < p.height; ++y) place(into + std::size_t{y} * row, p.width, 0, y, 0);
+            return Status::success();
+        }
 
         if (!p.tiled) {
             const std::uint32_t per_plane = TIFFNumberOfStrips(tif) / static_cast<std::uint32_t>(planes);
@@ -537,6 +597,8 @@ private:
     std::unique_ptr<SourceTiff> tiff_;
     std::vector<Page> pages_;
     std::uint64_t groups_ = 1;  // ImageJ channel pages per slice
+    bool contiguous_ = false;   // ImageJ's one-IFD layout: page k at data_offset_ + k * page bytes
+    std::uint64_t data_offset_ = 0;
     bool expand_palette_ = false;
     std::vector<std::uint8_t> palette_;  // 3 bytes per index
     unsigned palette_bits_ = 8;

@@ -5,14 +5,15 @@ target_include_directories(volio
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(volio PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:volio_warnings>)
+find_package(BZip2 REQUIRED)  # Nrrd bzip2 encoding
+target_link_libraries(volio PRIVATE ZLIB::ZLIB BZip2::BZip2 $<BUILD_INTERFACE:volio_warnings>)
 target_compile_features(volio PUBLIC cxx_std_20)
 set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Internal headers (codecs, format internals) for tests, fuzzers and benchmarks.
 add_library(volio_internal INTERFACE)
 target_include_directories(volio_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(volio_internal INTERFACE volio ZLIB::ZLIB)
+target_link_libraries(volio_internal INTERFACE volio ZLIB::ZLIB BZip2::BZip2)
 
 install(TARGETS volio EXPORT volioTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

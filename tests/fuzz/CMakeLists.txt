@@ -19,7 +19,8 @@ target_include_directories(volio_fuzz_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/libvolio/include
   PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
-target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB PRIVATE volio_warnings)
+find_package(BZip2 REQUIRED)  # the Nrrd bzip2 encoding
+target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 PRIVATE volio_warnings)
 
 # fuzz_readers: every reader through the registry; fuzz_codecs: RLE, zlib and
 # the transfer-function text parsers.

@@ -74,12 +74,28 @@ std::vector<char> slurp(const fs::path& p) {
 
 const std::uint64_t kBytes = kN * kN * kN * 2;
 
+// Fresh output memory for each iteration: malloc'd (as a plain loader would), or
+// the model's FrameBuffer (what volio itself uses: huge pages where allowed),
+// to separate the decoder's cost from the page faults of a fresh buffer.
+template <bool kFrameBuffer>
+struct Fresh {
+    std::unique_ptr<char[]> heap;
+    volio::FrameBuffer fb;
+    explicit Fresh(std::size_t n) {
+        if constexpr (kFrameBuffer) fb = volio::FrameBuffer(n);
+        else heap.reset(new char[n]);
+    }
+    char* get() { return kFrameBuffer ? reinterpret_cast<char*>(fb.data()) : heap.get(); }
+};
+
+template <bool kFrameBuffer>
 void BM_ZlibInflate(benchmark::State& state) {
     const auto f = slurp(file(true));
     const std::string text(f.data(), std::min<std::size_t>(f.size(), 4096));
     const std::size_t payload = text.find("\n\n") + 2;  // after the attached header
+    state.counters["file_MB"] = static_cast<double>(f.size()) / 1e6;
     for (auto _ : state) {
-        std::unique_ptr<char[]> out(new char[kBytes]);
+        Fresh<kFrameBuffer> out(kBytes);
         z_stream zs{};
         inflateInit2(&zs, 15 + 32);
         zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(f.data() + payload));
@@ -103,12 +119,13 @@ void BM_NrrdGzipRead(benchmark::State& state) {
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * kBytes));
 }
 
+template <bool kFrameBuffer>
 void BM_ReadFloor(benchmark::State& state) {
     const fs::path p = file(false);
     (void)slurp(p);  // page cache warm
     const std::size_t n = fs::file_size(p);
     for (auto _ : state) {
-        std::unique_ptr<char[]> buf(new char[n]);
+        Fresh<kFrameBuffer> buf(n);
         int fd = ::open(p.c_str(), O_RDONLY);
         std::size_t done = 0;
         while (done < n) {
@@ -159,9 +176,11 @@ void BM_UnuSaveRawToRaw(benchmark::State& state) { unu_save(state, false); }
 
 }  // namespace
 
-BENCHMARK(BM_ZlibInflate)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ZlibInflate<false>)->Name("BM_ZlibInflate/malloc")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ZlibInflate<true>)->Name("BM_ZlibInflate/framebuffer")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NrrdGzipRead)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ReadFloor)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadFloor<false>)->Name("BM_ReadFloor/malloc")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReadFloor<true>)->Name("BM_ReadFloor/framebuffer")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NrrdRawRead)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NrrdConvertGzipToRaw)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_UnuSaveGzipToRaw)->Unit(benchmark::kMillisecond)->UseRealTime();

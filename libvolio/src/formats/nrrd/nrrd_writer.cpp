@@ -32,6 +32,14 @@ std::string vec(const std::array<double, 3>& v) {
     return out;
 }
 
+// Field values are one line: a newline would end the field (and forge the next).
+std::string one_line(const std::string& s) {
+    std::string out = s;
+    for (char& c : out)
+        if (c == '\n' || c == '\r') c = ' ';
+    return out;
+}
+
 std::string escape(const std::string& s) {
     std::string out;
     for (char c : s) {
@@ -155,11 +163,11 @@ private:
         };
         std::string h = "NRRD0005\n";
         h += "# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n";
-        if (const auto* c = meta("nrrd:content")) h += "content: " + *c + "\n";
+        if (const auto* c = meta("nrrd:content")) h += "content: " + one_line(*c) + "\n";
         h += std::string("type: ") + type_name(s.type) + "\n";
         h += "dimension: " + std::to_string(3 + channels + frames) + "\n";
         const std::string* space = meta("nrrd:space");
-        if (space && is_3d_space(*space)) h += "space: " + *space + "\n";
+        if (space && is_3d_space(*space)) h += "space: " + one_line(*space) + "\n";
         else h += "space dimension: 3\n";
         h += "sizes:";
         auto add_size = [&h](std::uint64_t n) {
@@ -200,7 +208,7 @@ private:
         h += "space origin: ";
         h += vec(origin);
         h += '\n';
-        if (const auto* m = meta("nrrd:measurement frame")) h += "measurement frame: " + *m + "\n";
+        if (const auto* m = meta("nrrd:measurement frame")) h += "measurement frame: " + one_line(*m) + "\n";
         for (const auto& [k, val] : s.metadata) {
             if (k == "nrrd:comment") {
                 if (val == "Complete NRRD file format specification at:" ||

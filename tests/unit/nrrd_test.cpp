@@ -191,6 +191,35 @@ TEST(NrrdRead, ListAndTemplateDataFiles) {
     EXPECT_EQ(few.error().code, volio::Errc::corrupt);
 }
 
+TEST(NrrdRead, CompressedFramesInAnyOrderAndGzipPieces) {
+    // 3 time steps of 4x4x2 uint8, gzip: frames read out of order restart the stream.
+    std::vector<std::byte> data(96);
+    for (std::size_t i = 0; i < data.size(); ++i) data[i] = std::byte(i * 5 + 1);
+    auto file = bytes_of("NRRD0004\ntype: uint8\ndimension: 4\nsizes: 4 4 2 3\nkinds: domain domain domain time\n"
+                         "encoding: gzip\n\n");
+    append(file, volio::zlib_codec::deflate(data, 6, volio::zlib_codec::Wrapper::gzip));
+    auto ov = volio::open(volio::memory_source(file, "t.nrrd"));
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    ASSERT_EQ(ov->spec.frames, 3u);
+    std::vector<std::byte> frame(32);
+    for (std::uint64_t f : {2u, 0u, 1u, 1u, 2u}) {
+        ASSERT_TRUE(ov->read_frame(f, frame).ok());
+        EXPECT_EQ(std::memcmp(frame.data(), data.data() + 32 * f, 32), 0) << "frame " << f;
+    }
+    // The same bytes as a 4x4x6 volume in six gzip data files, one slice each (a %d template).
+    TempDir tmp;
+    const std::string head = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 6\nencoding: gzip\n";
+    for (int k = 0; k < 6; ++k) {
+        std::vector<std::byte> part(data.begin() + 16 * k, data.begin() + 16 * (k + 1));
+        volio::test::write_file_bytes(tmp / std::string("p").append(std::to_string(k)).append(".gz"),
+                                      volio::zlib_codec::deflate(part, 6, volio::zlib_codec::Wrapper::gzip));
+    }
+    volio::test::write_file_bytes(tmp / "p.nhdr", bytes_of(head + "data file: p%d.gz 0 5 1\n"));
+    auto v = volio::read((tmp / "p.nhdr").string());
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    EXPECT_EQ(std::memcmp(v->frames[0].data(), data.data(), 96), 0);
+}
+
 TEST(NrrdRead, KindsChooseChannelsAndTimeSteps) {
     // RGB-color first: 3 interleaved channels, then 2 time steps.
     std::vector<std::byte> file = bytes_of(

@@ -6,7 +6,8 @@ target_include_directories(volio
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(volio PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:volio_warnings>)
+find_package(BZip2 REQUIRED)  # Nrrd bzip2 encoding
+target_link_libraries(volio PRIVATE ZLIB::ZLIB BZip2::BZip2 $<BUILD_INTERFACE:volio_warnings>)
 target_link_libraries(volio PRIVATE TIFF::TIFF)
 target_compile_features(volio PUBLIC cxx_std_20)
 set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -14,7 +15,7 @@ set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Internal headers (codecs, format internals) for tests, fuzzers and benchmarks.
 add_library(volio_internal INTERFACE)
 target_include_directories(volio_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(volio_internal INTERFACE volio ZLIB::ZLIB)
+target_link_libraries(volio_internal INTERFACE volio ZLIB::ZLIB BZip2::BZip2)
 target_link_libraries(volio_internal INTERFACE TIFF::TIFF)  # tests and benches write TIFF with libtiff
 
 install(TARGETS volio EXPORT volioTargets

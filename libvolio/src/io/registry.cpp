@@ -13,14 +13,16 @@ extern const FormatInfo avf_format;
 extern const FormatInfo xvf_format;
 extern const FormatInfo raw_format;
 extern const FormatInfo tiff_format;
+extern const FormatInfo nrrd_format;
 
 namespace {
-const std::array<const FormatInfo*, 5> kFormats{
+const FormatInfo* const kFormats[] = {
     &rvf_format,
     &avf_format,
     &xvf_format,
     &raw_format,
     &tiff_format,
+    &nrrd_format,
 };
 
 std::string lower(std::string_view s) {

@@ -28,6 +28,10 @@ Result<Spec> Reader::open_path(const std::string& path, const Limits&) {
 
 std::vector<std::string> Writer::drops(const Spec&) const { return {}; }
 
+Status Writer::write_files(const Volume&, const std::string& path, bool) {
+    return make_error(Errc::internal, path, std::nullopt, "this format writes one file");
+}
+
 std::vector<std::string> unkept(const Spec& s, unsigned keeps) {
     std::vector<std::string> out;
     const Spec d;  // the defaults
@@ -226,6 +230,7 @@ Status write(const Volume& volume, const std::string& path, const WriteOptions& 
         e.file = path;
         return e;
     }
+    if (writer->writes_files(volume.spec)) return writer->write_files(volume, path, opts.no_clobber);
     auto file = AtomicFile::create(path, opts.no_clobber);
     if (!file) return file.take_error();
     VOLIO_TRY(writer->write(volume, **file));

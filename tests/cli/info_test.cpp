@@ -240,7 +240,7 @@ TEST(InfoCli, FormatOptionPicksTheReader) {
     auto bad = run_cli({"info", "--format", "nosuch", p});
     EXPECT_EQ(bad.exit_code, 2);
     EXPECT_TRUE(contains(bad.err, "nosuch")) << bad.err;
-    EXPECT_EQ(run_cli({"info", "--format", "raw", p}).exit_code, 7);  // write-only format
+    EXPECT_EQ(run_cli({"info", "--format", "raw", p}).exit_code, 4);  // 66 bytes: no layout to guess
 
     if (!avf_available()) return;
     // An RVF with trailing bytes only weakly looks like one; named .avf it is

@@ -217,7 +217,8 @@ TEST(Registry, FindFormat) {
     EXPECT_EQ(volio::find_format(""), nullptr);
     const volio::FormatInfo* raw = volio::find_format("raw");
     ASSERT_NE(raw, nullptr);
-    EXPECT_EQ(raw->make_reader, nullptr);
+    EXPECT_NE(raw->make_reader, nullptr);  // stated (--raw) or guessed layouts
+    EXPECT_EQ(raw->sniff, nullptr);        // never chosen by content
     EXPECT_NE(raw->make_writer, nullptr);
 }
 
@@ -321,10 +322,10 @@ TEST(Registry, ForcedFormat) {
     EXPECT_EQ(bad.error().code, Errc::usage);
     EXPECT_TRUE(contains(bad.error().message, "'nope'")) << bad.error().message;
 
-    opts.format = "raw";  // write-only
+    opts.format = "raw";  // no layout stated, and no shape fits the size to guess one
     auto wo = volio::open(volio::memory_source(bytes), opts);
     ASSERT_FALSE(wo.ok());
-    EXPECT_EQ(wo.error().code, Errc::unsupported);
+    EXPECT_EQ(wo.error().code, Errc::unknown_format);
 }
 
 TEST(Registry, WriterFor) {

@@ -1,9 +1,10 @@
 // Canonical headerless dump: every frame in the model's layout, little-endian.
-// For checksums and for tools that take raw bytes. (Reading raw `.dat` with
-// stated or guessed dimensions is a separate reader.)
+// For checksums and for tools that take raw bytes. The reader (raw_reader.cpp)
+// takes a stated layout or guesses one (raw_guess.cpp).
 #include <vector>
 
 #include "codecs/endian.h"
+#include "formats/raw/raw.h"
 #include "volio/format.h"
 
 namespace volio {
@@ -37,12 +38,15 @@ std::unique_ptr<Writer> make_raw_writer() { return std::make_unique<RawWriter>()
 
 extern const FormatInfo raw_format{
     .name = "raw",
-    .description = "headerless canonical dump: x fastest, then y, z, time; channels interleaved; little-endian",
-    .extensions = {"raw"},
+    .description = "headerless voxels: x fastest, then y, z, time; channels interleaved; little-endian "
+                   "unless stated (read with --raw WxHxD[xT]:TYPE[:cN][:big|little][:skipN] or a size guess)",
+    .extensions = {"raw", "dat"},
+    // No content sniffer: any bytes are "raw", so raw is only ever chosen by the
+    // extension (.raw, .dat), --format raw or --raw, never over a real format.
     .sniff = nullptr,
-    .make_reader = nullptr,
+    .make_reader = raw::make_reader,
     .make_writer = make_raw_writer,
-    .holds = "anything (write only; no header, so nothing but the bytes)",
+    .holds = "anything (no header, so nothing but the bytes; reading needs the layout stated or guessed)",
 };
 
 }  // namespace volio

@@ -14,6 +14,7 @@ extern const FormatInfo xvf_format;
 extern const FormatInfo raw_format;
 extern const FormatInfo tiff_format;
 extern const FormatInfo nrrd_format;
+extern const FormatInfo pnm_format;
 
 namespace {
 const FormatInfo* const kFormats[] = {
@@ -23,6 +24,7 @@ const FormatInfo* const kFormats[] = {
     &raw_format,
     &tiff_format,
     &nrrd_format,
+    &pnm_format,
 };
 
 std::string lower(std::string_view s) {

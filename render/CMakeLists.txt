@@ -1,1 +1,17 @@
-# The renderer arrives with its own issue; this folder is its home.
+# The preview renderer (spec/render.md): every mode behind volio::render::Renderer.
+find_package(Threads REQUIRED)
+file(GLOB VOLIO_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(volio_render ${VOLIO_RENDER_SOURCES})
+add_library(volio::render ALIAS volio_render)
+set_target_properties(volio_render PROPERTIES EXPORT_NAME render POSITION_INDEPENDENT_CODE ON)
+target_include_directories(volio_render
+  PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(volio_render PUBLIC volio Threads::Threads PRIVATE $<BUILD_INTERFACE:volio_warnings>)
+target_compile_features(volio_render PUBLIC cxx_std_20)
+
+install(TARGETS volio_render EXPORT volioTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/volio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

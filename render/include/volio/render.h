@@ -22,7 +22,8 @@ enum class Mode {
     reference,      // exact, slow: float64 post-classified trilinear ray integration
     shearwarp,      // pre-classified shear-warp (orthographic or perspective)
     preintegrated,  // shear-warp over slabs with a pre-integration table
-    mip,            // maximum-intensity projection
+    mip,            // maximum-intensity projection (shear-warp over the scalar stacks)
+    reference_mip,  // maximum-intensity projection by exact ray marching (MIP's yardstick)
 };
 
 struct Camera {
@@ -59,6 +60,10 @@ struct Options {
     double quality = 1.0;      // intermediate-image / slice-count factor (shear-warp modes)
     bool preint_bilinear = true;  // pre-integration table lookup: bilinear, else nearest
     int threads = 0;           // 0 = all cores
+    // Reference integrator: step along each ray, in units of the smallest spacing
+    // (spec/render.md: 1/32 keeps every pixel within 1e-4 of the step halved).
+    double reference_step = 1.0 / 32;
+    int preint_table_size = 256;  // entries per axis of the pre-integration table
 };
 
 // Premultiplied float RGBA, row 0 at the top, over a black background.

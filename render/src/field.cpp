@@ -1,0 +1,101 @@
+#include "field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace volio::render {
+
+namespace {
+
+Error usage(std::string msg) { return make_error(Errc::usage, "", std::nullopt, std::move(msg)); }
+
+// Sample -> t in [0, 1] over [lo, hi] (integers: their natural range, so that
+// t = 0..1 is the mapped interval). NaN and -inf go to 0, +inf to 1.
+struct Normaliser {
+    double lo, inv;
+    float operator()(double v) const {
+        double t = (v - lo) * inv;
+        if (!(t > 0)) return 0.0f;  // NaN too
+        if (t >= 1) return 1.0f;
+        return static_cast<float>(t);
+    }
+};
+
+Normaliser normaliser(const Spec& s, unsigned c) {
+    double lo, hi;
+    if (is_float(s.type)) {
+        lo = s.channels[c].range.min;
+        hi = s.channels[c].range.max;
+    } else {
+        std::tie(lo, hi) = natural_range(s.type);
+    }
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) return {lo, 0.0};
+    return {lo, 1.0 / (hi - lo)};
+}
+
+template <class T>
+void fill(const Volume& v, std::uint64_t frame, unsigned channel, Field& f) {
+    const Spec& s = v.spec;
+    const std::size_t nc = s.channels.size(), count = f.t.size();
+    const T* p = reinterpret_cast<const T*>(v.frames[frame].data());
+    const Normaliser nt = normaliser(s, channel);
+    for (std::size_t i = 0; i < count; ++i) f.t[i] = nt(static_cast<double>(p[i * nc + channel]));
+    if (!f.data_colour) return;
+    const Normaliser nr = normaliser(s, 0), ng = normaliser(s, 1), nb = normaliser(s, 2);
+    for (std::size_t i = 0; i < count; ++i) {
+        const T* q = p + i * nc;
+        f.rgb[3 * i + 0] = nr(static_cast<double>(q[0]));
+        f.rgb[3 * i + 1] = ng(static_cast<double>(q[1]));
+        f.rgb[3 * i + 2] = nb(static_cast<double>(q[2]));
+    }
+}
+
+}  // namespace
+
+Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel) {
+    const Spec& s = v.spec;
+    if (channel >= s.channels.size())
+        return usage("channel " + std::to_string(channel) + " asked, the volume has " +
+                     std::to_string(s.channels.size()));
+    if (frame >= v.frames.size())
+        return usage("frame " + std::to_string(frame) + " asked, the volume has " +
+                     std::to_string(v.frames.size()));
+    if (v.frames[frame].size() != s.bytes_per_frame())
+        return usage("frame " + std::to_string(frame) + " holds no voxels");
+    Field f;
+    for (int a = 0; a < 3; ++a) {
+        if (s.dims[a] == 0 || s.dims[a] > (1u << 20)) return usage("volume dimensions out of range");
+        f.n[a] = static_cast<int>(s.dims[a]);
+        const double sp = s.spacing[a];
+        f.s[a] = std::isfinite(sp) && sp > 0 ? sp : 1.0;  // a broken spacing renders as 1 mm
+    }
+    f.d0 = std::min({f.s[0], f.s[1], f.s[2]});
+    const Channel& ch = s.channels[channel];
+    if (is_float(s.type)) {
+        f.lo = ch.range.min;
+        f.hi = ch.range.max;
+    } else {
+        f.lo = ch.mapped.min;
+        f.hi = ch.mapped.max;
+    }
+    f.frame = frame;
+    f.channel = channel;
+    f.data_colour = s.channels.size() >= 3;
+    const std::size_t count = s.voxels_per_frame();
+    f.t.resize(count);
+    if (f.data_colour) f.rgb.resize(3 * count);
+    switch (s.type) {
+        case SampleType::u8: fill<std::uint8_t>(v, frame, channel, f); break;
+        case SampleType::i8: fill<std::int8_t>(v, frame, channel, f); break;
+        case SampleType::u16: fill<std::uint16_t>(v, frame, channel, f); break;
+        case SampleType::i16: fill<std::int16_t>(v, frame, channel, f); break;
+        case SampleType::u32: fill<std::uint32_t>(v, frame, channel, f); break;
+        case SampleType::i32: fill<std::int32_t>(v, frame, channel, f); break;
+        case SampleType::f32: fill<float>(v, frame, channel, f); break;
+        case SampleType::f64: fill<double>(v, frame, channel, f); break;
+    }
+    return f;
+}
+
+}  // namespace volio::render

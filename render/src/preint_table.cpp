@@ -1,0 +1,114 @@
+// The pre-integration table. The scalar is linear across a slab; the table
+// holds, for the front and the back half of the segment from sf to sb, the
+// mean extinction (from the exact integral of the extinction over the scalar)
+// and the extinction-weighted mean colour. Opacity follows exactly for any slab
+// length; colour is exact where it is constant over each half.
+#include <algorithm>
+#include <cmath>
+
+#include "shearwarp_common.h"
+
+namespace volio::render {
+
+namespace {
+
+constexpr int fine_per_cell = 16;
+
+struct Integrals {
+    int m = 0;                  // fine samples over t in [0, 1]
+    std::vector<double> tau;    // extinction per d0 at each sample
+    std::vector<double> col;    // 3 per sample
+    std::vector<double> T, K;   // prefix integrals of tau and tau * colour (K: 3 per sample)
+
+    double at(const std::vector<double>& v, int stride, int c, double x) const {
+        double p = std::clamp(x, 0.0, 1.0) * (m - 1);
+        int i = std::min(static_cast<int>(p), m - 2);
+        double f = p - i;
+        return v[i * stride + c] + f * (v[(i + 1) * stride + c] - v[i * stride + c]);
+    }
+    // Mean extinction and colour of the scalar interval from x to y.
+    void mean(double x, double y, float& tau_out, float* col_out) const {
+        const double dt = at(T, 1, 0, y) - at(T, 1, 0, x);
+        if (std::abs(y - x) < 1e-9 || std::abs(dt) < 1e-300) {
+            const double mid = 0.5 * (x + y);
+            tau_out = static_cast<float>(std::abs(y - x) < 1e-9 ? at(tau, 1, 0, mid) : 0.0);
+            for (int c = 0; c < 3; ++c) col_out[c] = static_cast<float>(at(col, 3, c, mid));
+            return;
+        }
+        tau_out = static_cast<float>(std::max(0.0, dt / (y - x)));
+        for (int c = 0; c < 3; ++c)
+            col_out[c] = static_cast<float>(std::clamp((at(K, 3, c, y) - at(K, 3, c, x)) / dt, 0.0, 1.0));
+    }
+};
+
+}  // namespace
+
+PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n) {
+    Integrals in;
+    in.m = (n - 1) * fine_per_cell + 1;
+    const TfTable fine = make_tf_table(tf, lo, hi, in.m);
+    in.tau.resize(in.m);
+    in.col.resize(3 * in.m);
+    in.T.assign(in.m, 0.0);
+    in.K.assign(3 * in.m, 0.0);
+    for (int i = 0; i < in.m; ++i) {
+        const float* e = &fine.rgba[4 * i];
+        in.tau[i] = -std::log1p(-std::min<double>(e[3], 1 - 1e-6));
+        for (int c = 0; c < 3; ++c) in.col[3 * i + c] = e[c];
+    }
+    const double h = 1.0 / (in.m - 1);
+    for (int i = 1; i < in.m; ++i) {  // trapezoid prefix sums
+        in.T[i] = in.T[i - 1] + 0.5 * h * (in.tau[i - 1] + in.tau[i]);
+        for (int c = 0; c < 3; ++c)
+            in.K[3 * i + c] = in.K[3 * (i - 1) + c] +
+                              0.5 * h * (in.tau[i - 1] * in.col[3 * (i - 1) + c] + in.tau[i] * in.col[3 * i + c]);
+    }
+    PreintTable t;
+    t.n = n;
+    const std::size_t cells = static_cast<std::size_t>(n) * n;
+    t.tau.resize(2 * cells);
+    t.colour.resize(6 * cells);
+    t.visible.resize(cells);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const std::size_t e = static_cast<std::size_t>(i) * n + j;
+            const double sf = static_cast<double>(i) / (n - 1), sb = static_cast<double>(j) / (n - 1);
+            const double mid = 0.5 * (sf + sb);
+            in.mean(sf, mid, t.tau[2 * e], &t.colour[6 * e]);
+            in.mean(mid, sb, t.tau[2 * e + 1], &t.colour[6 * e + 3]);
+            t.visible[e] = t.tau[2 * e] > 0 || t.tau[2 * e + 1] > 0;
+        }
+    t.visible_prefix.assign(static_cast<std::size_t>(n + 1) * (n + 1), 0);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            t.visible_prefix[(i + 1) * (n + 1) + j + 1] = t.visible[static_cast<std::size_t>(i) * n + j] +
+                                                          t.visible_prefix[i * (n + 1) + j + 1] +
+                                                          t.visible_prefix[(i + 1) * (n + 1) + j] -
+                                                          t.visible_prefix[i * (n + 1) + j];
+    return t;
+}
+
+bool PreintTable::any_visible(float lo, float hi) const {
+    const int i0 = std::clamp(static_cast<int>(std::floor(lo * (n - 1))), 0, n - 1);
+    const int i1 = std::clamp(static_cast<int>(std::ceil(hi * (n - 1))), 0, n - 1) + 1;
+    const auto sum = visible_prefix[i1 * (n + 1) + i1] - visible_prefix[i0 * (n + 1) + i1] -
+                     visible_prefix[i1 * (n + 1) + i0] + visible_prefix[i0 * (n + 1) + i0];
+    return sum > 0;
+}
+
+void PreintTable::for_length(double k) {
+    if (k == length && !rgba.empty()) return;
+    length = k;
+    const std::size_t cells = static_cast<std::size_t>(n) * n;
+    rgba.resize(4 * cells);
+    const float half = static_cast<float>(0.5 * k);
+    for (std::size_t e = 0; e < cells; ++e) {
+        const float a1 = -std::expm1(-half * tau[2 * e]), a2 = -std::expm1(-half * tau[2 * e + 1]);
+        const float* c = &colour[6 * e];
+        float* o = &rgba[4 * e];
+        for (int j = 0; j < 3; ++j) o[j] = c[j] * a1 + (1 - a1) * c[3 + j] * a2;
+        o[3] = 1 - (1 - a1) * (1 - a2);
+    }
+}
+
+}  // namespace volio::render

@@ -1,0 +1,147 @@
+// What both shear-warps (orthographic here, perspective in shearwarp_persp.*)
+// share: classification through the transfer function, the three permuted
+// slice stacks built when first needed, opacity correction, compositing into
+// the intermediate image, the 2-D warp and the thread pool. Internal header.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "field.h"
+#include "tf_table.h"
+#include "thread_pool.h"
+#include "volio/render.h"
+
+namespace volio::render {
+
+// Slice axes: a (columns), b (rows) and c (the principal axis, slice index k).
+// Permutations keep the frame right-handed: c = x -> (y, z, x), c = y -> (z, x, y).
+struct Permutation {
+    int a = 0, b = 1, c = 2;
+};
+Permutation permutation_for(int principal_axis);
+
+// Pre-classified voxels of one permuted stack: premultiplied RGBA, 16 bits per
+// component (65535 = 1), opacity per unit length d0, and per row the runs of
+// non-transparent voxels (empty-space skipping).
+struct ClassifiedStack {
+    Permutation p;
+    int na = 0, nb = 0, nc = 0;
+    std::vector<std::uint16_t> rgba;       // [k][b][a][4]
+    std::vector<std::uint32_t> run_start;  // per row k * nb + b: index of its first run; nc * nb + 1 entries
+    std::vector<std::uint32_t> runs;       // [begin, end) voxel index pairs
+
+    const std::uint16_t* row(int k, int b) const {
+        return rgba.data() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
+    }
+    std::size_t row_id(int k, int b) const { return static_cast<std::size_t>(k) * nb + b; }
+};
+
+// The scalar t per voxel in stack order, with each row's min and max (for the
+// pre-integrated and MIP shear-warps).
+struct ScalarStack {
+    Permutation p;
+    int na = 0, nb = 0, nc = 0;
+    std::vector<float> t;               // [k][b][a]
+    std::vector<float> row_min, row_max;  // per row k * nb + b
+
+    const float* row(int k, int b) const { return t.data() + (static_cast<std::size_t>(k) * nb + b) * na; }
+};
+
+// The pre-integration table over (front, back) scalar pairs on an n x n grid:
+// the mean extinction of the linear scalar segment (exact from the transfer
+// function's integral) and its extinction-weighted colour, for each half of the
+// segment; for_length() turns them into premultiplied RGBA for a slab length.
+struct PreintTable {
+    int n = 0;
+    std::vector<float> tau;     // n*n*2: mean extinction per d0 of the front and back half
+    std::vector<float> colour;  // n*n*6: mean colour (RGB) of the front and back half
+    std::vector<std::uint8_t> visible;  // n*n: any opacity in the cell's scalar interval
+    std::vector<float> rgba;    // n*n*4 for `length`
+    double length = -1;         // slab length in units of d0 of `rgba`
+
+    void for_length(double k);
+    const float* entry(int i, int j) const { return rgba.data() + (static_cast<std::size_t>(i) * n + j) * 4; }
+    // Is any opacity possible for front and back scalars both in [lo, hi]?
+    bool any_visible(float lo, float hi) const;
+    std::vector<std::uint32_t> visible_prefix;  // (n+1)*(n+1) summed-area table of `visible`
+};
+PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n);
+
+// alpha' / alpha for alpha' = 1 - (1 - alpha)^k (opacity correction for a
+// segment k unit lengths long); colour scales by the same ratio.
+class OpacityCorrection {
+public:
+    void set(double k);
+    float ratio(float alpha) const {
+        float x = alpha * N;
+        int i = std::min(static_cast<int>(x), N - 1);
+        float f = x - static_cast<float>(i);
+        return table_[i] + f * (table_[i + 1] - table_[i]);
+    }
+
+private:
+    static constexpr int N = 2048;
+    std::array<float, N + 1> table_{};
+};
+
+// Front-to-back "under": the pixel (premultiplied) receives a premultiplied sample behind it.
+inline void composite_under(float* px, float r, float g, float b, float a) {
+    const float t = 1.0f - px[3];
+    px[0] += t * r;
+    px[1] += t * g;
+    px[2] += t * b;
+    px[3] += t * a;
+}
+
+// The intermediate image: premultiplied float RGBA, pixel centres on integers.
+struct Intermediate {
+    int w = 0, h = 0;
+    std::vector<float> rgba;
+    void reset(int width, int height);  // keeps the allocation when it fits
+    float* row(int y) { return rgba.data() + static_cast<std::size_t>(y) * w * 4; }
+};
+
+// out(c, r) = bilinear sample of `im` at (x, y) = (m0 c + m1 r + m2, m3 c + m4 r + m5) / (m6 c + m7 r + m8);
+// outside the intermediate image counts as transparent black. All cores over output rows.
+void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool);
+
+// Everything the shear-warps build once per volume, frame, channel and transfer
+// function, kept by the Renderer between frames.
+class SliceStacks {
+public:
+    explicit SliceStacks(const Volume& v) : volume_(v) {}
+    const Volume& volume() const { return volume_; }
+
+    // Makes the field for the options' frame and channel and drops what a new
+    // transfer function or frame invalidates.
+    Status prepare(const Options& o);
+    const Field& field() const { return *field_; }
+    const TransferFunction& tf() const { return tf_; }
+
+    const TfTable& classify_table();  // 4096 entries: classification of voxels
+    const TfTable& fine_table();      // 65537 entries: the reference integrator
+    const ClassifiedStack& classified(int principal_axis);
+    const ScalarStack& scalars(int principal_axis);
+    PreintTable& preint(int n);
+    ThreadPool& pool() { return *pool_; }
+    Intermediate& intermediate() { return intermediate_; }
+
+private:
+    const Volume& volume_;
+    std::optional<Field> field_;
+    TransferFunction tf_;
+    bool have_tf_ = false;
+    std::optional<TfTable> classify_, fine_;
+    std::array<std::unique_ptr<ClassifiedStack>, 3> classified_;
+    std::array<std::unique_ptr<ScalarStack>, 3> scalars_;
+    std::unique_ptr<PreintTable> preint_;
+    std::unique_ptr<ThreadPool> pool_;
+    Intermediate intermediate_;
+};
+
+}  // namespace volio::render

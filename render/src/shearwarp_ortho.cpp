@@ -1,0 +1,404 @@
+#include "shearwarp_ortho.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "view.h"
+
+namespace volio::render {
+
+namespace {
+
+constexpr float eps = 1e-5f;
+
+// The factorisation of one view: slice k is sampled at a = x / q + a0 + k * sa,
+// b = y / q + b0 + k * sb for intermediate pixel (x, y).
+struct Factor {
+    int c = 2;
+    Permutation p;
+    int na = 0, nb = 0, nc = 0;
+    double sa = 0, sb = 0, a0 = 0, b0 = 0, q = 1;
+    int W = 0, H = 0;
+    bool back_to_front_k = false;  // front slice is k = nc - 1
+    double k_len = 1;              // slab length / d0
+    std::array<double, 9> warp{};
+};
+
+Factor factor(const Field& f, const View& v, double quality) {
+    Factor fc;
+    V3 vd;
+    for (int a = 0; a < 3; ++a) vd[a] = v.d[a] / f.s[a];  // view direction in voxel units
+    fc.c = 2;  // the principal axis: the largest component, ties to z, then x
+    if (std::abs(vd[0]) > std::abs(vd[fc.c])) fc.c = 0;
+    if (std::abs(vd[1]) > std::abs(vd[fc.c])) fc.c = 1;
+    fc.p = permutation_for(fc.c);
+    fc.na = f.n[fc.p.a];
+    fc.nb = f.n[fc.p.b];
+    fc.nc = f.n[fc.p.c];
+    fc.sa = vd[fc.p.a] / vd[fc.c];
+    fc.sb = vd[fc.p.b] / vd[fc.c];
+    fc.q = std::clamp(std::isfinite(quality) ? quality : 1.0, 0.25, 16.0);
+    const double off_a = std::max(0.0, (fc.nc - 1) * fc.sa), off_b = std::max(0.0, (fc.nc - 1) * fc.sb);
+    fc.a0 = -off_a;
+    fc.b0 = -off_b;
+    fc.W = static_cast<int>(std::ceil((fc.na - 1 + std::abs(fc.sa) * (fc.nc - 1)) * fc.q)) + 2;
+    fc.H = static_cast<int>(std::ceil((fc.nb - 1 + std::abs(fc.sb) * (fc.nc - 1)) * fc.q)) + 2;
+    fc.back_to_front_k = vd[fc.c] > 0;
+    const double la = fc.sa * f.s[fc.p.a], lb = fc.sb * f.s[fc.p.b], lc = f.s[fc.c];
+    fc.k_len = std::sqrt(la * la + lb * lb + lc * lc) / f.d0;
+
+    // Output pixel -> intermediate pixel: through the world point on the image
+    // plane, along the view direction to the plane c = 0.
+    auto map = [&](double col, double row, double& x, double& y) {
+        const V3 P = (v.nx(col) * v.S) * v.r + (v.ny(row) * v.S) * v.u;
+        V3 qv;
+        for (int a = 0; a < 3; ++a) qv[a] = f.voxel(a, P[a]);
+        const double t = qv[fc.c] / vd[fc.c];
+        x = (qv[fc.p.a] - t * vd[fc.p.a] - fc.a0) * fc.q;
+        y = (qv[fc.p.b] - t * vd[fc.p.b] - fc.b0) * fc.q;
+    };
+    double x00, y00, x10, y10, x01, y01;
+    map(0, 0, x00, y00);
+    map(1, 0, x10, y10);
+    map(0, 1, x01, y01);
+    fc.warp = {x10 - x00, x01 - x00, x00, y10 - y00, y01 - y00, y00, 0, 0, 1};
+    return fc;
+}
+
+// Clip plane and probe, per slice row: the intermediate pixels [x0, x1] kept.
+struct Limits {
+    const Field& f;
+    const Factor& fc;
+    const Options& o;
+    std::array<double, 3> pmin{}, pmax{};  // probe in voxel units
+
+    Limits(const Field& field, const Factor& factor, const Options& opt) : f(field), fc(factor), o(opt) {
+        if (!o.probe) return;
+        for (int a = 0; a < 3; ++a) {
+            const double u = f.voxel(a, o.probe->min[a]), w = f.voxel(a, o.probe->max[a]);
+            pmin[a] = std::min(u, w);
+            pmax[a] = std::max(u, w);
+        }
+    }
+    bool slice_kept(int k) const { return !o.probe || (k >= pmin[fc.c] - eps && k <= pmax[fc.c] + eps); }
+    bool row_kept(double b) const { return !o.probe || (b >= pmin[fc.p.b] - eps && b <= pmax[fc.p.b] + eps); }
+    // Cuts [x0, x1] to the probe along a; `cut` receives the part the clip plane removes.
+    void columns(int k, double b, double a0, int& x0, int& x1, int& cut0, int& cut1) const {
+        cut0 = 0;
+        cut1 = -1;
+        const double q = fc.q;
+        if (o.probe) {
+            x0 = std::max(x0, static_cast<int>(std::ceil((pmin[fc.p.a] - a0) * q - eps)));
+            x1 = std::min(x1, static_cast<int>(std::floor((pmax[fc.p.a] - a0) * q + eps)));
+        }
+        if (!o.clip || x0 > x1) return;
+        const V3 n = o.clip->normal;
+        const double g0 = n[fc.p.a] * f.world(fc.p.a, a0) + n[fc.p.b] * f.world(fc.p.b, b) + n[fc.c] * f.world(fc.c, k);
+        const double g1 = n[fc.p.a] * f.s[fc.p.a] / q, rest = o.clip->offset - g0;
+        int k0 = x0, k1 = x1;  // kept
+        if (g1 == 0) {
+            if (rest < 0) k1 = k0 - 1;
+        } else if (g1 > 0) {
+            k1 = std::min(x1, static_cast<int>(std::floor(std::min(rest / g1, 1e9))));
+        } else {
+            k0 = std::max(x0, static_cast<int>(std::ceil(std::max(rest / g1, -1e9))));
+        }
+        if (k1 < k0) {
+            cut0 = x0;
+            cut1 = x1;
+        } else if (k0 > x0) {
+            cut0 = x0;
+            cut1 = k0 - 1;
+        } else if (k1 < x1) {
+            cut0 = k1 + 1;
+            cut1 = x1;
+        }
+        x0 = k0;
+        x1 = k1;
+    }
+};
+
+// One slice row's geometry for intermediate row y.
+struct RowSample {
+    int bi = 0, bstep = 0;  // first row and the offset to the second (0 when 1 row)
+    float fb = 0;
+    double b = 0;           // b coordinate (voxels)
+    double a0 = 0;          // a at x = 0
+    int x0 = 0, x1 = -1;    // intermediate pixels whose a lies in [0, na - 1]
+};
+
+bool row_sample(const Factor& fc, int y, int k, RowSample& rs) {
+    const double b = y / fc.q + fc.b0 + k * fc.sb;
+    if (b < -eps || b > fc.nb - 1 + eps) return false;
+    rs.b = std::clamp(b, 0.0, static_cast<double>(fc.nb - 1));
+    rs.bi = fc.nb > 1 ? std::min(static_cast<int>(rs.b), fc.nb - 2) : 0;
+    rs.fb = static_cast<float>(rs.b - rs.bi);
+    rs.bstep = fc.nb > 1 ? 1 : 0;
+    rs.a0 = fc.a0 + k * fc.sa;
+    rs.x0 = std::max(0, static_cast<int>(std::ceil(-rs.a0 * fc.q - eps)));
+    rs.x1 = std::min(fc.W - 1, static_cast<int>(std::floor((fc.na - 1 - rs.a0) * fc.q + eps)));
+    return rs.x0 <= rs.x1;
+}
+
+// a coordinate -> first column and weight of the second.
+inline void column(const Factor& fc, double a, int& ai, float& fa) {
+    a = std::clamp(a, 0.0, static_cast<double>(fc.na - 1));
+    ai = fc.na > 1 ? std::min(static_cast<int>(a), fc.na - 2) : 0;
+    fa = static_cast<float>(a - ai);
+}
+
+struct Scratch {
+    std::vector<std::uint32_t> merged;  // voxel runs of the two rows
+    std::vector<float> front;           // pre-integration: the buffer slice
+    std::vector<std::uint8_t> state;    // clip plane: 0 outside, 1 cut seen, 2 kept
+};
+
+// Union of the runs of two rows (sorted, disjoint) into `out`, dilated by one
+// voxel to the left (voxel v reaches the pixels whose first column is v - 1).
+void merge_runs(const ClassifiedStack& s, std::size_t r0, std::size_t r1, bool two, std::vector<std::uint32_t>& out) {
+    out.clear();
+    const std::uint32_t* p = s.runs.data() + s.run_start[r0];
+    const std::uint32_t* pe = s.runs.data() + s.run_start[r0 + 1];
+    const std::uint32_t* q = two ? s.runs.data() + s.run_start[r1] : pe;
+    const std::uint32_t* qe = two ? s.runs.data() + s.run_start[r1 + 1] : pe;
+    while (p < pe || q < qe) {
+        const std::uint32_t* n;
+        if (q >= qe || (p < pe && p[0] <= q[0])) n = p, p += 2;
+        else n = q, q += 2;
+        const std::uint32_t b = n[0] > 0 ? n[0] - 1 : 0, e = n[1];
+        if (!out.empty() && b <= out.back()) out.back() = std::max(out.back(), e);
+        else out.insert(out.end(), {b, e});
+    }
+}
+
+struct Job {
+    const Field& f;
+    const Factor& fc;
+    const Options& o;
+    const Limits& lim;
+    Intermediate& im;
+    float ert;
+};
+
+// Standard shear-warp: pre-classified slices, bilinear, opacity-corrected.
+void composite_standard(const Job& j, const ClassifiedStack& s, const OpacityCorrection& full,
+                        const OpacityCorrection& half, int y, Scratch& sc) {
+    const Factor& fc = j.fc;
+    float* I = j.im.row(y);
+    int alo = 0, ahi = fc.W - 1;  // pixels not yet opaque (early ray termination)
+    const bool clip_face = j.o.clip && j.o.clip->opaque;
+    if (clip_face) sc.state.assign(fc.W, 0);
+    const double iq = 1.0 / fc.q;
+    for (int n = 0; n < fc.nc; ++n) {
+        const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
+        if (!j.lim.slice_kept(k)) continue;
+        RowSample rs;
+        if (!row_sample(fc, y, k, rs) || !j.lim.row_kept(rs.b)) continue;
+        int x0 = std::max(rs.x0, alo), x1 = std::min(rs.x1, ahi), cut0, cut1;
+        j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
+        if (clip_face)
+            for (int x = std::max(cut0, 0); x <= cut1; ++x)
+                if (sc.state[x] == 0) sc.state[x] = 1;
+        if (x0 > x1) continue;
+        const OpacityCorrection& corr = (n == 0 || n == fc.nc - 1) ? half : full;
+        const std::uint16_t* r0 = s.row(k, rs.bi);
+        const std::uint16_t* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na * 4;
+        const bool two = rs.fb > 0 && rs.bstep;
+        merge_runs(s, s.row_id(k, rs.bi), s.row_id(k, rs.bi + rs.bstep), two, sc.merged);
+        const float wb1 = rs.fb, wb0 = 1 - rs.fb, scale = 1.0f / 65535.0f;
+        const int astep = fc.na > 1 ? 4 : 0;
+        for (std::size_t m = 0; m < sc.merged.size(); m += 2) {
+            const int lo = std::max(x0, static_cast<int>(std::floor((sc.merged[m] - rs.a0) * fc.q)));
+            const int hi = std::min(x1, static_cast<int>(std::ceil((sc.merged[m + 1] - rs.a0) * fc.q)));
+            for (int x = lo; x <= hi; ++x) {
+                float* px = I + 4 * x;
+                if (px[3] >= j.ert) continue;
+                int ai;
+                float fa;
+                column(fc, x * iq + rs.a0, ai, fa);
+                const std::uint16_t* v0 = r0 + 4 * ai;
+                const std::uint16_t* v1 = r1 + 4 * ai;
+                const float w00 = wb0 * (1 - fa), w01 = wb0 * fa, w10 = wb1 * (1 - fa), w11 = wb1 * fa;
+                float c[4];
+                for (int e = 0; e < 4; ++e)
+                    c[e] = (w00 * v0[e] + w01 * v0[astep + e] + w10 * v1[e] + w11 * v1[astep + e]) * scale;
+                if (c[3] <= 0) continue;
+                if (clip_face && sc.state[x] == 1) {  // the cut face: opaque, the sample's colour
+                    sc.state[x] = 2;
+                    const float inv = 1.0f / c[3];
+                    composite_under(px, c[0] * inv, c[1] * inv, c[2] * inv, 1.0f);
+                    continue;
+                }
+                if (clip_face) sc.state[x] = 2;
+                const float r = corr.ratio(std::min(c[3], 1.0f));
+                composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
+            }
+        }
+        if (clip_face)  // transparent kept samples also end the cut part of the ray
+            for (int x = x0; x <= x1; ++x)
+                if (sc.state[x] == 1) sc.state[x] = 2;
+        while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
+        while (ahi >= alo && I[4 * ahi + 3] >= j.ert) --ahi;
+        if (alo > ahi) break;
+    }
+}
+
+// Bilinear scalar of a slice row at intermediate pixel x.
+inline float scalar_at(const Factor& fc, const float* r0, const float* r1, float wb0, float wb1, double a) {
+    int ai;
+    float fa;
+    column(fc, a, ai, fa);
+    const int as = fc.na > 1 ? 1 : 0;
+    return wb0 * ((1 - fa) * r0[ai] + fa * r0[ai + as]) + wb1 * ((1 - fa) * r1[ai] + fa * r1[ai + as]);
+}
+
+// Pre-integrated shear-warp: slabs between consecutive slices, the previous
+// slice's scalars kept per pixel (the buffer slice).
+void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab, int y, Scratch& sc) {
+    const Factor& fc = j.fc;
+    float* I = j.im.row(y);
+    constexpr float none = -1.0f;
+    sc.front.assign(fc.W, none);
+    const double iq = 1.0 / fc.q;
+    const int n1 = tab.n - 1;
+    const bool bilinear = j.o.preint_bilinear;
+    int alo = 0, ahi = fc.W - 1;
+    int px0 = 0, px1 = -1;  // pixels the previous slice covered
+    float prev_lo = 1, prev_hi = 0;
+    for (int n = 0; n < fc.nc; ++n) {
+        const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
+        RowSample rs;
+        int x0 = 0, x1 = -1, cut0, cut1;
+        float lo = 1, hi = 0;
+        if (j.lim.slice_kept(k) && row_sample(fc, y, k, rs) && j.lim.row_kept(rs.b)) {
+            x0 = rs.x0;
+            x1 = rs.x1;
+            j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
+            const std::size_t r = static_cast<std::size_t>(k) * s.nb + rs.bi;
+            lo = std::min(s.row_min[r], s.row_min[r + rs.bstep]);
+            hi = std::max(s.row_max[r], s.row_max[r + rs.bstep]);
+        }
+        for (int x = px0; x <= px1; ++x)  // pixels the slice no longer covers end their slab
+            if (x < x0 || x > x1) sc.front[x] = none;
+        if (x0 > x1) {
+            px0 = 0;
+            px1 = -1;
+            continue;
+        }
+        const bool visible = tab.any_visible(std::min(lo, prev_lo), std::max(hi, prev_hi));
+        const float* r0 = s.row(k, rs.bi);
+        const float* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na;
+        const float wb1 = rs.fb, wb0 = 1 - rs.fb;
+        const int xa = visible ? std::max(x0, alo) : x0, xb = visible ? std::min(x1, ahi) : x1;
+        for (int x = xa; x <= xb; ++x) {
+            const float sb = scalar_at(fc, r0, r1, wb0, wb1, x * iq + rs.a0);
+            const float sf = sc.front[x];
+            sc.front[x] = sb;
+            if (!visible || sf < 0) continue;
+            float* px = I + 4 * x;
+            if (px[3] >= j.ert) continue;
+            float c[4];
+            const float fi = sf * n1, fj = sb * n1;
+            if (bilinear) {
+                const int i0 = std::min(static_cast<int>(fi), n1 - 1), j0 = std::min(static_cast<int>(fj), n1 - 1);
+                const float u = fi - i0, w = fj - j0;
+                const float* e00 = tab.entry(i0, j0);
+                const float* e01 = e00 + 4;
+                const float* e10 = e00 + 4 * tab.n;
+                const float* e11 = e10 + 4;
+                for (int e = 0; e < 4; ++e)
+                    c[e] = (1 - u) * ((1 - w) * e00[e] + w * e01[e]) + u * ((1 - w) * e10[e] + w * e11[e]);
+            } else {
+                const float* e0 = tab.entry(static_cast<int>(fi + 0.5f), static_cast<int>(fj + 0.5f));
+                for (int e = 0; e < 4; ++e) c[e] = e0[e];
+            }
+            if (c[3] <= 0) continue;
+            composite_under(px, c[0], c[1], c[2], c[3]);
+        }
+        px0 = x0;
+        px1 = x1;
+        prev_lo = lo;
+        prev_hi = hi;
+        while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
+        while (ahi >= alo && I[4 * ahi + 3] >= j.ert) --ahi;
+        if (alo > ahi) break;
+    }
+}
+
+// Maximum-intensity projection: the largest bilinear scalar along each
+// intermediate ray, then classified.
+void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y, Scratch& sc) {
+    const Factor& fc = j.fc;
+    float* I = j.im.row(y);
+    sc.front.assign(fc.W, -1.0f);
+    const double iq = 1.0 / fc.q;
+    for (int k = 0; k < fc.nc; ++k) {
+        RowSample rs;
+        if (!j.lim.slice_kept(k) || !row_sample(fc, y, k, rs) || !j.lim.row_kept(rs.b)) continue;
+        int x0 = rs.x0, x1 = rs.x1, cut0, cut1;
+        j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
+        const float* r0 = s.row(k, rs.bi);
+        const float* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na;
+        const float wb1 = rs.fb, wb0 = 1 - rs.fb;
+        for (int x = x0; x <= x1; ++x)
+            sc.front[x] = std::max(sc.front[x], scalar_at(fc, r0, r1, wb0, wb1, x * iq + rs.a0));
+    }
+    for (int x = 0; x < fc.W; ++x) {
+        if (sc.front[x] < 0) continue;
+        float e[4];
+        lut.lookup(sc.front[x], e);
+        float* px = I + 4 * x;
+        px[0] = e[0] * e[3];
+        px[1] = e[1] * e[3];
+        px[2] = e[2] * e[3];
+        px[3] = e[3];
+    }
+}
+
+}  // namespace
+
+Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stacks) {
+    const Field& f = stacks.field();
+    const View view = make_view(o.camera, o.width, o.height, f);
+    const Factor fc = factor(f, view, o.quality);
+    Image img;
+    img.width = o.width;
+    img.height = o.height;
+    img.rgba.assign(static_cast<std::size_t>(o.width) * o.height * 4, 0.0f);
+    if (fc.nc < 2 && o.mode != Mode::mip) return img;  // a flat box holds no segment of any ray
+    Intermediate& im = stacks.intermediate();
+    im.reset(fc.W, fc.H);
+    const Limits lim(f, fc, o);
+    const float ert = o.ert_threshold >= 1 || !(o.ert_threshold > 0) ? 2.0f : static_cast<float>(o.ert_threshold);
+    const Job job{f, fc, o, lim, im, ert};
+    ThreadPool& pool = stacks.pool();
+    std::vector<Scratch> scratch(pool.size());
+    constexpr int rows_per_task = 4;
+    const int tasks = (fc.H + rows_per_task - 1) / rows_per_task;
+    auto rows = [&](auto&& fn) {
+        pool.run(tasks, [&](int t, int worker) {
+            for (int y = t * rows_per_task; y < std::min(fc.H, (t + 1) * rows_per_task); ++y) fn(y, scratch[worker]);
+        });
+    };
+    if (o.mode == Mode::shearwarp) {
+        const ClassifiedStack& s = stacks.classified(fc.c);
+        OpacityCorrection full, half;
+        full.set(fc.k_len);
+        half.set(0.5 * fc.k_len);
+        rows([&](int y, Scratch& sc) { composite_standard(job, s, full, half, y, sc); });
+    } else if (o.mode == Mode::preintegrated) {
+        const ScalarStack& s = stacks.scalars(fc.c);
+        PreintTable& tab = stacks.preint(o.preint_table_size);
+        tab.for_length(fc.k_len);
+        rows([&](int y, Scratch& sc) { composite_preint(job, s, tab, y, sc); });
+    } else {
+        const ScalarStack& s = stacks.scalars(fc.c);
+        const TfTable& lut = stacks.classify_table();
+        rows([&](int y, Scratch& sc) { composite_mip(job, s, lut, y, sc); });
+    }
+    warp(im, fc.warp, img, pool);
+    return img;
+}
+
+}  // namespace volio::render

@@ -1,0 +1,199 @@
+#include <algorithm>
+#include <cmath>
+
+#include "shearwarp_common.h"
+
+namespace volio::render {
+
+Permutation permutation_for(int c) {
+    if (c == 0) return {1, 2, 0};
+    if (c == 1) return {2, 0, 1};
+    return {0, 1, 2};
+}
+
+Status SliceStacks::prepare(const Options& o) {
+    if (!pool_ || pool_->size() != resolve_threads(o.threads))
+        pool_ = std::make_unique<ThreadPool>(resolve_threads(o.threads));
+    const bool same_field = field_ && field_->frame == o.frame && field_->channel == o.channel;
+    if (!same_field) {
+        auto f = make_field(volume_, o.frame, o.channel);
+        if (!f) return f.take_error();
+        field_ = std::move(f.value());
+    }
+    if (!same_field || !have_tf_ || !(tf_ == o.tf)) {
+        tf_ = o.tf;
+        have_tf_ = true;
+        classify_.reset();
+        fine_.reset();
+        for (auto& s : classified_) s.reset();
+        preint_.reset();
+    }
+    if (!same_field)
+        for (auto& s : scalars_) s.reset();
+    return Status::success();
+}
+
+const TfTable& SliceStacks::classify_table() {
+    if (!classify_) classify_ = make_tf_table(tf_, field_->lo, field_->hi, 4096);
+    return *classify_;
+}
+
+const TfTable& SliceStacks::fine_table() {
+    if (!fine_) fine_ = make_tf_table(tf_, field_->lo, field_->hi, 65537);
+    return *fine_;
+}
+
+namespace {
+
+// Calls fn(k, b, a, voxel index) over a stack's rows of slice k, in stack order.
+template <class Fn>
+void for_slice(const Field& f, Permutation p, int k, Fn&& fn) {
+    const std::size_t stride[3] = {1, static_cast<std::size_t>(f.n[0]),
+                                   static_cast<std::size_t>(f.n[0]) * f.n[1]};
+    const int na = f.n[p.a], nb = f.n[p.b];
+    for (int b = 0; b < nb; ++b) {
+        const std::size_t base = stride[p.c] * k + stride[p.b] * b;
+        for (int a = 0; a < na; ++a) fn(b, a, base + stride[p.a] * a);
+    }
+}
+
+}  // namespace
+
+const ClassifiedStack& SliceStacks::classified(int axis) {
+    if (classified_[axis]) return *classified_[axis];
+    const Field& f = *field_;
+    const TfTable& lut = classify_table();
+    auto st = std::make_unique<ClassifiedStack>();
+    st->p = permutation_for(axis);
+    st->na = f.n[st->p.a];
+    st->nb = f.n[st->p.b];
+    st->nc = f.n[st->p.c];
+    const std::size_t rows = static_cast<std::size_t>(st->nc) * st->nb;
+    st->rgba.resize(rows * st->na * 4);
+    std::vector<std::vector<std::uint32_t>> slice_runs(st->nc);
+    std::vector<std::uint32_t> row_runs(rows);  // run count per row
+    ClassifiedStack& s = *st;
+    pool_->run(s.nc, [&](int k, int) {
+        auto& runs = slice_runs[k];
+        int open = -1, row = -1;
+        for_slice(f, s.p, k, [&](int b, int a, std::size_t i) {
+            if (b != row) {  // a new row: close the run of the last one
+                if (open >= 0) runs.insert(runs.end(), {static_cast<std::uint32_t>(open), static_cast<std::uint32_t>(s.na)});
+                open = -1;
+                row = b;
+            }
+            float e[4];
+            lut.lookup(f.t[i], e);
+            const float* col = f.data_colour ? &f.rgb[3 * i] : e;
+            std::uint16_t* out = s.rgba.data() + ((s.row_id(k, b)) * s.na + a) * 4;
+            const float al = e[3];
+            for (int c = 0; c < 3; ++c) out[c] = static_cast<std::uint16_t>(std::lround(col[c] * al * 65535.0f));
+            out[3] = static_cast<std::uint16_t>(std::lround(al * 65535.0f));
+            const bool solid = out[3] != 0;
+            if (solid && open < 0) open = a;
+            if (!solid && open >= 0) {
+                runs.insert(runs.end(), {static_cast<std::uint32_t>(open), static_cast<std::uint32_t>(a)});
+                open = -1;
+            }
+            if (a == 0) row_runs[s.row_id(k, b)] = static_cast<std::uint32_t>(runs.size());
+        });
+        if (open >= 0) runs.insert(runs.end(), {static_cast<std::uint32_t>(open), static_cast<std::uint32_t>(s.na)});
+    });
+    // row_runs holds, per row, the index (within its slice's list) where the row's runs begin.
+    s.run_start.resize(rows + 1);
+    std::size_t total = 0;
+    for (int k = 0; k < s.nc; ++k) {
+        for (int b = 0; b < s.nb; ++b) s.run_start[s.row_id(k, b)] = static_cast<std::uint32_t>(total + row_runs[s.row_id(k, b)]);
+        total += slice_runs[k].size();
+    }
+    s.run_start[rows] = static_cast<std::uint32_t>(total);
+    s.runs.reserve(total);
+    for (auto& r : slice_runs) s.runs.insert(s.runs.end(), r.begin(), r.end());
+    classified_[axis] = std::move(st);
+    return *classified_[axis];
+}
+
+const ScalarStack& SliceStacks::scalars(int axis) {
+    if (scalars_[axis]) return *scalars_[axis];
+    const Field& f = *field_;
+    auto st = std::make_unique<ScalarStack>();
+    ScalarStack& s = *st;
+    s.p = permutation_for(axis);
+    s.na = f.n[s.p.a];
+    s.nb = f.n[s.p.b];
+    s.nc = f.n[s.p.c];
+    const std::size_t rows = static_cast<std::size_t>(s.nc) * s.nb;
+    s.t.resize(rows * s.na);
+    s.row_min.assign(rows, 1.0f);
+    s.row_max.assign(rows, 0.0f);
+    pool_->run(s.nc, [&](int k, int) {
+        for_slice(f, s.p, k, [&](int b, int a, std::size_t i) {
+            const std::size_t r = static_cast<std::size_t>(k) * s.nb + b;
+            const float v = f.t[i];
+            s.t[r * s.na + a] = v;
+            s.row_min[r] = std::min(s.row_min[r], v);
+            s.row_max[r] = std::max(s.row_max[r], v);
+        });
+    });
+    scalars_[axis] = std::move(st);
+    return *scalars_[axis];
+}
+
+PreintTable& SliceStacks::preint(int n) {
+    n = std::clamp(n, 2, 1024);
+    if (!preint_ || preint_->n != n) preint_ = std::make_unique<PreintTable>(make_preint_table(tf_, field_->lo, field_->hi, n));
+    return *preint_;
+}
+
+void OpacityCorrection::set(double k) {
+    table_[0] = static_cast<float>(k);
+    for (int i = 1; i <= N; ++i) {
+        const double a = static_cast<double>(i) / N;
+        const double corrected = a >= 1 ? 1.0 : -std::expm1(k * std::log1p(-a));
+        table_[i] = static_cast<float>(corrected / a);
+    }
+}
+
+void Intermediate::reset(int width, int height) {
+    w = width;
+    h = height;
+    rgba.assign(static_cast<std::size_t>(w) * h * 4, 0.0f);
+}
+
+void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool) {
+    const bool affine = m[6] == 0 && m[7] == 0 && m[8] == 1;
+    pool.run(out.height, [&](int r, int) {
+        for (int c = 0; c < out.width; ++c) {
+            double x = m[0] * c + m[1] * r + m[2], y = m[3] * c + m[4] * r + m[5];
+            if (!affine) {
+                const double w = m[6] * c + m[7] * r + m[8];
+                if (!(w > 0)) continue;
+                x /= w;
+                y /= w;
+            }
+            float* px = out.pixel(c, r);
+            if (!(x > -1 && y > -1 && x < im.w && y < im.h)) {
+                px[0] = px[1] = px[2] = px[3] = 0;
+                continue;
+            }
+            const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+            const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+            float acc[4] = {0, 0, 0, 0};
+            for (int j = 0; j < 2; ++j) {
+                const int yy = y0 + j;
+                if (yy < 0 || yy >= im.h) continue;
+                const float wy = j ? fy : 1 - fy;
+                for (int i = 0; i < 2; ++i) {
+                    const int xx = x0 + i;
+                    if (xx < 0 || xx >= im.w) continue;
+                    const float w = wy * (i ? fx : 1 - fx);
+                    const float* s = im.rgba.data() + (static_cast<std::size_t>(yy) * im.w + xx) * 4;
+                    for (int k = 0; k < 4; ++k) acc[k] += w * s[k];
+                }
+            }
+            for (int k = 0; k < 4; ++k) px[k] = acc[k];
+        }
+    });
+}
+
+}  // namespace volio::render

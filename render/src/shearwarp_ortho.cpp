@@ -123,22 +123,37 @@ struct Limits {
 struct RowSample {
     int bi = 0, bstep = 0;  // first row and the offset to the second (0 when 1 row)
     float fb = 0;
-    double b = 0;           // b coordinate (voxels)
+    double b = 0;           // b coordinate (voxels), not clamped
     double a0 = 0;          // a at x = 0
-    int x0 = 0, x1 = -1;    // intermediate pixels whose a lies in [0, na - 1]
+    int x0 = 0, x1 = -1;    // intermediate pixels whose a lies within `reach` slabs of [0, na - 1]
 };
 
-bool row_sample(const Factor& fc, int y, int k, RowSample& rs) {
-    const double b = y / fc.q + fc.b0 + k * fc.sb;
-    if (b < -eps || b > fc.nb - 1 + eps) return false;
-    rs.b = std::clamp(b, 0.0, static_cast<double>(fc.nb - 1));
-    rs.bi = fc.nb > 1 ? std::min(static_cast<int>(rs.b), fc.nb - 2) : 0;
-    rs.fb = static_cast<float>(rs.b - rs.bi);
+// Samples up to `reach` slabs outside the box still count: the ray segment they
+// stand for may cross a side face (they are sampled at the nearest voxels).
+bool row_sample(const Factor& fc, int y, int k, double reach, RowSample& rs) {
+    const double rb = reach * std::abs(fc.sb), ra = reach * std::abs(fc.sa);
+    rs.b = y / fc.q + fc.b0 + k * fc.sb;
+    if (rs.b < -rb - eps || rs.b > fc.nb - 1 + rb + eps) return false;
+    const double b = std::clamp(rs.b, 0.0, static_cast<double>(fc.nb - 1));
+    rs.bi = fc.nb > 1 ? std::min(static_cast<int>(b), fc.nb - 2) : 0;
+    rs.fb = static_cast<float>(b - rs.bi);
     rs.bstep = fc.nb > 1 ? 1 : 0;
     rs.a0 = fc.a0 + k * fc.sa;
-    rs.x0 = std::max(0, static_cast<int>(std::ceil(-rs.a0 * fc.q - eps)));
-    rs.x1 = std::min(fc.W - 1, static_cast<int>(std::floor((fc.na - 1 - rs.a0) * fc.q + eps)));
+    rs.x0 = std::max(0, static_cast<int>(std::ceil((-ra - rs.a0) * fc.q - eps)));
+    rs.x1 = std::min(fc.W - 1, static_cast<int>(std::floor((fc.na - 1 + ra - rs.a0) * fc.q + eps)));
     return rs.x0 <= rs.x1;
+}
+
+// Shrinks [u0, u1] to where lo <= p + u d <= hi.
+inline void keep_inside(double p, double d, double lo, double hi, double& u0, double& u1) {
+    if (d == 0) {
+        if (p < lo - eps || p > hi + eps) u1 = u0 - 1;
+        return;
+    }
+    double ua = (lo - p) / d, ub = (hi - p) / d;
+    if (ua > ub) std::swap(ua, ub);
+    u0 = std::max(u0, ua);
+    u1 = std::min(u1, ub);
 }
 
 // a coordinate -> first column and weight of the second.
@@ -181,27 +196,46 @@ struct Job {
     float ert;
 };
 
+// alpha' / alpha for a segment of `frac` slabs: tables for the common cases.
+struct Correction {
+    const OpacityCorrection& full;
+    const OpacityCorrection& half;
+    double k_len;
+    float ratio(float a, double frac) const {
+        if (frac >= 1 - 1e-9) return full.ratio(a);
+        if (std::abs(frac - 0.5) < 1e-9) return half.ratio(a);
+        if (a >= 1) return 1;
+        return static_cast<float>(-std::expm1(frac * k_len * std::log1p(-static_cast<double>(a))) / a);
+    }
+};
+
 // Standard shear-warp: pre-classified slices, bilinear, opacity-corrected.
-void composite_standard(const Job& j, const ClassifiedStack& s, const OpacityCorrection& full,
-                        const OpacityCorrection& half, int y, Scratch& sc) {
+// Slice k stands for the ray segment c in [k - 1/2, k + 1/2], cut to the box.
+void composite_standard(const Job& j, const ClassifiedStack& s, const Correction& corr, int y, Scratch& sc) {
     const Factor& fc = j.fc;
     float* I = j.im.row(y);
     int alo = 0, ahi = fc.W - 1;  // pixels not yet opaque (early ray termination)
     const bool clip_face = j.o.clip && j.o.clip->opaque;
     if (clip_face) sc.state.assign(fc.W, 0);
-    const double iq = 1.0 / fc.q;
+    const double iq = 1.0 / fc.q, half_sa = 0.5 * std::abs(fc.sa);
     for (int n = 0; n < fc.nc; ++n) {
         const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
         if (!j.lim.slice_kept(k)) continue;
         RowSample rs;
-        if (!row_sample(fc, y, k, rs) || !j.lim.row_kept(rs.b)) continue;
+        if (!row_sample(fc, y, k, 0.5, rs) || !j.lim.row_kept(rs.b)) continue;
+        double u0 = std::max(-0.5, -static_cast<double>(k)), u1 = std::min(0.5, fc.nc - 1.0 - k);
+        keep_inside(rs.b, fc.sb, 0, fc.nb - 1, u0, u1);
+        if (!(u1 > u0 + 1e-9)) continue;
+        const double row_frac = u1 - u0;
+        // Pixels whose whole segment lies inside along a.
+        const int xi0 = static_cast<int>(std::ceil((half_sa - rs.a0) * fc.q - eps));
+        const int xi1 = static_cast<int>(std::floor((fc.na - 1 - half_sa - rs.a0) * fc.q + eps));
         int x0 = std::max(rs.x0, alo), x1 = std::min(rs.x1, ahi), cut0, cut1;
         j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
         if (clip_face)
             for (int x = std::max(cut0, 0); x <= cut1; ++x)
                 if (sc.state[x] == 0) sc.state[x] = 1;
         if (x0 > x1) continue;
-        const OpacityCorrection& corr = (n == 0 || n == fc.nc - 1) ? half : full;
         const std::uint16_t* r0 = s.row(k, rs.bi);
         const std::uint16_t* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na * 4;
         const bool two = rs.fb > 0 && rs.bstep;
@@ -209,14 +243,17 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const OpacityCor
         const float wb1 = rs.fb, wb0 = 1 - rs.fb, scale = 1.0f / 65535.0f;
         const int astep = fc.na > 1 ? 4 : 0;
         for (std::size_t m = 0; m < sc.merged.size(); m += 2) {
-            const int lo = std::max(x0, static_cast<int>(std::floor((sc.merged[m] - rs.a0) * fc.q)));
-            const int hi = std::min(x1, static_cast<int>(std::ceil((sc.merged[m + 1] - rs.a0) * fc.q)));
+            const double va = sc.merged[m], vb = sc.merged[m + 1];
+            // Runs touching the first or last voxel also reach the samples beyond the box.
+            const int lo = va <= 0 ? x0 : std::max(x0, static_cast<int>(std::floor((va - rs.a0) * fc.q)));
+            const int hi = vb >= s.na ? x1 : std::min(x1, static_cast<int>(std::ceil((vb - rs.a0) * fc.q)));
             for (int x = lo; x <= hi; ++x) {
                 float* px = I + 4 * x;
                 if (px[3] >= j.ert) continue;
+                const double a = x * iq + rs.a0;
                 int ai;
                 float fa;
-                column(fc, x * iq + rs.a0, ai, fa);
+                column(fc, a, ai, fa);
                 const std::uint16_t* v0 = r0 + 4 * ai;
                 const std::uint16_t* v1 = r1 + 4 * ai;
                 const float w00 = wb0 * (1 - fa), w01 = wb0 * fa, w10 = wb1 * (1 - fa), w11 = wb1 * fa;
@@ -231,7 +268,14 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const OpacityCor
                     continue;
                 }
                 if (clip_face) sc.state[x] = 2;
-                const float r = corr.ratio(std::min(c[3], 1.0f));
+                double frac = row_frac;
+                if (x < xi0 || x > xi1) {  // the segment crosses a side face along a
+                    double v0u = u0, v1u = u1;
+                    keep_inside(a, fc.sa, 0, fc.na - 1, v0u, v1u);
+                    frac = v1u - v0u;
+                    if (!(frac > 1e-9)) continue;
+                }
+                const float r = corr.ratio(std::min(c[3], 1.0f), frac);
                 composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
             }
         }
@@ -244,7 +288,7 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const OpacityCor
     }
 }
 
-// Bilinear scalar of a slice row at intermediate pixel x.
+// Bilinear scalar of a slice row at a (clamped to the slice).
 inline float scalar_at(const Factor& fc, const float* r0, const float* r1, float wb0, float wb1, double a) {
     int ai;
     float fa;
@@ -253,25 +297,44 @@ inline float scalar_at(const Factor& fc, const float* r0, const float* r1, float
     return wb0 * ((1 - fa) * r0[ai] + fa * r0[ai + as]) + wb1 * ((1 - fa) * r1[ai] + fa * r1[ai + as]);
 }
 
+inline void preint_lookup(const PreintTable& tab, bool bilinear, float sf, float sb, float c[4]) {
+    const int n1 = tab.n - 1;
+    const float fi = std::clamp(sf, 0.0f, 1.0f) * n1, fj = std::clamp(sb, 0.0f, 1.0f) * n1;
+    if (bilinear) {
+        const int i0 = std::min(static_cast<int>(fi), n1 - 1), j0 = std::min(static_cast<int>(fj), n1 - 1);
+        const float u = fi - i0, w = fj - j0;
+        const float* e00 = tab.entry(i0, j0);
+        const float* e01 = e00 + 4;
+        const float* e10 = e00 + 4 * tab.n;
+        const float* e11 = e10 + 4;
+        for (int e = 0; e < 4; ++e)
+            c[e] = (1 - u) * ((1 - w) * e00[e] + w * e01[e]) + u * ((1 - w) * e10[e] + w * e11[e]);
+    } else {
+        const float* e0 = tab.entry(static_cast<int>(fi + 0.5f), static_cast<int>(fj + 0.5f));
+        for (int e = 0; e < 4; ++e) c[e] = e0[e];
+    }
+}
+
 // Pre-integrated shear-warp: slabs between consecutive slices, the previous
-// slice's scalars kept per pixel (the buffer slice).
+// slice's scalars kept per pixel (the buffer slice). A slab that crosses a side
+// face of the box counts for the part inside.
 void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab, int y, Scratch& sc) {
     const Factor& fc = j.fc;
     float* I = j.im.row(y);
     constexpr float none = -1.0f;
     sc.front.assign(fc.W, none);
     const double iq = 1.0 / fc.q;
-    const int n1 = tab.n - 1;
     const bool bilinear = j.o.preint_bilinear;
     int alo = 0, ahi = fc.W - 1;
     int px0 = 0, px1 = -1;  // pixels the previous slice covered
     float prev_lo = 1, prev_hi = 0;
+    RowSample prev;
     for (int n = 0; n < fc.nc; ++n) {
         const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
         RowSample rs;
         int x0 = 0, x1 = -1, cut0, cut1;
         float lo = 1, hi = 0;
-        if (j.lim.slice_kept(k) && row_sample(fc, y, k, rs) && j.lim.row_kept(rs.b)) {
+        if (j.lim.slice_kept(k) && row_sample(fc, y, k, 1.0, rs) && j.lim.row_kept(rs.b)) {
             x0 = rs.x0;
             x1 = rs.x1;
             j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
@@ -286,38 +349,53 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             px1 = -1;
             continue;
         }
-        const bool visible = tab.any_visible(std::min(lo, prev_lo), std::max(hi, prev_hi));
+        const bool visible = px0 <= px1 && tab.any_visible(std::min(lo, prev_lo), std::max(hi, prev_hi));
         const float* r0 = s.row(k, rs.bi);
         const float* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na;
         const float wb1 = rs.fb, wb0 = 1 - rs.fb;
-        const int xa = visible ? std::max(x0, alo) : x0, xb = visible ? std::min(x1, ahi) : x1;
-        for (int x = xa; x <= xb; ++x) {
-            const float sb = scalar_at(fc, r0, r1, wb0, wb1, x * iq + rs.a0);
+        // The slab from the previous slice: its part inside along b (whole row),
+        // and the pixels whose slab stays inside along a.
+        double u0 = 0, u1 = 1;
+        int xi0 = 0, xi1 = -1;
+        if (visible) {
+            keep_inside(prev.b, rs.b - prev.b, 0, fc.nb - 1, u0, u1);
+            xi0 = static_cast<int>(std::ceil(std::max(-prev.a0, -rs.a0) * fc.q - eps));
+            xi1 = static_cast<int>(std::floor((fc.na - 1 - std::max(prev.a0, rs.a0)) * fc.q + eps));
+        }
+        const bool any_slab = visible && u1 > u0 + 1e-9;
+        for (int x = x0; x <= x1; ++x) {
+            const double a = x * iq + rs.a0;
+            const float sb = scalar_at(fc, r0, r1, wb0, wb1, a);
             const float sf = sc.front[x];
             sc.front[x] = sb;
-            if (!visible || sf < 0) continue;
+            if (!any_slab || sf < 0 || x < alo || x > ahi) continue;
             float* px = I + 4 * x;
             if (px[3] >= j.ert) continue;
+            double v0 = u0, v1 = u1;
+            if (x < xi0 || x > xi1) {
+                const double af = x * iq + prev.a0;
+                keep_inside(af, a - af, 0, fc.na - 1, v0, v1);
+                if (!(v1 > v0 + 1e-9)) continue;
+            }
             float c[4];
-            const float fi = sf * n1, fj = sb * n1;
-            if (bilinear) {
-                const int i0 = std::min(static_cast<int>(fi), n1 - 1), j0 = std::min(static_cast<int>(fj), n1 - 1);
-                const float u = fi - i0, w = fj - j0;
-                const float* e00 = tab.entry(i0, j0);
-                const float* e01 = e00 + 4;
-                const float* e10 = e00 + 4 * tab.n;
-                const float* e11 = e10 + 4;
-                for (int e = 0; e < 4; ++e)
-                    c[e] = (1 - u) * ((1 - w) * e00[e] + w * e01[e]) + u * ((1 - w) * e10[e] + w * e11[e]);
+            const bool whole = v0 <= 1e-9 && v1 >= 1 - 1e-9;
+            if (whole) {
+                preint_lookup(tab, bilinear, sf, sb, c);
             } else {
-                const float* e0 = tab.entry(static_cast<int>(fi + 0.5f), static_cast<int>(fj + 0.5f));
-                for (int e = 0; e < 4; ++e) c[e] = e0[e];
+                const float d = sb - sf;
+                preint_lookup(tab, bilinear, sf + static_cast<float>(v0) * d, sf + static_cast<float>(v1) * d, c);
+                if (c[3] > 0 && c[3] < 1) {  // the table is for a whole slab: shorten it
+                    const double a2 = -std::expm1((v1 - v0) * std::log1p(-static_cast<double>(c[3])));
+                    const float r = static_cast<float>(a2 / c[3]);
+                    for (float& e : c) e *= r;
+                }
             }
             if (c[3] <= 0) continue;
             composite_under(px, c[0], c[1], c[2], c[3]);
         }
         px0 = x0;
         px1 = x1;
+        prev = rs;
         prev_lo = lo;
         prev_hi = hi;
         while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
@@ -335,7 +413,7 @@ void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y
     const double iq = 1.0 / fc.q;
     for (int k = 0; k < fc.nc; ++k) {
         RowSample rs;
-        if (!j.lim.slice_kept(k) || !row_sample(fc, y, k, rs) || !j.lim.row_kept(rs.b)) continue;
+        if (!j.lim.slice_kept(k) || !row_sample(fc, y, k, 0.0, rs) || !j.lim.row_kept(rs.b)) continue;
         int x0 = rs.x0, x1 = rs.x1, cut0, cut1;
         j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
         const float* r0 = s.row(k, rs.bi);
@@ -386,7 +464,8 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         OpacityCorrection full, half;
         full.set(fc.k_len);
         half.set(0.5 * fc.k_len);
-        rows([&](int y, Scratch& sc) { composite_standard(job, s, full, half, y, sc); });
+        const Correction corr{full, half, fc.k_len};
+        rows([&](int y, Scratch& sc) { composite_standard(job, s, corr, y, sc); });
     } else if (o.mode == Mode::preintegrated) {
         const ScalarStack& s = stacks.scalars(fc.c);
         PreintTable& tab = stacks.preint(o.preint_table_size);

@@ -61,7 +61,8 @@ struct Options {
     bool preint_bilinear = true;  // pre-integration table lookup: bilinear, else nearest
     int threads = 0;           // 0 = all cores
     // Reference integrator: step along each ray, in units of the smallest spacing
-    // (spec/render.md: 1/32 keeps every pixel within 1e-4 of the step halved).
+    // (spec/render.md: 1/32 keeps every pixel within 1e-4 of the step halved;
+    // steps are cut further where the scalar changes fast).
     double reference_step = 1.0 / 32;
     int preint_table_size = 256;  // entries per axis of the pre-integration table
 };

@@ -1,0 +1,38 @@
+// Helpers of the renderer tests: options for a view, max pixel difference.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "volio/render.h"
+#include "volio/test_volumes.h"
+
+namespace volio::render::test {
+
+inline Options view(Mode mode, double az, double el, int size, const TransferFunction& tf) {
+    Options o;
+    o.mode = mode;
+    o.camera.azimuth_deg = az;
+    o.camera.elevation_deg = el;
+    o.width = o.height = size;
+    o.tf = tf;
+    return o;
+}
+
+inline double max_abs_diff(const Image& a, const Image& b) {
+    double m = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, std::abs(double(a.rgba[i]) - b.rgba[i]));
+    return m;
+}
+
+inline bool all_finite(const Image& a) {
+    return std::all_of(a.rgba.begin(), a.rgba.end(), [](float v) { return std::isfinite(v) && v >= 0 && v <= 1.0001f; });
+}
+
+inline double mean_alpha(const Image& a) {
+    double s = 0;
+    for (std::size_t i = 3; i < a.rgba.size(); i += 4) s += a.rgba[i];
+    return s / (a.rgba.size() / 4);
+}
+
+}  // namespace volio::render::test

@@ -1,0 +1,292 @@
+// Shear-warp (standard, pre-integrated, MIP) against the reference integrator.
+// Thresholds are the measured errors (spec/render.md, "Accuracy") plus a margin.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <string>
+
+#include "render_test_util.h"
+#include "volio/ops.h"
+
+namespace {
+
+using namespace volio;
+using namespace volio::render;
+using namespace volio::render::test;
+
+struct ViewCase {
+    double az, el;
+};
+constexpr ViewCase error_views[] = {{0, 0}, {30, 0}, {44, 0}, {30, 30}};
+
+// RMSE of `mode` against the reference over `views` (references kept per case).
+double mode_rmse(const Volume& v, const TransferFunction& tf, Mode mode, double quality, int size,
+                 std::initializer_list<ViewCase> views) {
+    static std::map<std::string, Image> refs;
+    Renderer r(v);
+    double sum = 0;
+    for (const ViewCase& c : views) {
+        const std::string key = tf.name + std::to_string(v.spec.dims[0]) + "/" + std::to_string(size) + "/" +
+                                std::to_string(c.az) + "," + std::to_string(c.el);
+        if (!refs.count(key)) refs[key] = r.render(view(Mode::reference, c.az, c.el, size, tf)).value();
+        Options o = view(mode, c.az, c.el, size, tf);
+        o.quality = quality;
+        auto img = r.render(o);
+        EXPECT_TRUE(img.ok());
+        if (!img.ok()) return 1;
+        const double e = rmse(refs[key], *img);
+        sum += e * e;
+    }
+    return std::sqrt(sum / views.size());
+}
+
+double mode_rmse(const Volume& v, const TransferFunction& tf, Mode mode, double quality, int size = 64) {
+    return mode_rmse(v, tf, mode, quality, size, {{0, 0}, {30, 0}, {44, 0}, {30, 30}});
+}
+
+// Marschner-Lobb at 128^2 (3 pixels per voxel: the image resolves the signal).
+double ml_rmse(const TransferFunction& tf, Mode mode, double quality) {
+    static const Volume ml = marschner_lobb(41);
+    return mode_rmse(ml, tf, mode, quality, 128, {{30, 0}, {30, 30}});
+}
+
+TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
+    const double sw = ml_rmse(marschner_lobb_tf(), Mode::shearwarp, 1);
+    const double pre = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 1);
+    const double pre4 = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 4);
+    std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, preintegrated q4 %.4f\n", sw, pre, pre4);
+    EXPECT_LT(sw, 0.065);    // measured 0.0576
+    EXPECT_LT(pre, 0.050);   // measured 0.0448
+    EXPECT_LT(pre4, 0.012);  // measured 0.0096
+    EXPECT_LT(pre4, pre) << "a finer intermediate image helps";
+}
+
+TEST(RenderShearWarp, BlobAgainstTheReference) {
+    const Volume blob = gaussian_blob(32);
+    const double sw = mode_rmse(blob, blob_tf(), Mode::shearwarp, 1);
+    const double pre = mode_rmse(blob, blob_tf(), Mode::preintegrated, 1);
+    std::printf("blob32 64^2 RMSE: shearwarp %.5f, preintegrated %.5f\n", sw, pre);
+    EXPECT_LT(sw, 0.0012);   // measured 0.00096
+    EXPECT_LT(pre, 0.0009);  // measured 0.00072
+}
+
+TEST(RenderShearWarp, PreintegrationBeatsStandardOnASteepTf) {
+    const double sw = ml_rmse(steep_tf(), Mode::shearwarp, 1);
+    const double pre = ml_rmse(steep_tf(), Mode::preintegrated, 1);
+    std::printf("ml41 steep RMSE: shearwarp %.4f, preintegrated %.4f\n", sw, pre);
+    EXPECT_LT(pre, 0.8 * sw);
+}
+
+TEST(RenderShearWarp, ContinuousAcrossThePrincipalAxisSwitch) {
+    const Volume ml = marschner_lobb(41);
+    Renderer r(ml);
+    auto ref_a = r.render(view(Mode::reference, 44.9, 0, 64, marschner_lobb_tf()));
+    auto ref_b = r.render(view(Mode::reference, 45.1, 0, 64, marschner_lobb_tf()));
+    const double ref_step = rmse(*ref_a, *ref_b);
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip}) {
+        auto a = r.render(view(m, 44.9, 0, 64, marschner_lobb_tf()));
+        auto b = r.render(view(m, 45.1, 0, 64, marschner_lobb_tf()));
+        ASSERT_TRUE(a.ok() && b.ok());
+        std::printf("az 44.9 vs 45.1 RMSE: mode %d %.4f (reference %.4f)\n", int(m), rmse(*a, *b), ref_step);
+        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0019, 0.0045, 0.0076
+    }
+}
+
+TEST(RenderShearWarp, AnisotropicSpacing) {
+    Volume v = marschner_lobb(24);
+    v.spec.spacing = {0.3, 1.0, 4.0};
+    Renderer r(v);
+    for (const ViewCase& c : error_views) {
+        auto ref = r.render(view(Mode::reference, c.az, c.el, 48, marschner_lobb_tf()));
+        for (Mode m : {Mode::shearwarp, Mode::preintegrated}) {
+            auto img = r.render(view(m, c.az, c.el, 48, marschner_lobb_tf()));
+            ASSERT_TRUE(img.ok() && ref.ok());
+            EXPECT_TRUE(all_finite(*img));
+            std::printf("anisotropic %g,%g mode %d RMSE %.4f alpha %.3f/%.3f\n", c.az, c.el, int(m), rmse(*ref, *img),
+                        mean_alpha(*img), mean_alpha(*ref));
+            // measured at most 0.071 (standard) and 0.040 (pre-integrated)
+            EXPECT_LT(rmse(*ref, *img), m == Mode::shearwarp ? 0.08 : 0.045) << c.az << "," << c.el << " mode " << int(m);
+        }
+    }
+}
+
+TEST(RenderShearWarp, OpacityNearZeroAndNearOne) {
+    const Volume blob = gaussian_blob(24);
+    for (float a : {1e-4f, 0.9999f}) {
+        TransferFunction tf = blob_tf();
+        std::get<Ramp>(tf.widgets[0].widget).opacity = a;
+        Renderer r(blob);
+        auto ref = r.render(view(Mode::reference, 30, 20, 48, tf));
+        for (Mode m : {Mode::shearwarp, Mode::preintegrated}) {
+            Options o = view(m, 30, 20, 48, tf);
+            o.ert_threshold = 1;
+            auto img = r.render(o);
+            ASSERT_TRUE(img.ok());
+            EXPECT_TRUE(all_finite(*img));
+            std::printf("opacity %g mode %d RMSE %.5f alpha %.4f/%.4f\n", a, int(m), rmse(*ref, *img), mean_alpha(*img),
+                        mean_alpha(*ref));
+            EXPECT_LT(rmse(*ref, *img), a < 0.5 ? 1e-4 : 0.05);
+            EXPECT_NEAR(mean_alpha(*img), mean_alpha(*ref), a < 0.5 ? 2e-5 : 0.02);
+        }
+    }
+}
+
+TEST(RenderShearWarp, NanAndInfinityVoxelsGiveFiniteImages) {
+    Volume v = marschner_lobb(20, 6, 0.25, SampleType::f32);
+    auto s = v.samples<float>(0);
+    for (std::size_t i = 0; i < s.size(); i += 7) s[i] = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t i = 3; i < s.size(); i += 11) s[i] = std::numeric_limits<float>::infinity();
+    for (std::size_t i = 5; i < s.size(); i += 13) s[i] = -std::numeric_limits<float>::infinity();
+    Renderer r(v);
+    for (Mode m : {Mode::reference, Mode::shearwarp, Mode::preintegrated, Mode::mip, Mode::reference_mip}) {
+        auto img = r.render(view(m, 30, 30, 32, marschner_lobb_tf()));
+        ASSERT_TRUE(img.ok()) << img.error().to_string();
+        EXPECT_TRUE(all_finite(*img)) << "mode " << int(m);
+        EXPECT_GT(mean_alpha(*img), 0.01);
+    }
+}
+
+TEST(RenderShearWarp, EverySampleTypeGivesTheSameImage) {
+    const Volume base = marschner_lobb(20, 6, 0.25, SampleType::f64);
+    Renderer rb(base);
+    auto want = rb.render(view(Mode::shearwarp, 30, 20, 48, marschner_lobb_tf()));
+    ASSERT_TRUE(want.ok());
+    for (SampleType t : all_sample_types) {
+        const Volume v = marschner_lobb(20, 6, 0.25, t);
+        Renderer r(v);
+        auto img = r.render(view(Mode::shearwarp, 30, 20, 48, marschner_lobb_tf()));
+        ASSERT_TRUE(img.ok()) << sample_type_name(t);
+        // 8-bit quantisation of the scalar is the only difference.
+        EXPECT_LT(rmse(*want, *img), t == SampleType::u8 || t == SampleType::i8 ? 0.01 : 1e-4) << sample_type_name(t);
+    }
+}
+
+// Channel 0 the Marschner-Lobb signal, channels 1.. constant.
+Volume with_channels(std::uint32_t nc, std::array<std::uint8_t, 3> rest) {
+    const Volume ml = marschner_lobb(16);
+    Spec s = ml.spec;
+    s.set_channels(nc);
+    Volume v = Volume::allocate(s);
+    const auto* src = reinterpret_cast<const std::uint8_t*>(ml.frames[0].data());
+    auto* dst = reinterpret_cast<std::uint8_t*>(v.frames[0].data());
+    for (std::size_t i = 0; i < ml.spec.voxels_per_frame(); ++i) {
+        dst[i * nc] = src[i];
+        for (std::uint32_t c = 1; c < nc; ++c) dst[i * nc + c] = rest[(c - 1) % 3];
+    }
+    return v;
+}
+
+TEST(RenderShearWarp, ChannelsOneToFour) {
+    const Volume one = with_channels(1, {0, 0, 0});
+    Renderer r1(one);
+    auto want = r1.render(view(Mode::shearwarp, 20, 10, 32, marschner_lobb_tf()));
+    ASSERT_TRUE(want.ok());
+    const Volume two = with_channels(2, {99, 0, 0});
+    Renderer r2(two);
+    auto img2 = r2.render(view(Mode::shearwarp, 20, 10, 32, marschner_lobb_tf()));
+    EXPECT_EQ(img2->rgba, want->rgba) << "2 channels: colour and opacity from channel 0's TF";
+    for (std::uint32_t nc : {3u, 4u}) {
+        // RGB(A): colour from channels 0..2 (here red = the ML value, green 255, blue 0).
+        const Volume v = with_channels(nc, {255, 0, 77});
+        Renderer r(v);
+        for (Mode m : {Mode::shearwarp, Mode::reference}) {
+            auto img = r.render(view(m, 20, 10, 32, marschner_lobb_tf()));
+            ASSERT_TRUE(img.ok());
+            double g = 0, b = 0, a = 0;
+            for (std::size_t i = 0; i < img->rgba.size(); i += 4) {
+                g += img->rgba[i + 1];
+                b += img->rgba[i + 2];
+                a += img->rgba[i + 3];
+            }
+            EXPECT_NEAR(g, a, 1e-3 * a) << nc << " channels: green = 1 from the data";
+            EXPECT_LT(b, 1e-6) << nc << " channels: blue = 0";
+            EXPECT_NEAR(a / (img->rgba.size() / 4), mean_alpha(*want), 0.02) << "opacity from channel 0";
+        }
+    }
+}
+
+TEST(RenderShearWarp, AnyFrame) {
+    const Volume a = marschner_lobb(16), b = gaussian_blob(16);
+    Spec s = a.spec;
+    s.frames = 2;
+    Volume v = Volume::allocate(s);
+    std::memcpy(v.frames[0].data(), a.frames[0].data(), a.frames[0].size());
+    std::memcpy(v.frames[1].data(), b.frames[0].data(), b.frames[0].size());
+    Renderer r(v), rb(b);
+    Options o = view(Mode::shearwarp, 10, 10, 32, blob_tf());
+    auto f0 = r.render(o);
+    o.frame = 1;
+    auto f1 = r.render(o);
+    Options o0 = o;
+    o0.frame = 0;
+    auto want = rb.render(o0);
+    ASSERT_TRUE(f0.ok() && f1.ok() && want.ok());
+    EXPECT_EQ(f1->rgba, want->rgba);
+    EXPECT_NE(f0->rgba, f1->rgba);
+    o.frame = 2;
+    auto bad = r.render(o);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, Errc::usage);
+}
+
+TEST(RenderShearWarp, MaximumIntensityProjection) {
+    const Volume blob = gaussian_blob(32);
+    Renderer r(blob);
+    for (const ViewCase& c : error_views) {
+        auto ref = r.render(view(Mode::reference_mip, c.az, c.el, 48, blob_tf()));
+        auto img = r.render(view(Mode::mip, c.az, c.el, 48, blob_tf()));
+        ASSERT_TRUE(ref.ok() && img.ok());
+        std::printf("mip %g,%g RMSE %.5f\n", c.az, c.el, rmse(*ref, *img));
+        EXPECT_LT(rmse(*ref, *img), 3e-4);  // measured at most 0.0002
+    }
+}
+
+TEST(RenderShearWarp, ClipPlaneAndProbe) {
+    const Volume ml = marschner_lobb(32);
+    Renderer r(ml);
+    for (bool opaque : {false, true}) {
+        Options o = view(Mode::reference, 30, 20, 48, marschner_lobb_tf());
+        o.clip = ClipPlane{{1, 0, 0.5}, 2.0, opaque};
+        auto ref = r.render(o);
+        o.mode = Mode::shearwarp;
+        auto img = r.render(o);
+        ASSERT_TRUE(ref.ok() && img.ok());
+        auto full = r.render(view(Mode::shearwarp, 30, 20, 48, marschner_lobb_tf()));
+        std::printf("clip opaque=%d RMSE %.4f (unclipped differs by %.4f)\n", opaque, rmse(*ref, *img), rmse(*full, *img));
+        EXPECT_LT(rmse(*ref, *img), opaque ? 0.13 : 0.055);  // measured 0.1215 and 0.0464
+        EXPECT_GT(rmse(*full, *img), 0.2);
+    }
+    Options o = view(Mode::reference, 30, 20, 48, marschner_lobb_tf());
+    o.probe = Probe{{-5, -20, -20}, {20, 5, 20}};
+    auto ref = r.render(o);
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated}) {
+        o.mode = m;
+        auto img = r.render(o);
+        ASSERT_TRUE(img.ok());
+        std::printf("probe mode %d RMSE %.4f\n", int(m), rmse(*ref, *img));
+        EXPECT_LT(rmse(*ref, *img), 0.04);  // measured 0.0337 and 0.0294
+        // The top-left corner of the image is outside the probe (x < -5, y > 5).
+        EXPECT_EQ(img->pixel(2, 2)[3], 0.0f);
+    }
+}
+
+TEST(RenderShearWarp, EarlyRayTerminationAndThreads) {
+    const Volume ml = marschner_lobb(41);
+    Renderer r(ml);
+    Options o = view(Mode::shearwarp, 30, 0, 64, marschner_lobb_tf());
+    o.ert_threshold = 1;
+    auto off = r.render(o);
+    o.ert_threshold = 0.95;
+    auto on = r.render(o);
+    o.threads = 1;
+    auto one = r.render(o);
+    ASSERT_TRUE(off.ok() && on.ok() && one.ok());
+    EXPECT_LT(max_abs_diff(*off, *on), 0.05 + 1e-6);
+    EXPECT_EQ(on->rgba, one->rgba) << "threads do not change the image";
+}
+
+}  // namespace

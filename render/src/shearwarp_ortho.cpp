@@ -239,17 +239,28 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
         const std::uint16_t* r0 = s.row(k, rs.bi);
         const std::uint16_t* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na * 4;
         const bool two = rs.fb > 0 && rs.bstep;
-        merge_runs(s, s.row_id(k, rs.bi), s.row_id(k, rs.bi + rs.bstep), two, sc.merged);
+        if (j.o.empty_space_skipping) merge_runs(s, s.row_id(k, rs.bi), s.row_id(k, rs.bi + rs.bstep), two, sc.merged);
+        else sc.merged.assign({0u, static_cast<std::uint32_t>(s.na)});
         const float wb1 = rs.fb, wb0 = 1 - rs.fb, scale = 1.0f / 65535.0f;
         const int astep = fc.na > 1 ? 4 : 0;
+        // The fast path: q = 1, no cut face, a whole (or half) segment per sample,
+        // both columns inside the slice.
+        const OpacityCorrection* row_table = std::abs(row_frac - 1) < 1e-9     ? &corr.full
+                                             : std::abs(row_frac - 0.5) < 1e-9 ? &corr.half
+                                                                               : nullptr;
+        const bool fast = fc.q == 1 && !clip_face && row_table && fc.na > 1;
+        const int ia0 = static_cast<int>(std::floor(rs.a0));
+        const float fa0 = static_cast<float>(rs.a0 - ia0);
+        const float fw00 = wb0 * (1 - fa0) * scale, fw01 = wb0 * fa0 * scale, fw10 = wb1 * (1 - fa0) * scale,
+                    fw11 = wb1 * fa0 * scale;
+        const int fxi0 = std::max(xi0, -ia0), fxi1 = std::min(xi1, fc.na - 2 - ia0);
         for (std::size_t m = 0; m < sc.merged.size(); m += 2) {
             const double va = sc.merged[m], vb = sc.merged[m + 1];
             // Runs touching the first or last voxel also reach the samples beyond the box.
             const int lo = va <= 0 ? x0 : std::max(x0, static_cast<int>(std::floor((va - rs.a0) * fc.q)));
             const int hi = vb >= s.na ? x1 : std::min(x1, static_cast<int>(std::ceil((vb - rs.a0) * fc.q)));
-            for (int x = lo; x <= hi; ++x) {
+            auto generic = [&](int x) {
                 float* px = I + 4 * x;
-                if (px[3] >= j.ert) continue;
                 const double a = x * iq + rs.a0;
                 int ai;
                 float fa;
@@ -260,12 +271,12 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
                 float c[4];
                 for (int e = 0; e < 4; ++e)
                     c[e] = (w00 * v0[e] + w01 * v0[astep + e] + w10 * v1[e] + w11 * v1[astep + e]) * scale;
-                if (c[3] <= 0) continue;
+                if (c[3] <= 0) return;
                 if (clip_face && sc.state[x] == 1) {  // the cut face: opaque, the sample's colour
                     sc.state[x] = 2;
                     const float inv = 1.0f / c[3];
                     composite_under(px, c[0] * inv, c[1] * inv, c[2] * inv, 1.0f);
-                    continue;
+                    return;
                 }
                 if (clip_face) sc.state[x] = 2;
                 double frac = row_frac;
@@ -273,11 +284,33 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
                     double v0u = u0, v1u = u1;
                     keep_inside(a, fc.sa, 0, fc.na - 1, v0u, v1u);
                     frac = v1u - v0u;
-                    if (!(frac > 1e-9)) continue;
+                    if (!(frac > 1e-9)) return;
                 }
                 const float r = corr.ratio(std::min(c[3], 1.0f), frac);
                 composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
+            };
+            if (!fast) {
+                for (int x = lo; x <= hi; ++x)
+                    if (I[4 * x + 3] < j.ert) generic(x);
+                continue;
             }
+            // One voxel per pixel (q = 1): the same weights for the whole row.
+            const int flo = std::max(lo, fxi0), fhi = std::min(hi, fxi1);
+            for (int x = lo; x < std::min(flo, hi + 1); ++x)
+                if (I[4 * x + 3] < j.ert) generic(x);
+            for (int x = flo; x <= fhi; ++x) {
+                float* px = I + 4 * x;
+                if (px[3] >= j.ert) continue;
+                const std::uint16_t* v0 = r0 + 4 * (x + ia0);
+                const std::uint16_t* v1 = r1 + 4 * (x + ia0);
+                float c[4];
+                for (int e = 0; e < 4; ++e) c[e] = fw00 * v0[e] + fw01 * v0[4 + e] + fw10 * v1[e] + fw11 * v1[4 + e];
+                if (c[3] <= 0) continue;
+                const float r = row_table->ratio(std::min(c[3], 1.0f));
+                composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
+            }
+            for (int x = std::max(fhi + 1, lo); x <= hi; ++x)
+                if (I[4 * x + 3] < j.ert) generic(x);
         }
         if (clip_face)  // transparent kept samples also end the cut part of the ray
             for (int x = x0; x <= x1; ++x)

@@ -87,8 +87,9 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
             const float* col = f.data_colour ? &f.rgb[3 * i] : e;
             std::uint16_t* out = s.rgba.data() + ((s.row_id(k, b)) * s.na + a) * 4;
             const float al = e[3];
-            for (int c = 0; c < 3; ++c) out[c] = static_cast<std::uint16_t>(std::lround(col[c] * al * 65535.0f));
-            out[3] = static_cast<std::uint16_t>(std::lround(al * 65535.0f));
+            for (int c = 0; c < 3; ++c)
+                out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
+            out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
             const bool solid = out[3] != 0;
             if (solid && open < 0) open = a;
             if (!solid && open >= 0) {

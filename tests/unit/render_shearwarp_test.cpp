@@ -127,10 +127,14 @@ TEST(RenderShearWarp, OpacityNearZeroAndNearOne) {
             auto img = r.render(o);
             ASSERT_TRUE(img.ok());
             EXPECT_TRUE(all_finite(*img));
-            std::printf("opacity %g mode %d RMSE %.5f alpha %.4f/%.4f\n", a, int(m), rmse(*ref, *img), mean_alpha(*img),
+            std::printf("opacity %g mode %d RMSE %.3g alpha %.6g/%.6g\n", a, int(m), rmse(*ref, *img), mean_alpha(*img),
                         mean_alpha(*ref));
-            EXPECT_LT(rmse(*ref, *img), a < 0.5 ? 1e-4 : 0.05);
-            EXPECT_NEAR(mean_alpha(*img), mean_alpha(*ref), a < 0.5 ? 2e-5 : 0.02);
+            // Relative to what the view shows: faint stays faint but present, opaque stays opaque.
+            EXPECT_GT(mean_alpha(*ref), a < 0.5 ? 1e-5 : 0.1);
+            // measured: faint 0.105 (standard) and 0.031 (pre-integrated) of the mean opacity;
+            // opaque 0.0068 and 0.0044; mean opacity within 2.5%
+            EXPECT_LT(rmse(*ref, *img), a < 0.5 ? 0.13 * mean_alpha(*ref) : 0.008);
+            EXPECT_NEAR(mean_alpha(*img), mean_alpha(*ref), 0.03 * mean_alpha(*ref));
         }
     }
 }

@@ -32,9 +32,9 @@ Result<Image> Renderer::render(const Options& o) {
     const Camera& cam = o.camera;
     if (!finite(cam.azimuth_deg) || !finite(cam.elevation_deg) || !finite(cam.scale) || cam.scale < 0)
         return usage("the view needs finite angles and a scale >= 0");
-    if (cam.distance && (!finite(*cam.distance) || *cam.distance <= 0 || !finite(cam.fov_deg) ||
+    if (cam.distance && (!finite(*cam.distance) || !finite(cam.fov_deg) ||
                          cam.fov_deg <= 0 || cam.fov_deg >= 180))
-        return usage("perspective needs an eye distance > 0 and a field of view in (0, 180) degrees");
+        return usage("perspective needs a finite eye distance and a field of view in (0, 180) degrees");
     if (o.clip) {
         const auto& n = o.clip->normal;
         if (!finite(n[0]) || !finite(n[1]) || !finite(n[2]) || !finite(o.clip->offset) ||

@@ -1,0 +1,151 @@
+#include "persp_composite.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "persp_resample.h"
+
+namespace volio::render::persp {
+
+namespace {
+
+// A row's non-transparent columns as one span [lo, hi] (lo > hi: empty).
+inline void row_span(const StackView& s, std::size_t r, int& lo, int& hi) {
+    if (!s.run_start) {
+        lo = 0;
+        hi = s.na - 1;
+        return;
+    }
+    const std::uint32_t b = s.run_start[r], e = s.run_start[r + 1];
+    if (b == e) {
+        lo = 0;
+        hi = -1;
+        return;
+    }
+    lo = static_cast<int>(s.runs[b]);
+    hi = static_cast<int>(s.runs[e - 1]) - 1;
+}
+
+struct Scratch {
+    std::vector<float> row;     // one slice row filtered along b, 4 per column
+    std::vector<float> length;  // per intermediate pixel of the row: ray length per unit of c
+};
+
+}  // namespace
+
+void composite_slices(const StackView& stack, const Factorization& f, const SliceRange& slices,
+                      const IntermediateGrid& g, const CompositeSettings& s, Intermediate& out,
+                      ThreadPool& pool) {
+    out.reset(std::max(g.width, 0), std::max(g.height, 0));
+    if (g.empty() || slices.count <= 0 || !stack.rgba) return;
+
+    // Weights per slice, shared by all bands (cheap: slices x (width + height)).
+    std::vector<Taps> taps_a(static_cast<std::size_t>(slices.count));
+    std::vector<Taps> taps_b(static_cast<std::size_t>(slices.count));
+    std::vector<float> segment(static_cast<std::size_t>(slices.count));
+    for (int n = 0; n < slices.count; ++n) {
+        const int k = slices.at(n);
+        const SliceMap m = slice_map(f, g, k);
+        build_taps(m.offset_a, m.scale, stack.na, g.width, taps_a[n]);
+        build_taps(m.offset_b, m.scale, stack.nb, g.height, taps_b[n]);
+        segment[n] = static_cast<float>(slice_segment(f, k, s.near_depth, n == 0));
+    }
+    // A ray's length (in alpha_length units) per index unit along c: its
+    // slopes fix it, so it is the same in every slice.
+    const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
+    const float ert = s.ert_threshold;
+    const std::size_t na = static_cast<std::size_t>(stack.na);
+    constexpr float unit = 1.0f / 65535.0f;
+
+    std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
+    constexpr int rows_per_task = 4;
+    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
+    pool.run(tasks, [&](int task, int worker) {
+        Scratch& sc = scratch[static_cast<std::size_t>(worker)];
+        sc.row.resize(na * 4);
+        sc.length.resize(static_cast<std::size_t>(g.width));
+        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
+        for (int v = task * rows_per_task; v < v_end; ++v) {
+            float* im = out.row(v);
+            const double q = g.q0 + v * g.pitch;
+            for (int u = 0; u < g.width; ++u) {
+                const double p = g.p0 + u * g.pitch;
+                sc.length[u] = static_cast<float>(
+                    std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / stack.alpha_length);
+            }
+            int open_lo = 0, open_hi = g.width - 1;  // pixels not yet opaque
+            for (int n = 0; n < slices.count && open_lo <= open_hi; ++n) {
+                const Taps& tb = taps_b[n];
+                const Taps& ta = taps_a[n];
+                if (v < tb.first || v > tb.last || ta.empty()) continue;
+                const std::size_t pv = static_cast<std::size_t>(v - tb.first);
+                const int rows = tb.count[pv];
+                if (rows == 0) continue;
+                const int j0 = tb.start[pv];
+                const float* wv = tb.weight.data() + pv * tb.stride;
+                const std::size_t slice_row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+                // The columns the still open pixels read, cut to the rows' non-empty spans.
+                const int u_lo = std::max(ta.first, open_lo), u_hi = std::min(ta.last, open_hi);
+                if (u_lo > u_hi) continue;
+                const std::size_t pl = static_cast<std::size_t>(u_lo - ta.first);
+                const std::size_t ph = static_cast<std::size_t>(u_hi - ta.first);
+                int lo = ta.start[pl], hi = ta.start[ph] + std::max(ta.count[ph], 1) - 1;
+                int span_lo = stack.na, span_hi = -1;
+                for (int t = 0; t < rows; ++t) {
+                    int a, b;
+                    row_span(stack, slice_row0 + static_cast<std::size_t>(j0 + t), a, b);
+                    if (a > b) continue;
+                    span_lo = std::min(span_lo, a);
+                    span_hi = std::max(span_hi, b);
+                }
+                lo = std::max(lo, span_lo);
+                hi = std::min(hi, span_hi);
+                if (lo > hi) continue;
+                // Resample along b: one filtered row of columns lo..hi (16-bit units).
+                float* row = sc.row.data();
+                std::fill(row + static_cast<std::size_t>(lo) * 4, row + static_cast<std::size_t>(hi + 1) * 4, 0.0f);
+                for (int t = 0; t < rows; ++t) {
+                    const float w = wv[t];
+                    const std::uint16_t* src =
+                        stack.rgba + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na * 4;
+                    for (std::size_t e = static_cast<std::size_t>(lo) * 4; e < static_cast<std::size_t>(hi + 1) * 4; ++e)
+                        row[e] += w * static_cast<float>(src[e]);
+                }
+                const float seg = segment[n];
+                // Resample along a and composite front to back ("under").
+                for (int u = u_lo; u <= u_hi; ++u) {
+                    const std::size_t pu = static_cast<std::size_t>(u - ta.first);
+                    const int cnt = ta.count[pu];
+                    const int m0 = ta.start[pu];
+                    if (cnt == 0 || m0 + cnt - 1 < lo) continue;
+                    if (m0 > hi) break;
+                    float* px = im + static_cast<std::size_t>(u) * 4;
+                    const float acc_a = px[3];
+                    if (acc_a >= ert) continue;
+                    const float* wu = ta.weight.data() + pu * ta.stride;
+                    float smp[4] = {0, 0, 0, 0};
+                    const int t0 = std::max(0, lo - m0), t1 = std::min(cnt - 1, hi - m0);
+                    for (int t = t0; t <= t1; ++t) {
+                        const float* src = row + static_cast<std::size_t>(m0 + t) * 4;
+                        for (int ch = 0; ch < 4; ++ch) smp[ch] += wu[t] * src[ch];
+                    }
+                    if (!(smp[3] > 0.5f)) continue;  // below half a 16-bit step: transparent
+                    // Opacity and colour correction for this ray's own segment.
+                    const float a = std::min(smp[3] * unit, 1.0f);
+                    const float corrected =
+                        a >= 1.0f ? 1.0f : -std::expm1(sc.length[u] * seg * std::log1p(-a));
+                    const float scale = corrected / a * unit;
+                    composite_under(px, scale * smp[0], scale * smp[1], scale * smp[2], corrected);
+                }
+                while (open_lo <= open_hi && im[4 * open_lo + 3] >= ert) ++open_lo;
+                while (open_hi >= open_lo && im[4 * open_hi + 3] >= ert) --open_hi;
+            }
+        }
+    });
+}
+
+std::array<double, 9> warp_coefficients(const Mat3& w) {
+    return {w[0][0], w[0][1], w[0][2], w[1][0], w[1][1], w[1][2], w[2][0], w[2][1], w[2][2]};
+}
+
+}  // namespace volio::render::persp

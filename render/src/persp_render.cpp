@@ -1,0 +1,45 @@
+#include "persp_render.h"
+
+#include <cmath>
+
+namespace volio::render::persp {
+
+Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
+                                 ThreadPool& pool, Intermediate& intermediate) {
+    const Camera& cam = options.camera;
+    // A negative distance puts the eye beyond the origin, still looking along
+    // -d: the volume is then (partly) behind it.
+    if (!cam.distance || !std::isfinite(*cam.distance))
+        return make_error(Errc::usage, "", std::nullopt, "perspective needs a finite eye distance");
+    if (!(cam.fov_deg > 0 && cam.fov_deg < 180))
+        return make_error(Errc::usage, "", std::nullopt,
+                          "perspective field of view must lie in (0, 180) degrees");
+    if (options.width <= 0 || options.height <= 0)
+        return make_error(Errc::usage, "", std::nullopt, "image size must be positive");
+
+    Image img;
+    img.width = options.width;
+    img.height = options.height;
+    img.rgba.assign(static_cast<std::size_t>(options.width) * options.height * 4, 0.0f);
+    const Factorization f = factorize(spec, cam);
+    const SliceRange slices = visible_slices(f, near_plane_depth);
+    const Mat3 ps = pixel_to_slopes(f, spec, cam, options.width, options.height);
+    const IntermediateGrid grid =
+        intermediate_grid(f, slices, ps, options.width, options.height, options.quality);
+    if (grid.empty()) return img;  // behind the eye or out of view: black
+    const StackView stack = stacks(f.principal);
+    if (stack.na != static_cast<int>(f.dims[0]) || stack.nb != static_cast<int>(f.dims[1]) ||
+        stack.nc != static_cast<int>(f.dims[2]))
+        return make_error(Errc::internal, "", std::nullopt,
+                          "perspective shear-warp: slice stack does not match the volume");
+    CompositeSettings settings;
+    settings.near_depth = near_plane_depth;
+    settings.ert_threshold = options.ert_threshold >= 1 || !(options.ert_threshold > 0)
+                                 ? 2.0f
+                                 : static_cast<float>(options.ert_threshold);
+    composite_slices(stack, f, slices, grid, settings, intermediate, pool);
+    warp(intermediate, warp_coefficients(warp_matrix(ps, grid)), img, pool);
+    return img;
+}
+
+}  // namespace volio::render::persp

@@ -1,0 +1,27 @@
+// The perspective shear-warp pipeline over classified stacks, independent of
+// how they were built: factorise the camera, size the intermediate image,
+// composite the slices in front of the eye, warp. shearwarp_persp.cpp feeds it
+// the renderer's cached stacks; tests feed it stacks with known answers.
+#pragma once
+
+#include <functional>
+
+#include "persp_composite.h"
+#include "volio/error.h"
+#include "volio/render.h"
+
+namespace volio::render::persp {
+
+// The stack for principal axis c (0 x, 1 y, 2 z), in persp_geometry's permutation.
+using StackSource = std::function<StackView(int principal)>;
+
+// Depth of the near plane in index units along the principal axis: the eye
+// itself; slices at the eye or behind it are not drawn.
+inline constexpr double near_plane_depth = 0.0;
+
+// `spec` gives the dims and spacing; `options` the camera (distance set), size,
+// quality and early ray termination.
+Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
+                                 ThreadPool& pool, Intermediate& intermediate);
+
+}  // namespace volio::render::persp

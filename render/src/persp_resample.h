@@ -1,0 +1,36 @@
+// Resampling one slice onto the perspective intermediate image. A slice's
+// voxels map to intermediate pixels by a uniform scale (spec/render.md,
+// "Perspective"), separable in the slice's two axes, so each axis gets its own
+// list of weights per intermediate pixel, computed once per slice:
+//   growing slices (a pixel is at most one voxel wide): bilinear, the tent
+//   reconstruction sampled at the pixel centre;
+//   shrinking slices (a pixel spans several voxels): the footprint average,
+//   the tent reconstruction averaged over the pixel's footprint, so that
+//   distant slices do not alias.
+// The footprint width ramps from 0 at scale 1 to the full pixel at scale 2, so
+// the weights change continuously as the eye moves.
+#pragma once
+
+#include <vector>
+
+namespace volio::render::persp {
+
+// Width (voxels) of the box averaged for one pixel at `scale` voxels per pixel.
+double footprint_width(double scale);
+
+// Weights along one axis for the pixels [first, last] that touch the slice.
+struct Taps {
+    int first = 0, last = -1;  // pixel range; empty when last < first
+    int stride = 0;            // entries per pixel in `weight`
+    std::vector<int> start;    // per pixel: the first voxel it reads
+    std::vector<int> count;    // per pixel: how many voxels (0: none)
+    std::vector<float> weight; // per pixel: `stride` weights, the first `count` used
+    bool empty() const { return last < first; }
+};
+
+// Pixel u samples voxel coordinate x = offset + scale * u of an axis of
+// `voxels` samples (domain [0, voxels - 1], nothing outside); pixels are
+// 0 .. pixels - 1. Reuses `out`'s storage.
+void build_taps(double offset, double scale, int voxels, int pixels, Taps& out);
+
+}  // namespace volio::render::persp

@@ -1,6 +1,7 @@
 #include "persp_composite.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "persp_resample.h"
@@ -25,6 +26,38 @@ inline void row_span(const StackView& s, std::size_t r, int& lo, int& hi) {
     lo = static_cast<int>(s.runs[b]);
     hi = static_cast<int>(s.runs[e - 1]) - 1;
 }
+
+// Opacity correction with a different exponent per ray: 1 - 2^(e * log2(1 - a)),
+// log2(1 - a) from a table (linear between entries), 2^x by its Taylor series
+// on [-1/2, 1/2] (relative error below 1e-7) times a power of two.
+class PerRayCorrection {
+public:
+    PerRayCorrection() {
+        for (int i = 0; i <= N; ++i) {
+            const double a = std::min(static_cast<double>(i) / N, 1.0 - 1.0 / (1 << 24));
+            log2_[i] = static_cast<float>(std::log2(1.0 - a));
+        }
+    }
+    // Corrected opacity of a in (0, 1] for a segment of e unit lengths.
+    float operator()(float a, float e) const {
+        const float x = a * N;
+        const int i = std::min(static_cast<int>(x), N - 1);
+        const float l = log2_[i] + (x - static_cast<float>(i)) * (log2_[i + 1] - log2_[i]);
+        return 1.0f - exp2_negative(e * l);
+    }
+
+private:
+    static float exp2_negative(float x) {
+        if (!(x > -126.0f)) return 0.0f;
+        const float xi = std::nearbyint(x), f = x - xi;
+        const float p =
+            1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
+        const std::uint32_t bits = static_cast<std::uint32_t>(static_cast<int>(xi) + 127) << 23;
+        return p * std::bit_cast<float>(bits);
+    }
+    static constexpr int N = 4096;
+    std::array<float, N + 1> log2_{};
+};
 
 struct Scratch {
     std::vector<float> row;     // one slice row filtered along b, 4 per column
@@ -57,6 +90,7 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
     const std::size_t na = static_cast<std::size_t>(stack.na);
     constexpr float unit = 1.0f / 65535.0f;
 
+    static const PerRayCorrection correct;
     std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
     constexpr int rows_per_task = 4;
     const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
@@ -132,8 +166,7 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                     if (!(smp[3] > 0.5f)) continue;  // below half a 16-bit step: transparent
                     // Opacity and colour correction for this ray's own segment.
                     const float a = std::min(smp[3] * unit, 1.0f);
-                    const float corrected =
-                        a >= 1.0f ? 1.0f : -std::expm1(sc.length[u] * seg * std::log1p(-a));
+                    const float corrected = correct(a, sc.length[u] * seg);
                     const float scale = corrected / a * unit;
                     composite_under(px, scale * smp[0], scale * smp[1], scale * smp[2], corrected);
                 }

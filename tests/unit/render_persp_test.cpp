@@ -1,7 +1,9 @@
 // Perspective shear-warp: the geometry of the factorisation, the slice
 // resampling weights, compositing on volumes with a known answer, and the
 // whole mode against the reference integrator.
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <numeric>
 
@@ -12,6 +14,7 @@
 #include "persp_render.h"
 #include "persp_resample.h"
 #include "volio/render.h"
+#include "volio/test_volumes.h"
 
 namespace volio::render::persp {
 namespace {
@@ -388,6 +391,175 @@ TEST(PerspComposite, VolumeBehindTheEyeIsBlack) {
     auto w = render_stack(s, wide, stack);
     ASSERT_TRUE(w.ok());
     for (float v : w->rgba) ASSERT_TRUE(std::isfinite(v) && v >= 0 && v <= 1);
+}
+
+// --- The whole mode through the Renderer, against the reference integrator ---
+
+struct Pair {
+    Image shearwarp, reference;
+    double rmse_value = 0;
+    double shearwarp_ms = 0;
+};
+
+Pair render_both(const Volume& v, const TransferFunction& tf, const Camera& cam, int size,
+                 double quality = 1.0) {
+    Renderer r(v);
+    Options o;
+    o.camera = cam;
+    o.width = o.height = size;
+    o.tf = tf;
+    o.quality = quality;
+    o.mode = Mode::reference;
+    o.reference_step = 1.0 / 8;
+    auto ref = r.render(o);
+    EXPECT_TRUE(ref.ok()) << ref.error().to_string();
+    o.mode = Mode::shearwarp;
+    o.ert_threshold = 1.0;  // the reference has no early termination
+    auto sw = r.render(o);  // the first call builds the slice stack
+    EXPECT_TRUE(sw.ok()) << sw.error().to_string();
+    const auto t0 = std::chrono::steady_clock::now();
+    sw = r.render(o);
+    const auto t1 = std::chrono::steady_clock::now();
+    Pair p;
+    if (!ref.ok() || !sw.ok()) return p;
+    p.reference = std::move(ref.value());
+    p.shearwarp = std::move(sw.value());
+    p.rmse_value = rmse(p.shearwarp, p.reference);
+    p.shearwarp_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+    return p;
+}
+
+bool all_finite(const Image& im) {
+    for (float v : im.rgba)
+        if (!std::isfinite(v) || v < 0 || v > 1.0001f) return false;
+    return true;
+}
+
+double mean_alpha(const Image& im) {
+    double sum = 0;
+    for (std::size_t i = 3; i < im.rgba.size(); i += 4) sum += im.rgba[i];
+    return sum / (im.rgba.size() / 4);
+}
+
+// Thresholds: the measured RMSE (64^2, quality 1, reference step 1/8 voxel)
+// plus about 10%; the measured values are in the comments.
+TEST(PerspShearWarp, MarschnerLobbMatchesTheReference) {
+    const Volume ml = marschner_lobb(41);
+    struct View { double az, el, limit; } views[] = {
+        {0, 0, 0.043},    // measured 0.0387
+        {30, 20, 0.040},  // 0.0362
+        {44, 0, 0.047},   // 0.0422 (near-worst shear)
+    };
+    for (const View& v : views) {
+        const Pair p = render_both(ml, marschner_lobb_tf(), persp_camera(v.az, v.el, 105), 64);
+        EXPECT_LT(p.rmse_value, v.limit) << v.az << "," << v.el;
+        EXPECT_TRUE(all_finite(p.shearwarp));
+        EXPECT_NEAR(mean_alpha(p.shearwarp), mean_alpha(p.reference), 0.01);
+    }
+    // The quality factor refines the intermediate image: 0.0387 -> 0.0308.
+    const Pair q2 = render_both(ml, marschner_lobb_tf(), persp_camera(0, 0, 105), 64, 2.0);
+    EXPECT_LT(q2.rmse_value, 0.034);
+}
+
+TEST(PerspShearWarp, BlobMatchesTheReference) {
+    const Volume blob = gaussian_blob(64);
+    const Pair oblique = render_both(blob, blob_tf(), persp_camera(30, 20, 165), 64);
+    EXPECT_LT(oblique.rmse_value, 0.0010);  // measured 0.00079
+    // Head on, 64^2 pixels are coarser than the voxels: every slice shrinks and
+    // is footprint averaged (the point-sampling reference is not): 0.00182.
+    const Pair axial = render_both(blob, blob_tf(), persp_camera(0, 0, 165), 64);
+    EXPECT_LT(axial.rmse_value, 0.0022);
+    const Pair fine = render_both(blob, blob_tf(), persp_camera(0, 0, 165), 64, 2.0);
+    EXPECT_LT(fine.rmse_value, 0.0009);  // 0.00071
+}
+
+// The eye near the volume, inside it and at its centre: finite images that
+// agree with the reference, which starts its rays at the eye too.
+TEST(PerspShearWarp, EyeCloseToAndInsideTheVolume) {
+    const Volume ml = marschner_lobb(41);
+    struct View { double distance, limit; } views[] = {
+        {25, 0.015},   // the nearest corner 2.5 voxels from the eye; measured 0.0130
+        {10, 0.0080},  // inside: 0.0066
+        {0, 0.032},    // at the centre: 0.0285
+    };
+    for (const View& v : views) {
+        const Pair p = render_both(ml, marschner_lobb_tf(), persp_camera(30, 20, v.distance), 64);
+        EXPECT_LT(p.rmse_value, v.limit) << v.distance;
+        EXPECT_TRUE(all_finite(p.shearwarp));
+        EXPECT_NEAR(mean_alpha(p.shearwarp), mean_alpha(p.reference), 0.005) << v.distance;
+    }
+    const Pair blob = render_both(gaussian_blob(64), blob_tf(), persp_camera(30, 20, 15), 64);
+    EXPECT_LT(blob.rmse_value, 0.0007);  // 0.00056
+    EXPECT_GT(mean_alpha(blob.shearwarp), 0.9);
+}
+
+TEST(PerspShearWarp, VolumeBehindTheEyeIsBlack) {
+    const Volume ml = marschner_lobb(41);
+    // The eye 100 mm beyond the origin, looking away from it.
+    const Pair p = render_both(ml, marschner_lobb_tf(), persp_camera(30, 20, -100), 32);
+    ASSERT_EQ(p.shearwarp.rgba.size(), 32u * 32 * 4);
+    for (float v : p.shearwarp.rgba) ASSERT_EQ(v, 0.0f);
+    for (float v : p.reference.rgba) ASSERT_EQ(v, 0.0f);
+}
+
+// The principal axis switches from z to x at az 45: the two images differ by
+// less than their error against the reference (the references: 0.0024 apart).
+TEST(PerspShearWarp, ContinuousAcrossThe45DegreeSwitch) {
+    const Volume ml = marschner_lobb(41);
+    struct View { double distance, limit; } views[] = {
+        {105, 0.022},  // measured 0.0178 (errors 0.043, 0.047)
+        {10, 0.0070},  // inside: 0.0054 (errors 0.0069, 0.0097)
+    };
+    for (const View& v : views) {
+        const Pair a = render_both(ml, marschner_lobb_tf(), persp_camera(44.9, 0, v.distance), 64);
+        const Pair b = render_both(ml, marschner_lobb_tf(), persp_camera(45.1, 0, v.distance), 64);
+        const double jump = rmse(a.shearwarp, b.shearwarp);
+        EXPECT_LT(jump, v.limit) << v.distance;
+        EXPECT_LT(jump, std::min(a.rmse_value, b.rmse_value)) << v.distance;
+        EXPECT_LT(rmse(a.reference, b.reference), 0.005);
+    }
+}
+
+// Spacing 0.3 x 1 x 4 mm: x becomes the principal axis at small azimuths. The
+// pre-classified slices are about 18% more opaque than the reference here, as
+// the orthographic shear-warp is (0.0572 vs 0.0485 at (30,20)).
+TEST(PerspShearWarp, AnisotropicSpacing) {
+    Volume ml = marschner_lobb(41);
+    ml.spec.spacing = {0.3, 1, 4};
+    struct View { double az, el, limit; } views[] = {
+        {30, 20, 0.036},  // measured 0.0326 (orthographic: 0.0550)
+        {80, 10, 0.047},  // 0.0426 (orthographic: 0.0680)
+    };
+    for (const View& v : views) {
+        const Pair p = render_both(ml, marschner_lobb_tf(), persp_camera(v.az, v.el, 400), 64);
+        EXPECT_LT(p.rmse_value, v.limit) << v.az;
+        EXPECT_TRUE(all_finite(p.shearwarp));
+        EXPECT_NEAR(mean_alpha(p.shearwarp), mean_alpha(p.reference), 0.005) << v.az;
+    }
+}
+
+TEST(PerspShearWarp, EarlyRayTermination) {
+    const Volume ml = marschner_lobb(41);
+    Renderer r(ml);
+    Options o;
+    o.camera = persp_camera(30, 20, 40);
+    o.width = o.height = 64;
+    o.tf = marschner_lobb_tf();
+    o.ert_threshold = 1.0;
+    auto full = r.render(o);
+    o.ert_threshold = 0.99;  // the default
+    auto e99 = r.render(o);
+    o.ert_threshold = 0.9;
+    auto e90 = r.render(o);
+    ASSERT_TRUE(full.ok() && e99.ok() && e90.ok());
+    EXPECT_LT(rmse(*full, *e99), 0.003);  // measured 0.0020
+    EXPECT_GT(rmse(*full, *e90), 0.03);   // 0.054: the threshold is honoured
+    // Stopped rays are at least 0.9 opaque (less the warp's blending of
+    // neighbours) and never more opaque than without termination.
+    for (std::size_t i = 3; i < full->rgba.size(); i += 4) {
+        EXPECT_LE(e90->rgba[i], full->rgba[i] + 1e-6f);
+        EXPECT_GE(e90->rgba[i], std::min(full->rgba[i], 0.9f) - 0.03f);
+    }
 }
 
 }  // namespace

@@ -1,0 +1,111 @@
+// default_transfer_function (the histogram rule) and the presets: exact widget
+// parameters on volumes whose histograms are known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <variant>
+#include <vector>
+
+#include "volio/tf_auto.h"
+
+namespace {
+
+using namespace volio;
+
+Volume u8_cube(std::uint64_t n, const std::vector<std::uint8_t>& values) {
+    Spec s;
+    s.dims = {n, n, n};
+    Volume v = Volume::allocate(s);
+    std::memcpy(v.frames[0].data(), values.data(), values.size());
+    return v;
+}
+
+const Ramp& only_ramp(const TransferFunction& tf) {
+    EXPECT_EQ(tf.widgets.size(), 1u);
+    return std::get<Ramp>(tf.widgets.at(0).widget);
+}
+
+TEST(TfAuto, BackgroundSkippedMedianTo99thPercentile) {
+    // 16^3: half zeros (background), a quarter 100, a quarter 200.
+    std::vector<std::uint8_t> vals(4096, 0);
+    for (std::size_t i = 2048; i < 3072; ++i) vals[i] = 100;
+    for (std::size_t i = 3072; i < 4096; ++i) vals[i] = 200;
+    const TransferFunction tf = default_transfer_function(u8_cube(16, vals));
+    EXPECT_EQ(tf.name, "auto");
+    EXPECT_TRUE(tf.colors.empty());  // white
+    const Ramp& r = only_ramp(tf);
+    // 100/255 is in bin 100 (of 256 over [0, 1]); 200/255 in bin 200: the ramp
+    // spans bins 100 .. 200 inclusive, [100/256, 201/256].
+    EXPECT_EQ(r.pos, (100.0f / 256 + 201.0f / 256) / 2);
+    EXPECT_EQ(r.width, 101.0f / 256);
+    EXPECT_TRUE(r.ascending);
+    EXPECT_EQ(r.opacity, 0.25f);  // 4 / 16 voxels
+}
+
+TEST(TfAuto, NoBackgroundWhenBinZeroIsRare) {
+    // Every value 0..255 sixteen times: bin 0 holds 1/256 < 10 %, so it counts.
+    std::vector<std::uint8_t> vals(4096);
+    for (std::size_t i = 0; i < vals.size(); ++i) vals[i] = static_cast<std::uint8_t>(i / 16);
+    Volume v = u8_cube(16, vals);
+    v.spec.spacing = {1, 1, 4};  // longest side 64 smallest spacings
+    const Ramp& r = only_ramp(default_transfer_function(v));
+    // Median: the 2048th sample is value 127 (bin 127); 99 %: the 4056th is 253 (bin 253).
+    EXPECT_EQ(r.pos, (127.0f / 256 + 254.0f / 256) / 2);
+    EXPECT_EQ(r.width, 127.0f / 256);
+    EXPECT_EQ(r.opacity, 0.0625f);
+}
+
+TEST(TfAuto, FloatDataUsesTheValueRangeAndSkipsNaN) {
+    Spec s;
+    s.dims = {4, 4, 4};
+    s.type = SampleType::f32;
+    s.channels[0].range = {0.0, 8.0};
+    Volume v = Volume::allocate(s);
+    auto f = v.samples<float>(0);
+    for (std::size_t i = 0; i < f.size(); ++i) f[i] = i < 32 ? std::numeric_limits<float>::quiet_NaN() : 4.0f;
+    const TransferFunction tf = default_transfer_function(v);
+    const Ramp& r = only_ramp(tf);
+    // 4.0 on [0, 8] is bin 128; the 32 finite samples all sit there.
+    EXPECT_EQ(r.pos - r.width / 2, 4.0f);
+    EXPECT_EQ(r.pos + r.width / 2, 129.0f / 32);
+    EXPECT_EQ(r.opacity, 1.0f);  // 4 / 4 voxels
+    EXPECT_EQ(tf_domain(v.spec, 0), (Range{0.0, 8.0}));
+}
+
+TEST(TfAuto, NoFiniteSampleRampsOverTheDomain) {
+    Spec s;
+    s.dims = {200, 1, 1};
+    s.type = SampleType::f64;
+    s.channels[0].range = {-1.0, 1.0};
+    Volume v = Volume::allocate(s);
+    for (double& x : v.samples<double>(0)) x = std::numeric_limits<double>::infinity();
+    const Ramp& r = only_ramp(default_transfer_function(v));
+    EXPECT_EQ(r.pos, 0.0f);
+    EXPECT_EQ(r.width, 2.0f);
+    EXPECT_EQ(r.opacity, 0.02f);  // 4 / 200 is below the floor
+}
+
+TEST(TfAuto, Presets) {
+    ASSERT_EQ(tf_preset_names().size(), 4u);
+    for (std::string_view name : tf_preset_names()) {
+        auto tf = tf_preset(name, {10.0, 20.0});
+        ASSERT_TRUE(tf) << name;
+        EXPECT_EQ(tf->name, name);
+        EXPECT_EQ(evaluate(*tf, 10.0, 10.0, 20.0).a, 0.0f) << name << ": transparent at the bottom";
+        EXPECT_GT(evaluate(*tf, 20.0, 10.0, 20.0).a, 0.0f) << name;
+    }
+    const Ramp& grey = only_ramp(*tf_preset("grey", {10.0, 20.0}));
+    EXPECT_EQ(grey.pos, 15.0f);
+    EXPECT_EQ(grey.width, 10.0f);
+    EXPECT_EQ(grey.opacity, 0.1f);
+    const Rgba top = evaluate(*tf_preset("hot", {0.0, 1.0}), 1.0);
+    EXPECT_EQ(top.r, 1.0f);
+    EXPECT_EQ(top.g, 1.0f);
+    EXPECT_EQ(top.b, 1.0f);
+    EXPECT_EQ(top.a, 0.2f);
+    EXPECT_FALSE(tf_preset("nonesuch", {0.0, 1.0}));
+}
+
+}  // namespace

@@ -15,8 +15,9 @@ namespace {
 
 using namespace volio::cli;
 
-const Command* const kCommands[] = {&info_command(), &convert_command(), &validate_command(),
-                                    &formats_command()};
+const Command* const kCommands[] = {&info_command(),   &convert_command(), &validate_command(),
+                                    &formats_command(), &thumb_command(),   &render_command(),
+                                    &compare_command()};
 
 const Command* find_command(std::string_view name) {
     for (const Command* c : kCommands)
@@ -86,7 +87,7 @@ int dispatch(int argc, char** argv) {
             return report("", usage_error("unknown option '" + printable(first) +
                                           "' (a COMMAND comes first)"));
         return report("", usage_error("no command named '" + printable(first) +
-                                      "' (commands: info, convert, validate, formats)"));
+                                      "' (commands: info, convert, validate, formats, thumb, render, compare)"));
     }
     return run_command(*c, argc - 1, argv + 1);
 }

@@ -64,6 +64,9 @@ const Command& info_command();
 const Command& convert_command();
 const Command& validate_command();
 const Command& formats_command();
+const Command& thumb_command();
+const Command& render_command();
+const Command& compare_command();
 
 // Parses argv (argv[0] is the command name), handles --help, checks the
 // positional count, runs the command and returns its exit status.

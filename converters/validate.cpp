@@ -9,6 +9,8 @@
 
 #include "json.h"
 #include "options.h"
+#include "render_compare.h"
+#include "render_setup.h"
 #include "volio/io.h"
 
 namespace volio::cli {
@@ -29,6 +31,7 @@ struct Verdict {
     std::vector<Problem> problems;
     std::optional<Error> error;
     int status = 0;
+    std::optional<ImageDifference> against;  // --against: the images' differences
 };
 
 // Where the first non-finite sample is, for the note.
@@ -129,6 +132,9 @@ std::string text_report(const Verdict& v, bool strict) {
         if (p.offset) s += " (offset " + std::to_string(*p.offset) + ")";
         s += ": " + printable(p.message) + "\n";
     }
+    if (v.against && v.status == 0)
+        s += "  rendered: lowest PSNR " + (std::isinf(v.against->min_psnr_db) ? std::string("inf (identical images)")
+                                                                               : shortest(v.against->min_psnr_db) + " dB") + "\n";
     return s;
 }
 
@@ -149,7 +155,59 @@ Json json_report(const Verdict& v, bool strict) {
         problems.push(std::move(o));
     }
     j.set("problems", std::move(problems));
+    if (v.against) j.set("against", image_difference_json(*v.against));
     return j;
+}
+
+// The original of --against, rendered once per converted file.
+struct Against {
+    std::string path;
+    Volume volume;
+    TransferFunction tf;
+    double min_psnr_db = 40;
+};
+
+Result<std::optional<Against>> against_from(const Args& args, const ReadOptions& ro) {
+    if (!args.has("--against")) {
+        if (args.has("--min-psnr")) return usage_error("--min-psnr needs --against ORIGINAL");
+        return std::optional<Against>{};
+    }
+    Against a;
+    a.path = args.arg("--against");
+    if (args.has("--min-psnr")) {
+        auto t = parse_finite("--min-psnr", args.arg("--min-psnr"));
+        if (!t) return t.take_error();
+        a.min_psnr_db = *t;
+    }
+    auto v = load_frame(a.path, ro, 0);
+    if (!v) return v.take_error();
+    a.volume = std::move(*v);
+    auto tf = choose_tf(args, a.volume, 0, ro.limits);
+    if (!tf) return tf.take_error();
+    a.tf = std::move(tf->tf);
+    return std::optional<Against>{std::move(a)};
+}
+
+// Frame 0 of `v.path` and of the original drawn from the fixed views; below the
+// threshold the file fails (exit 1).
+void check_against(Verdict& v, const Against& a, const ReadOptions& ro) {
+    auto converted = load_frame(v.path, ro, 0);
+    Result<ImageDifference> d = converted ? image_difference(a.volume, *converted, a.tf, 0, render::Mode::shearwarp)
+                                          : Result<ImageDifference>(converted.take_error());
+    if (!d) {
+        v.error = d.error();
+        v.problems.push_back({errc_name(d.error().code), true, d.error().offset, d.error().message});
+        v.status = exit_code(d.error().code);
+        return;
+    }
+    if (d->min_psnr_db < a.min_psnr_db) {
+        v.problems.push_back({"render-psnr", true, std::nullopt,
+                              cat("rendered against ", a.path, ": PSNR ", shortest(d->min_psnr_db),
+                                  " dB is below ", shortest(a.min_psnr_db), " dB")});
+        v.error = make_error(Errc::validation_failed, "", std::nullopt, v.problems.back().message);
+        v.status = exit_code(Errc::validation_failed);
+    }
+    v.against = std::move(*d);
 }
 
 int run(const Command& cmd, const Args& args) {
@@ -157,11 +215,14 @@ int run(const Command& cmd, const Args& args) {
     if (!read) return report(cmd.name, read.error());
     const ReadOptions& ro = *read;
     const bool json = args.has("--json"), strict = args.has("--strict");
+    auto against = against_from(args, ro);
+    if (!against) return report(cmd.name, against.error());
 
     int status = 0;
     std::vector<Json> results;
     for (const std::string& path : args.positional) {
         Verdict v = check(path, ro, strict);
+        if (*against && !v.error) check_against(v, **against, ro);
         keep_first_failure(status, v.status);
         if (json) results.push_back(json_report(v, strict));
         else out(text_report(v, strict));
@@ -175,7 +236,8 @@ int run(const Command& cmd, const Args& args) {
 const Command& validate_command() {
     static const Command c{
         .name = "validate",
-        .synopsis = "FILE... [--json] [--strict] [--format F] [--max-memory SIZE]",
+        .synopsis = "FILE... [--json] [--strict] [--against ORIGINAL [--min-psnr DB]] [--format F]\n"
+                    "                      [--max-memory SIZE]",
         .summary = "check each FILE completely: header, every frame's voxel data, notes",
         .description =
             "Opens each FILE, decodes every frame (one frame in memory at a time) and\n"
@@ -184,12 +246,21 @@ const Command& validate_command() {
             "Prints \"FILE: ok (format, WxHxD, N frames)\" or \"FILE: FAILED: reason\" and\n"
             "one line per note on stdout. Exit status: 0 when every FILE is ok, else that\n"
             "of the first failing FILE: the error's code (3 cannot open, 4 unknown format,\n"
-            "5 corrupt, 6 limit exceeded ...), or 1 when --strict fails a file for notes.",
+            "5 corrupt, 6 limit exceeded ...), or 1 when --strict fails a file for notes.\n"
+            "With --against ORIGINAL, each FILE (a conversion of ORIGINAL) and ORIGINAL are\n"
+            "also rendered (frame 0, shear-warp, 128x128, views 0,0 30,0 44,0 30,30, the\n"
+            "transfer function chosen from ORIGINAL as thumb does); a FILE whose lowest\n"
+            "PSNR is below --min-psnr (default 40 dB) fails with render-psnr (exit 1).",
         .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per FILE (an array when several),\n"
                                "schema \"volio-validate/1\" (spec/cli-json.md)"},
                 {"--strict", "", "treat every note as an error (exit 1)"},
+                {"--against", "ORIGINAL", "also compare renderings of each FILE with ORIGINAL's"},
+                {"--min-psnr", "DB", "--against fails a FILE below DB (default 40)"},
+                {"--tf", "FILE", "--against: the transfer function of FILE (a .vtf file\n"
+                                 "or a volume file's first one)"},
+                {"--preset", "NAME", "--against: use transfer function preset NAME"},
                 {"--format", "F", "read with format F instead of detecting it"},
                 {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
                                          "T: base 1024; default min(32G, half the RAM))"},

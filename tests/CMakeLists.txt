@@ -31,6 +31,7 @@ if(VOLIO_CLI_TEST_SOURCES)
   add_executable(volio_cli_tests ${VOLIO_CLI_TEST_SOURCES})
   add_dependencies(volio_cli_tests volio-cli)
   target_link_libraries(volio_cli_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
+  target_link_libraries(volio_cli_tests PRIVATE PkgConfig::OIIO)  # reads the images back
   gtest_discover_tests(volio_cli_tests DISCOVERY_MODE PRE_TEST)
 endif()
 

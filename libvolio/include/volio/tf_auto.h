@@ -18,7 +18,7 @@ namespace volio {
 Range tf_domain(const Spec& spec, std::uint32_t channel);
 
 // The transfer function "auto" for frame `frame`, channel `channel` of `v`
-// (spec/TF.md §6 gives the rule): a white ascending ramp from the median to the
+// (spec/TF.md §5 gives the rule): a white ascending ramp from the median to the
 // 99th percentile of the non-background samples (256 bins over tf_domain();
 // bin 0 is background when it holds at least 10 % of the finite samples), with
 // an opacity per unit length of min(1, max(0.02, 4 / L)), L the longest side of

@@ -1,0 +1,33 @@
+// Image files the rendering commands write, through OpenImageIO: 8-bit RGB
+// PNG (the premultiplied image over black, rounded) and float32 RGBA TIFF or
+// OpenEXR (the premultiplied image as rendered, row 0 at the top). Written
+// atomically: a temporary file beside the destination, then a rename.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "volio/error.h"
+#include "volio/render.h"
+
+namespace volio::cli {
+
+// An 8-bit RGB picture (thumbnails, contact sheets).
+struct Rgb8 {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgb;  // width * height * 3, row 0 at the top
+};
+
+// round(255 * clamp(c, 0, 1)) of each colour component (the image is over black).
+Rgb8 to_rgb8(const render::Image& img);
+
+// True for .png; false for .tif, .tiff, .exr (float); unsupported otherwise.
+Result<bool> is_png_path(const std::string& path);
+
+Status write_png(const Rgb8& img, const std::string& path, bool no_clobber = false);
+Status write_float(const render::Image& img, const std::string& path, bool no_clobber = false);
+// By the extension: PNG, or float32 RGBA TIFF/EXR.
+Status write_image(const render::Image& img, const std::string& path, bool no_clobber = false);
+
+}  // namespace volio::cli

@@ -1,0 +1,259 @@
+// volio render: one view or a turntable of a volume with every renderer
+// option as a flag; PNG, or float32 RGBA TIFF/EXR for measurements. --json
+// reports each frame's render time and their median.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "image_out.h"
+#include "json.h"
+#include "options.h"
+#include "render_setup.h"
+
+namespace volio::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr double kTurntableStepDeg = 2.0;
+
+// The file name of turntable view `i`: the first %d (or %0Nd) of `pattern` replaced.
+Result<std::string> frame_path(const std::string& pattern, std::uint64_t i) {
+    const auto pct = pattern.find('%');
+    if (pct != std::string::npos) {
+        std::size_t k = pct + 1, width = 0;
+        const bool zero = k < pattern.size() && pattern[k] == '0';
+        while (k < pattern.size() && pattern[k] >= '0' && pattern[k] <= '9' && width < 100)
+            width = width * 10 + static_cast<std::size_t>(pattern[k++] - '0');
+        if (k < pattern.size() && pattern[k] == 'd' && width <= 12) {
+            std::string num = std::to_string(i);
+            if (num.size() < width) num.insert(0, width - num.size(), zero ? '0' : ' ');
+            return cat(pattern.substr(0, pct), num, pattern.substr(k + 1));
+        }
+    }
+    return usage_error(cat("-o ", printable(pattern),
+                           ": with --turntable the name needs %d (or %03d ...) for the view number"));
+}
+
+// "N" or "WxH".
+Result<std::pair<int, int>> parse_size_flag(std::string_view text) {
+    const auto x = text.find('x');
+    auto w = parse_uint("--size", text.substr(0, x));
+    if (!w) return w.take_error();
+    std::uint64_t h = *w;
+    if (x != std::string_view::npos) {
+        auto hh = parse_uint("--size", text.substr(x + 1));
+        if (!hh) return hh.take_error();
+        h = *hh;
+    }
+    if (*w < 1 || h < 1 || *w > 16384 || h > 16384)
+        return usage_error("--size wants 1 .. 16384 pixels per side");
+    return std::pair{static_cast<int>(*w), static_cast<int>(h)};
+}
+
+// Every render::Options field that is not a view or TF flag.
+Status apply_render_flags(const Args& args, render::Options& o) {
+    if (args.has("--size")) {
+        auto s = parse_size_flag(args.arg("--size"));
+        if (!s) return s.take_error();
+        o.width = s->first;
+        o.height = s->second;
+    }
+    if (args.has("--frame")) {
+        auto f = parse_uint("--frame", args.arg("--frame"));
+        if (!f) return f.take_error();
+        o.frame = *f;
+    }
+    if (args.has("--ert")) {
+        auto t = parse_finite("--ert", args.arg("--ert"));
+        if (!t) return t.take_error();
+        if (*t <= 0 || *t > 1) return usage_error("--ert wants an opacity in (0, 1] (1 = off)");
+        o.ert_threshold = *t;
+    }
+    o.empty_space_skipping = !args.has("--no-skip");
+    if (args.has("--clip")) {
+        auto c = parse_list("--clip", args.arg("--clip"), 4);
+        if (!c) return c.take_error();
+        const double len = std::hypot((*c)[0], (*c)[1], (*c)[2]);
+        if (len == 0) return usage_error("--clip: the normal must not be zero");
+        o.clip = render::ClipPlane{{(*c)[0] / len, (*c)[1] / len, (*c)[2] / len}, (*c)[3] / len,
+                                   args.has("--clip-opaque")};
+    } else if (args.has("--clip-opaque")) {
+        return usage_error("--clip-opaque needs --clip");
+    }
+    if (args.has("--probe")) {
+        auto p = parse_list("--probe", args.arg("--probe"), 6);
+        if (!p) return p.take_error();
+        render::Probe probe;
+        for (int a = 0; a < 3; ++a) {
+            probe.min[a] = std::min((*p)[a], (*p)[a + 3]);
+            probe.max[a] = std::max((*p)[a], (*p)[a + 3]);
+        }
+        o.probe = probe;
+    }
+    if (args.has("--quality")) {
+        auto q = parse_finite("--quality", args.arg("--quality"));
+        if (!q) return q.take_error();
+        if (*q <= 0 || *q > 16) return usage_error("--quality wants a factor in (0, 16]");
+        o.quality = *q;
+    }
+    o.preint_bilinear = !args.has("--preint-nearest");
+    if (args.has("--threads")) {
+        auto t = parse_uint("--threads", args.arg("--threads"));
+        if (!t) return t.take_error();
+        if (*t > 1024) return usage_error("--threads wants 0 (all cores) .. 1024");
+        o.threads = static_cast<int>(*t);
+    }
+    return {};
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+int run(const Command& cmd, const Args& args) {
+    auto read = read_options_from(args);
+    if (!read) return report(cmd.name, read.error());
+    auto opts = view_from(args, render::Mode::shearwarp, 0, 0);
+    if (!opts) return report(cmd.name, opts.error());
+    if (Status st = apply_render_flags(args, *opts); !st) return report(cmd.name, st.error());
+
+    std::uint64_t views = 1;
+    const bool turntable = args.has("--turntable");
+    if (turntable) {
+        auto n = parse_uint("--turntable", args.arg("--turntable"));
+        if (!n) return report(cmd.name, n.error());
+        if (*n < 1 || *n > 3600) return report(cmd.name, usage_error("--turntable wants 1 .. 3600 views"));
+        views = *n;
+    }
+    std::optional<std::string> out_path;
+    if (args.has("-o")) {
+        out_path = args.arg("-o");
+        if (auto png = is_png_path(*out_path); !png) return report(cmd.name, png.error());
+        if (turntable)
+            if (auto p = frame_path(*out_path, 0); !p) return report(cmd.name, p.error());
+    } else if (!turntable && !args.has("--json")) {
+        return report(cmd.name, usage_error("missing -o OUT (.png, .tif or .exr)"));
+    }
+
+    const std::string& path = args.positional.front();
+    const auto t0 = Clock::now();
+    auto vol = load_frame(path, *read, opts->frame);
+    if (!vol) return report(cmd.name, vol.error());
+    if (opts->channel >= vol->spec.channel_count())
+        return report(cmd.name, usage_error(cat("--channel ", std::to_string(opts->channel), ": ",
+                                                printable(path), " has ",
+                                                std::to_string(vol->spec.channel_count()), " channel(s)")));
+    auto tf = choose_tf(args, *vol, opts->channel, read->limits);
+    if (!tf) return report(cmd.name, tf.error());
+    opts->tf = std::move(tf->tf);
+    const std::uint64_t file_frame = opts->frame;
+    opts->frame = 0;  // the loaded volume holds that one frame only
+    const double load_ms = ms_since(t0);
+
+    render::Renderer renderer(*vol);
+    const double az0 = opts->camera.azimuth_deg;
+    Json frames = Json::array();
+    std::vector<double> times;
+    for (std::uint64_t i = 0; i < views; ++i) {
+        opts->camera.azimuth_deg = az0 + kTurntableStepDeg * static_cast<double>(i);
+        const auto t1 = Clock::now();
+        auto img = renderer.render(*opts);
+        const double ms = ms_since(t1);
+        if (!img) return report(cmd.name, img.error());
+        times.push_back(ms);
+        Json f = Json::object();
+        f.set("index", i);
+        f.set("azimuth", opts->camera.azimuth_deg);
+        f.set("elevation", opts->camera.elevation_deg);
+        f.set("ms", ms);
+        if (out_path) {
+            std::string p = *out_path;
+            if (turntable) p = *frame_path(*out_path, i);
+            if (Status st = write_image(*img, p, args.has("--no-clobber")); !st)
+                return report(cmd.name, st.error());
+            f.set("output", p);
+        }
+        frames.push(std::move(f));
+    }
+    if (args.has("--json")) {
+        Json j = Json::object();
+        j.set("schema", "volio-render/1");
+        j.set("path", path);
+        j.set("frame", file_frame);
+        j.set("mode", std::string(mode_name(opts->mode)));
+        j.set("width", opts->width);
+        j.set("height", opts->height);
+        j.set("tf", tf->source);
+        j.set("load_ms", load_ms);
+        j.set("frames", std::move(frames));
+        j.set("median_ms", median(times));
+        out(j.dump() + "\n");
+    }
+    return 0;
+}
+
+}  // namespace
+
+const Command& render_command() {
+    static std::vector<OptionSpec> options = [] {
+        std::vector<OptionSpec> o = {
+            {"-o", "OUT", "the image: .png (8-bit RGB over black), .tif or .exr\n"
+                          "(premultiplied float32 RGBA, row 0 at the top); with\n"
+                          "--turntable a name with %d (or %03d) for the view number"},
+            {"--size", "N|WxH", "image size in pixels (default 256x256)"},
+            {"--turntable", "N", "N views 2 degrees apart about the vertical axis,\n"
+                                 "starting at --view"},
+            {"--json", "", "print each frame's render time and their median,\n"
+                           "schema \"volio-render/1\" (spec/cli-json.md)"},
+            {"--ert", "T", "early ray termination at opacity T (default 0.99; 1 = off)"},
+            {"--no-skip", "", "no empty-space skipping"},
+            {"--clip", "NX,NY,NZ,D", "clipping plane n.x = D (world mm): the side n points to\n"
+                                     "is cut away"},
+            {"--clip-opaque", "", "draw the cut face opaque instead of removing it"},
+            {"--probe", "X0,Y0,Z0,X1,Y1,Z1", "draw only this axis-aligned box (world mm)"},
+            {"--quality", "Q", "intermediate-image and slice-count factor (default 1)"},
+            {"--preint-nearest", "", "pre-integration table lookup: nearest (default bilinear)"},
+            {"--threads", "N", "threads (default 0: all cores)"},
+            {"--no-clobber", "", "refuse to replace an existing output (exit 9)"},
+            {"--format", "F", "read with format F instead of detecting it"},
+            {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
+                                     "T: base 1024; default min(32G, half the RAM))"},
+        };
+        for (auto& v : view_options()) o.push_back(v);
+        for (auto& t : tf_options()) o.push_back(t);
+        return with_reader_options(std::move(o));
+    }();
+    static const Command c{
+        .name = "render",
+        .synopsis = "IN -o OUT [--size N|WxH] [--mode M] [--view AZ,EL] [--persp D,F]\n"
+                    "                    [--turntable N] [--json] [--tf FILE | --preset NAME] ...",
+        .summary = "render a volume (one view or a turntable) to PNG, TIFF or EXR",
+        .description =
+            "Reads one time step of IN (--frame), classifies it with a transfer function\n"
+            "(--tf, --preset, the file's own, else one from the histogram; as thumb) and\n"
+            "renders it with the conventions of spec/render.md. The default view is\n"
+            "azimuth 0, elevation 0 (looking down -z, +x right, +y up), orthographic.\n"
+            "Times are of the render call alone (the first frame builds what the mode\n"
+            "caches: slice stacks, tables). Without -o, --json or --turntable only times.",
+        .options = options,
+        .min_positional = 1,
+        .max_positional = 1,
+        .positional_name = "IN",
+        .run = run,
+    };
+    return c;
+}
+
+}  // namespace volio::cli

@@ -1,0 +1,178 @@
+#include "render_setup.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+#include "volio/io.h"
+#include "volio/tf_auto.h"
+#include "volio/tf_io.h"
+
+namespace volio::cli {
+
+Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::uint64_t frame) {
+    auto ov = volio::open(path, ro);
+    if (!ov) return ov.take_error();
+    if (frame >= ov->spec.frames)
+        return usage_error(cat("--frame ", std::to_string(frame), ": ", printable(path), " has ",
+                               std::to_string(ov->spec.frames),
+                               ov->spec.frames == 1 ? " frame" : " frames"));
+    return ov->read_frames(frame, 1);
+}
+
+Result<std::vector<double>> parse_list(std::string_view option, std::string_view text, std::size_t n) {
+    std::vector<double> v;
+    std::string_view rest = text;
+    for (;;) {
+        const auto comma = rest.find(',');
+        auto x = parse_finite(option, rest.substr(0, comma));
+        if (!x) return x.take_error();
+        v.push_back(*x);
+        if (comma == std::string_view::npos) break;
+        rest.remove_prefix(comma + 1);
+    }
+    if (v.size() != n)
+        return usage_error(cat(std::string(option), " wants ", std::to_string(n),
+                               " comma-separated numbers, got '", printable(text), "'"));
+    return v;
+}
+
+Result<std::pair<double, double>> parse_pair(std::string_view option, std::string_view text) {
+    auto v = parse_list(option, text, 2);
+    if (!v) return v.take_error();
+    return std::pair{(*v)[0], (*v)[1]};
+}
+
+Result<render::Mode> parse_mode(std::string_view text) {
+    if (text == "reference") return render::Mode::reference;
+    if (text == "shearwarp") return render::Mode::shearwarp;
+    if (text == "preint" || text == "preintegrated") return render::Mode::preintegrated;
+    if (text == "mip") return render::Mode::mip;
+    if (text == "reference-mip") return render::Mode::reference_mip;
+    return usage_error(cat("--mode wants shearwarp, preint, mip, reference or reference-mip, got '",
+                           printable(text), "'"));
+}
+
+std::string_view mode_name(render::Mode m) {
+    switch (m) {
+        case render::Mode::reference: return "reference";
+        case render::Mode::shearwarp: return "shearwarp";
+        case render::Mode::preintegrated: return "preint";
+        case render::Mode::mip: return "mip";
+        case render::Mode::reference_mip: return "reference-mip";
+    }
+    return "shearwarp";
+}
+
+std::string preset_list() {
+    std::string s;
+    for (std::string_view n : tf_preset_names()) s += cat(s.empty() ? "" : ", ", std::string(n));
+    return s;
+}
+
+std::vector<OptionSpec> tf_options() {
+    static const std::string presets =
+        cat("use preset NAME: ", preset_list(), "\n(spec/TF.md \xc2\xa7" "5)");
+    return {
+        {"--tf", "FILE", "the transfer function of FILE: a .vtf file, or a volume\n"
+                         "file's first one (default: the input's own, else one\n"
+                         "made from the data's histogram)"},
+        {"--preset", "NAME", presets},
+        {"--channel", "N", "the channel the transfer function classifies (default 0)"},
+        {"--frame", "N", "the time step to draw (default 0; only it is read)"},
+    };
+}
+
+std::vector<OptionSpec> view_options() {
+    return {
+        {"--view", "AZ,EL", "azimuth about +y and elevation towards +y, degrees"},
+        {"--persp", "D,F", "perspective: eye at distance D (mm) from the centre,\n"
+                           "vertical field of view F degrees (default orthographic)"},
+        {"--scale", "S", "orthographic half-height in mm (default half the diagonal)"},
+        {"--mode", "M", "shearwarp, preint (pre-integrated), mip, reference (exact,\n"
+                        "slow) or reference-mip"},
+    };
+}
+
+namespace {
+
+Result<std::vector<TransferFunction>> tfs_of_file(const std::string& path, const Limits& limits) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".vtf") return read_vtf(path);
+    auto ov = volio::open(path, ReadOptions{limits, "", {}});
+    if (!ov) {
+        if (ov.error().code == Errc::unknown_format)
+            if (auto tfs = read_vtf(path)) return tfs;  // a .vtf file by another name
+        return ov.take_error();
+    }
+    if (ov->spec.transfer_functions.empty())
+        return make_error(Errc::usage, path, std::nullopt,
+                          "has no transfer functions (--tf takes a .vtf file or a volume file that has some)");
+    return std::move(ov->spec.transfer_functions);
+}
+
+}  // namespace
+
+Result<ChosenTf> choose_tf(const Args& args, const Volume& v, std::uint32_t channel, const Limits& limits) {
+    if (args.has("--tf") && args.has("--preset")) return usage_error("--tf and --preset exclude each other");
+    if (args.has("--tf")) {
+        auto tfs = tfs_of_file(args.arg("--tf"), limits);
+        if (!tfs) return tfs.take_error();
+        return ChosenTf{"tf-file", std::move(tfs->front())};
+    }
+    if (args.has("--preset")) {
+        auto tf = tf_preset(args.arg("--preset"), tf_domain(v.spec, channel));
+        if (!tf)
+            return usage_error(cat("--preset: no preset named '", printable(args.arg("--preset")),
+                                   "' (presets: ", preset_list(), ")"));
+        return ChosenTf{"preset", std::move(*tf)};
+    }
+    const auto& own = v.spec.transfer_functions;
+    if (!own.empty()) return ChosenTf{"file", own[std::min<std::size_t>(channel, own.size() - 1)]};
+    return ChosenTf{"auto", default_transfer_function(v, 0, channel)};
+}
+
+Result<render::Options> view_from(const Args& args, render::Mode default_mode, double default_az,
+                                  double default_el) {
+    render::Options o;
+    o.mode = default_mode;
+    if (args.has("--mode")) {
+        auto m = parse_mode(args.arg("--mode"));
+        if (!m) return m.take_error();
+        o.mode = *m;
+    }
+    o.camera.azimuth_deg = default_az;
+    o.camera.elevation_deg = default_el;
+    if (args.has("--view")) {
+        auto v = parse_pair("--view", args.arg("--view"));
+        if (!v) return v.take_error();
+        o.camera.azimuth_deg = v->first;
+        o.camera.elevation_deg = v->second;
+    }
+    if (args.has("--persp")) {
+        auto p = parse_pair("--persp", args.arg("--persp"));
+        if (!p) return p.take_error();
+        if (p->first <= 0) return usage_error("--persp: the eye distance D must be > 0");
+        if (p->second <= 0 || p->second >= 180)
+            return usage_error("--persp: the field of view F must be between 0 and 180 degrees");
+        o.camera.distance = p->first;
+        o.camera.fov_deg = p->second;
+    }
+    if (args.has("--scale")) {
+        auto s = parse_finite("--scale", args.arg("--scale"));
+        if (!s) return s.take_error();
+        if (*s <= 0) return usage_error("--scale must be > 0");
+        o.camera.scale = *s;
+    }
+    if (args.has("--channel")) {
+        auto c = parse_uint("--channel", args.arg("--channel"));
+        if (!c) return c.take_error();
+        if (*c > 3) return usage_error("--channel: volumes have at most 4 channels");
+        o.channel = static_cast<unsigned>(*c);
+    }
+    return o;
+}
+
+}  // namespace volio::cli

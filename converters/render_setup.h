@@ -1,0 +1,51 @@
+// What the rendering commands (thumb, render, compare, validate --against)
+// share: reading one time step, choosing the transfer function, the view and
+// mode flags, and turning flags into render::Options.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "options.h"
+#include "volio/render.h"
+
+namespace volio::cli {
+
+// Frame `frame` of `path` alone, as a one-frame Volume (nothing else is decoded).
+Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::uint64_t frame);
+
+// "A,B" as two finite numbers.
+Result<std::pair<double, double>> parse_pair(std::string_view option, std::string_view text);
+// "A,B,C..." as exactly `n` finite numbers.
+Result<std::vector<double>> parse_list(std::string_view option, std::string_view text, std::size_t n);
+// reference | shearwarp | preint (preintegrated) | mip.
+Result<render::Mode> parse_mode(std::string_view text);
+std::string_view mode_name(render::Mode m);
+
+// The options that choose the transfer function and the view, for every rendering command.
+std::vector<OptionSpec> tf_options();
+std::vector<OptionSpec> view_options();
+
+// Where the transfer function came from ("file", "vtf", "preset", "auto") and it.
+struct ChosenTf {
+    std::string source;
+    TransferFunction tf;
+};
+// --tf FILE (a .vtf file or a volume file's first TF), --preset NAME, else the
+// file's own TF for `channel` (its first when there is one only), else the
+// histogram's (default_transfer_function).
+Result<ChosenTf> choose_tf(const Args& args, const Volume& v, std::uint32_t channel,
+                           const Limits& limits);
+
+// Mode, camera (--view, --persp, --scale), --channel and --frame checks from the
+// flags; size and TF are set by the caller.
+Result<render::Options> view_from(const Args& args, render::Mode default_mode,
+                                  double default_az, double default_el);
+
+// The help text listing the presets.
+std::string preset_list();
+
+}  // namespace volio::cli

@@ -1,0 +1,217 @@
+// volio thumb: a PNG preview of one volume, or a contact sheet of many. Reads
+// one time step only, chooses a transfer function (the file's, --tf, a preset
+// or one from the histogram) and renders with the fast shear-warp by default.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "bitmap_font.h"
+#include "image_out.h"
+#include "json.h"
+#include "options.h"
+#include "render_setup.h"
+
+namespace volio::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr int kLabelHeight = 12;  // the strip under each contact-sheet cell
+
+struct Thumb {
+    std::string path;
+    std::optional<Error> error;
+    std::string tf_source;
+    double load_ms = 0, render_ms = 0;
+    Rgb8 image;
+};
+
+Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& ro, render::Options opts) {
+    Thumb t;
+    t.path = path;
+    const auto t0 = Clock::now();
+    auto vol = load_frame(path, ro, opts.frame);
+    if (!vol) {
+        t.error = vol.take_error();
+        return t;
+    }
+    if (opts.channel >= vol->spec.channel_count()) {
+        t.error = make_error(Errc::usage, path, std::nullopt,
+                             cat("--channel ", std::to_string(opts.channel), ": the volume has ",
+                                 std::to_string(vol->spec.channel_count()), " channel(s)"));
+        return t;
+    }
+    auto tf = choose_tf(args, *vol, opts.channel, ro.limits);
+    if (!tf) {
+        t.error = tf.take_error();
+        return t;
+    }
+    t.tf_source = tf->source;
+    opts.tf = std::move(tf->tf);
+    opts.frame = 0;  // the loaded volume holds that one frame only
+    t.load_ms = ms_since(t0);
+    const auto t1 = Clock::now();
+    render::Renderer renderer(*vol);
+    auto img = renderer.render(opts);
+    if (!img) {
+        t.error = img.take_error();
+        return t;
+    }
+    t.render_ms = ms_since(t1);
+    t.image = to_rgb8(*img);
+    return t;
+}
+
+// The name under a cell, shortened with ".." to fit `width` pixels.
+std::string label_for(const std::string& path, int width) {
+    std::string name = std::filesystem::path(path).filename().string();
+    const int max_chars = std::max(1, (width - 2 + (kGlyphAdvance - kGlyphWidth)) / kGlyphAdvance);
+    if (static_cast<int>(name.size()) > max_chars)
+        name = max_chars > 2 ? name.substr(0, static_cast<std::size_t>(max_chars - 2)) + ".." : name.substr(0, 1);
+    return name;
+}
+
+Rgb8 contact_sheet(const std::vector<Thumb>& thumbs, int size) {
+    const int n = static_cast<int>(thumbs.size());
+    const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+    const int rows = (n + cols - 1) / cols;
+    Rgb8 sheet;
+    sheet.width = cols * size;
+    sheet.height = rows * (size + kLabelHeight);
+    sheet.rgb.assign(static_cast<std::size_t>(sheet.width) * sheet.height * 3, 0);
+    for (int i = 0; i < n; ++i) {
+        const Thumb& t = thumbs[static_cast<std::size_t>(i)];
+        const int x0 = i % cols * size, y0 = i / cols * (size + kLabelHeight);
+        if (!t.error) {
+            for (int r = 0; r < size; ++r)
+                std::copy_n(t.image.rgb.data() + static_cast<std::size_t>(r) * size * 3, size * 3,
+                            sheet.rgb.data() + (static_cast<std::size_t>(y0 + r) * sheet.width + x0) * 3);
+        } else {
+            draw_text(sheet, x0 + (size - text_width("ERROR")) / 2, y0 + (size - kGlyphHeight) / 2, "ERROR", 160);
+        }
+        const std::string label = label_for(t.path, size);
+        draw_text(sheet, x0 + (size - text_width(label)) / 2, y0 + size + (kLabelHeight - kGlyphHeight) / 2, label);
+    }
+    return sheet;
+}
+
+Json thumb_json(const Thumb& t) {
+    Json j = Json::object();
+    j.set("path", t.path);
+    j.set("ok", !t.error);
+    j.set("error", t.error ? Json(t.error->to_string()) : Json());
+    j.set("tf", t.error ? Json() : Json(t.tf_source));
+    j.set("load_ms", t.load_ms);
+    j.set("render_ms", t.render_ms);
+    return j;
+}
+
+int run(const Command& cmd, const Args& args) {
+    auto read = read_options_from(args);
+    if (!read) return report(cmd.name, read.error());
+    if (!args.has("-o")) return report(cmd.name, usage_error("missing -o OUT.png"));
+    const std::string out_path = args.arg("-o");
+    auto png = is_png_path(out_path);
+    if (!png) return report(cmd.name, png.error());
+    if (!*png) return report(cmd.name, usage_error("thumb writes PNG (-o OUT.png); `volio render` writes float images"));
+    const bool sheet = args.has("--sheet");
+    if (args.positional.size() > 1 && !sheet)
+        return report(cmd.name, usage_error("several inputs make one contact sheet: add --sheet"));
+
+    auto opts = view_from(args, render::Mode::shearwarp, 30, 20);
+    if (!opts) return report(cmd.name, opts.error());
+    std::uint64_t size = 256;
+    if (args.has("--size")) {
+        auto s = parse_uint("--size", args.arg("--size"));
+        if (!s) return report(cmd.name, s.error());
+        if (*s < 8 || *s > 4096) return report(cmd.name, usage_error("--size wants 8 .. 4096 pixels"));
+        size = *s;
+    }
+    opts->width = opts->height = static_cast<int>(size);
+    if (args.has("--frame")) {
+        auto f = parse_uint("--frame", args.arg("--frame"));
+        if (!f) return report(cmd.name, f.error());
+        opts->frame = *f;
+    }
+
+    const auto t0 = Clock::now();
+    int status = 0;
+    std::vector<Thumb> thumbs;
+    for (const std::string& path : args.positional) {
+        thumbs.push_back(make_thumb(path, args, *read, *opts));
+        if (thumbs.back().error) keep_first_failure(status, report(cmd.name, *thumbs.back().error));
+    }
+    // One input: nothing to write when it failed. A sheet shows the failures as cells.
+    if (!sheet && status != 0) return status;
+    const Rgb8 image = sheet ? contact_sheet(thumbs, static_cast<int>(size)) : thumbs.front().image;
+    if (Status st = write_png(image, out_path, args.has("--no-clobber")); !st)
+        return report(cmd.name, st.error());
+    if (args.has("--json")) {
+        Json j = Json::object();
+        j.set("schema", "volio-thumb/1");
+        j.set("output", out_path);
+        j.set("width", image.width);
+        j.set("height", image.height);
+        j.set("mode", std::string(mode_name(opts->mode)));
+        j.set("sheet", sheet);
+        Json inputs = Json::array();
+        for (const Thumb& t : thumbs) inputs.push(thumb_json(t));
+        j.set("inputs", std::move(inputs));
+        j.set("total_ms", ms_since(t0));
+        j.set("exit_code", status);
+        out(j.dump() + "\n");
+    }
+    return status;
+}
+
+}  // namespace
+
+const Command& thumb_command() {
+    static std::vector<OptionSpec> options = [] {
+        std::vector<OptionSpec> o = {
+            {"-o", "OUT.png", "the PNG to write (8-bit RGB over black)"},
+            {"--size", "N", "N x N pixels per image (default 256)"},
+            {"--sheet", "", "several inputs: one contact sheet, a grid of thumbnails\n"
+                            "with the file names under them"},
+            {"--json", "", "print what was done and how long it took, schema\n"
+                           "\"volio-thumb/1\" (spec/cli-json.md)"},
+            {"--no-clobber", "", "refuse to replace an existing OUT.png (exit 9)"},
+            {"--format", "F", "read with format F instead of detecting it"},
+            {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
+                                     "T: base 1024; default min(32G, half the RAM))"},
+        };
+        for (auto& v : view_options()) o.push_back(v);
+        for (auto& t : tf_options()) o.push_back(t);
+        return with_reader_options(std::move(o));
+    }();
+    static const Command c{
+        .name = "thumb",
+        .synopsis = "IN... -o OUT.png [--size N] [--view AZ,EL] [--persp D,F]\n"
+                    "                   [--tf FILE | --preset NAME] [--mode M] [--frame N] [--sheet]",
+        .summary = "draw a PNG preview of a volume (or a contact sheet of several)",
+        .description =
+            "Reads one time step of IN (--frame, default 0), classifies it with a transfer\n"
+            "function and renders it (spec/render.md) into an N x N PNG, 8-bit RGB over\n"
+            "black. The transfer function is --tf FILE's, a --preset, else the file's own,\n"
+            "else one made from the data's histogram (a white ramp from the median to the\n"
+            "99th percentile of the non-background values). The default view is azimuth 30,\n"
+            "elevation 20, orthographic, in shear-warp mode. With --sheet, every IN becomes\n"
+            "one cell of a grid with its file name underneath; an input that cannot be read\n"
+            "is reported, shown as ERROR, and decides the exit status.",
+        .options = options,
+        .min_positional = 1,
+        .max_positional = SIZE_MAX,
+        .positional_name = "IN",
+        .run = run,
+    };
+    return c;
+}
+
+}  // namespace volio::cli

@@ -447,3 +447,49 @@ TEST(TiffRead, ImageJSingleIfdContiguousStack) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(TiffRead, SixteenBitPaletteAndMinIsWhite) {
+    TempDir tmp;
+    PageSpec p = page(5, 3, 1, 16, 300);
+    p.photometric = PHOTOMETRIC_PALETTE;
+    p.colormap.resize(3 * 65536);
+    for (std::size_t i = 0; i < 65536; ++i) {
+        p.colormap[i] = static_cast<std::uint16_t>(i);
+        p.colormap[65536 + i] = static_cast<std::uint16_t>(65535 - i);
+        p.colormap[131072 + i] = 0x8000;
+    }
+    ASSERT_EQ(write_tiff(tmp / "pal16.tif", {p}), "");
+    volio::Volume v = read_ok(tmp / "pal16.tif");
+    ASSERT_EQ(v.spec.type, SampleType::u16);
+    ASSERT_EQ(v.spec.transfer_functions.size(), 1u);
+    EXPECT_EQ(v.spec.transfer_functions[0].table_entries(), 65536u);
+    EXPECT_EQ(std::memcmp(v.frames[0].data(), p.samples.data(), p.samples.size()), 0);
+    volio::ReadOptions o;
+    o.options = {{"expand-palette", "true"}};
+    volio::Volume rgb = read_ok(tmp / "pal16.tif", o);
+    ASSERT_EQ(rgb.spec.type, SampleType::u8);
+    ASSERT_EQ(rgb.spec.channel_count(), 3u);
+    for (std::size_t i = 0; i < 15; ++i) {
+        std::uint16_t k = 0;
+        std::memcpy(&k, &p.samples[2 * i], 2);
+        EXPECT_EQ(std::to_integer<unsigned>(rgb.frames[0].data()[3 * i]), k >> 8u);
+        EXPECT_EQ(std::to_integer<unsigned>(rgb.frames[0].data()[3 * i + 1]), (65535u - k) >> 8u);
+        EXPECT_EQ(std::to_integer<unsigned>(rgb.frames[0].data()[3 * i + 2]), 0x80u);
+    }
+
+    PageSpec w = page(4, 4, 1, 8, 301);
+    w.photometric = PHOTOMETRIC_MINISWHITE;
+    ASSERT_EQ(write_tiff(tmp / "white.tif", {w}), "");
+    auto ov = volio::open((tmp / "white.tif").string());
+    ASSERT_TRUE(ov.ok());
+    bool noted = false;
+    for (const auto& n : ov->reader->notes()) noted |= n.code == "miniswhite";
+    EXPECT_TRUE(noted);
+    auto wv = ov->read_all();
+    ASSERT_TRUE(wv.ok());
+    EXPECT_EQ(std::memcmp(wv->frames[0].data(), w.samples.data(), 16), 0);  // stored values kept
+}
+
+}  // namespace

@@ -483,6 +483,16 @@ private:
     // Decodes page `index` into a slice at `dst` whose voxels hold all channels;
     // this page's samples go to channel group `group`.
     Status read_page(std::uint64_t index, std::byte* dst, std::size_t group) {
+        Status st = read_page_samples(index, dst, group);
+        // What libtiff warned about while decoding (a damaged JPEG stream ...).
+        auto& warnings = tiff_->messages().warnings;
+        for (const auto& w : warnings)
+            if (read_notes_++ < kMaxReadNotes) note("libtiff", std::nullopt, "page " + std::to_string(index + 1) + ": " + w);
+        warnings.clear();
+        return st;
+    }
+
+    Status read_page_samples(std::uint64_t index, std::byte* dst, std::size_t group) {
         const Page& p = pages_[contiguous_ ? 0 : index];
         VOLIO_TRY(go_to(p, contiguous_ ? 0 : index));
         const std::size_t bps = (p.bits + 7u) / 8u;  // bytes per sample
@@ -562,6 +572,9 @@ private:
                         scratch_.resize(want);
                         into = scratch_.data();
                     }
+                    // A damaged stream may "succeed" without writing every row (libjpeg
+                    // does): start from zeros so that the result is defined.
+                    if (p.compression != COMPRESSION_NONE) std::memset(into, 0, want);
                     tmsize_t got = TIFFReadEncodedStrip(tif, strip, into, static_cast<tmsize_t>(want));
                     if (got != static_cast<tmsize_t>(want))
                         return libtiff_error(page + ", strip " + std::to_string(strip) + ": " +
@@ -582,6 +595,7 @@ private:
             for (std::uint32_t ty = 0; ty < p.height; ty += p.tile_h)
                 for (std::uint32_t tx = 0; tx < p.width; tx += p.tile_w) {
                     const std::uint32_t tile = TIFFComputeTile(tif, tx, ty, 0, static_cast<std::uint16_t>(plane));
+                    if (p.compression != COMPRESSION_NONE) std::memset(scratch_.data(), 0, tile_bytes);
                     tmsize_t got = TIFFReadEncodedTile(tif, tile, scratch_.data(), static_cast<tmsize_t>(tile_bytes));
                     if (got != static_cast<tmsize_t>(tile_bytes))
                         return libtiff_error(page + ", tile " + std::to_string(tile) + ": " +
@@ -597,6 +611,8 @@ private:
     std::unique_ptr<SourceTiff> tiff_;
     std::vector<Page> pages_;
     std::uint64_t groups_ = 1;  // ImageJ channel pages per slice
+    static constexpr unsigned kMaxReadNotes = 16;
+    unsigned read_notes_ = 0;
     bool contiguous_ = false;   // ImageJ's one-IFD layout: page k at data_offset_ + k * page bytes
     std::uint64_t data_offset_ = 0;
     bool expand_palette_ = false;

@@ -5,7 +5,6 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <string_view>
 
@@ -381,9 +380,10 @@ Result<Header> parse_header(const Source& src, const Limits& limits) {
                 if (auto why = parse_template(w[0], t))
                     return fail(line_offset, "Nrrd data file template '" + std::string(w[0]) + "' " + *why);
                 std::int64_t first = 0, last = 0, step = 0;
+                constexpr std::int64_t kBound = std::int64_t{1} << 40;  // keeps the arithmetic below exact
                 if (!parse_i64(w[1], first) || !parse_i64(w[2], last) || !parse_i64(w[3], step) || step == 0 ||
                     (step > 0 && last < first) || (step < 0 && last > first) ||
-                    std::abs(first) > (std::int64_t{1} << 40) || std::abs(last) > (std::int64_t{1} << 40))
+                    first < -kBound || first > kBound || last < -kBound || last > kBound)
                     return fail(line_offset, "Nrrd data file template needs MIN MAX STEP with STEP != 0 "
                                              "going from MIN to MAX: '" + std::string(value) + "'");
                 if (w.size() == 5) VOLIO_TRY(subdim(w[4]));

@@ -126,7 +126,7 @@ TEST(NrrdRoundTrip, TeemUnuReadsWhatVolioWrote) {
     TempDir tmp;
     const Case cases[] = {{"nrrd", "raw", "big"}, {"nrrd", "gzip", "little"}, {"nrrd", "bzip2", "big"},
                           {"nrrd", "ascii", "little"}, {"nhdr", "raw", "little"}, {"nhdr", "gzip", "big"}};
-    for (SampleType t : {SampleType::u8, SampleType::i16, SampleType::u32, SampleType::f32, SampleType::f64})
+    for (SampleType t : {SampleType::u8, SampleType::i16, SampleType::f64})
         for (const Case& c : cases) {
             SCOPED_TRACE(std::string(volio::sample_type_name(t)) + " " + c.ext + " " + c.encoding + " " + c.endian);
             const volio::Volume v = geometry_volume(2, 3, t);

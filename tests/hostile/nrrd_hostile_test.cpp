@@ -195,6 +195,9 @@ TEST(NrrdHostile, CompressionBombsAreRefusedBeforeAllocating) {
         ASSERT_EQ(t.r->reader->notes().size(), 1u);
         EXPECT_EQ(t.r->reader->notes()[0].code, "trailing-data");
     }
+    // A positive byte skip into compressed data is bounded like a header.
+    expect_refused(open_memory(nrrd_with("16 16 4", "bzip2", bz, "byte skip: 1000000000000\n")),
+                   Errc::limit_exceeded, "byte skip");
     // Byte skip -1 must decode everything to find the end: capped at the data plus the header limit.
     volio::Limits small;
     small.max_header_bytes = 4096;

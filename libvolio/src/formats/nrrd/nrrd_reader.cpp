@@ -92,6 +92,13 @@ public:
             ev.available_bytes += rem;
         }
         VOLIO_TRY(check_spec(s, limits, ev, src.name(), 0));
+        // Skipping into compressed data means decoding it: bounded like a header, so a
+        // huge skip over a bomb cannot keep the decoder busy.
+        if (ev.compressed && hd.byte_skip > 0 && static_cast<std::uint64_t>(hd.byte_skip) > limits.max_header_bytes)
+            return src.error(Errc::limit_exceeded, 0,
+                             "Nrrd byte skip " + std::to_string(hd.byte_skip) + " into " + encoding_name(hd.encoding) +
+                                 " data is more than the header limit of " + std::to_string(limits.max_header_bytes) +
+                                 " bytes");
         max_prefix_ = limits.max_header_bytes;
 
         Endian e = endian_override_ != Endian::unspecified ? endian_override_ : hd.endian;

@@ -6,6 +6,10 @@ target_include_directories(volio
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(volio PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:volio_warnings>)
+# 2-D image stacks (formats/imagestack). GLOBAL: the fuzz build links it too.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET GLOBAL OpenImageIO)
+target_link_libraries(volio PRIVATE PkgConfig::OIIO)
 target_compile_features(volio PUBLIC cxx_std_20)
 set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -110,7 +110,11 @@ TEST(FormatsCli, ListsTheRegistry) {
     auto r = run_cli({"formats"});
     ASSERT_EQ(r.exit_code, 0);
     EXPECT_TRUE(r.out.starts_with("NAME ")) << r.out;
-    EXPECT_TRUE(contains(r.out, "\nrvf   yes   yes    .rvf")) << r.out;
+    // The name column is as wide as the longest name.
+    const auto row = r.out.find("\nrvf ");
+    ASSERT_NE(row, std::string::npos) << r.out;
+    const auto cells = r.out.find_first_not_of(' ', row + 4);
+    EXPECT_EQ(r.out.compare(cells, 17, "yes   yes    .rvf"), 0) << r.out;
     EXPECT_TRUE(contains(r.out, std::string(find_format("rvf")->holds))) << r.out;
 
     auto j = run_cli({"formats", "--json"});

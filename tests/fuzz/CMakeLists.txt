@@ -19,7 +19,7 @@ target_include_directories(volio_fuzz_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/libvolio/include
   PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
-target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB PRIVATE volio_warnings)
+target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB PkgConfig::OIIO PRIVATE volio_warnings)
 
 # fuzz_readers: every reader through the registry; fuzz_codecs: RLE, zlib and
 # the transfer-function text parsers.

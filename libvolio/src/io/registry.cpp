@@ -13,14 +13,16 @@ extern const FormatInfo avf_format;
 extern const FormatInfo xvf_format;
 extern const FormatInfo raw_format;
 extern const FormatInfo pnm_format;
+extern const FormatInfo imagestack_format;
 
 namespace {
-const std::array<const FormatInfo*, 5> kFormats{
+const std::array<const FormatInfo*, 6> kFormats{
     &rvf_format,
     &avf_format,
     &xvf_format,
     &raw_format,
     &pnm_format,
+    &imagestack_format,
 };
 
 std::string lower(std::string_view s) {

@@ -1,0 +1,147 @@
+// 2-D image stacks through OpenImageIO: PNG, TGA and SGI series made here with
+// OIIO's writers, read back voxel for voxel; 16-bit and RGBA; differing slices
+// refused by name; memory sources by magic number.
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "test_support.h"
+#include "volio/io.h"
+
+namespace {
+
+using volio::test::TempDir;
+
+std::string numbered(const char* stem, int z, const char* ext) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%s%d.%s", stem, z, ext);
+    return b;
+}
+
+template <class T>
+std::vector<T> slice_values(int w, int h, int ch, int z) {
+    std::vector<T> v(static_cast<std::size_t>(w * h * ch));
+    for (std::size_t i = 0; i < v.size(); ++i)
+        v[i] = static_cast<T>((i * 37 + static_cast<std::size_t>(z) * 101 + 5) % (sizeof(T) == 1 ? 256 : 65536));
+    return v;
+}
+
+template <class T>
+void write_image(const std::string& path, int w, int h, int ch, int z) {
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out) << OIIO::geterror();
+    OIIO::ImageSpec spec(w, h, ch, sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
+    spec.attribute("oiio:UnassociatedAlpha", 1);  // the values as given, alpha not premultiplied
+    ASSERT_TRUE(out->open(path, spec)) << out->geterror();
+    auto v = slice_values<T>(w, h, ch, z);
+    ASSERT_TRUE(out->write_image(spec.format, v.data())) << out->geterror();
+    ASSERT_TRUE(out->close());
+}
+
+template <class T>
+void expect_stack(const volio::Volume& v, int w, int h, int ch, int depth) {
+    ASSERT_EQ(v.spec.dims, (std::array<std::uint64_t, 3>{std::uint64_t(w), std::uint64_t(h), std::uint64_t(depth)}));
+    ASSERT_EQ(v.spec.channel_count(), static_cast<std::uint32_t>(ch));
+    ASSERT_EQ(volio::sample_size(v.spec.type), sizeof(T));
+    auto s = v.samples<T>(0);
+    const std::size_t per = static_cast<std::size_t>(w * h * ch);
+    std::size_t bad = 0;
+    for (int z = 0; z < depth; ++z) {
+        auto want = slice_values<T>(w, h, ch, z);
+        for (std::size_t i = 0; i < per; ++i) bad += s[z * per + i] != want[i];
+    }
+    EXPECT_EQ(bad, 0u);
+}
+
+TEST(ImageStack, PngSeries16BitFromPatternFolderAndMember) {
+    TempDir d;
+    for (int z = 0; z < 6; ++z) {
+        char name[32];
+        std::snprintf(name, sizeof name, "cut%02d.png", z + 1);
+        write_image<std::uint16_t>((d / name).string(), 13, 9, 1, z);
+    }
+    auto p = volio::read((d / "cut%02d.png").string());
+    ASSERT_TRUE(p.ok()) << p.error().to_string();
+    expect_stack<std::uint16_t>(*p, 13, 9, 1, 6);
+    auto f = volio::open(d.path().string());
+    ASSERT_TRUE(f.ok()) << f.error().to_string();
+    EXPECT_EQ(f->format->name, "imagestack");
+    auto fv = f->read_all();
+    ASSERT_TRUE(fv.ok()) << fv.error().to_string();
+    expect_stack<std::uint16_t>(*fv, 13, 9, 1, 6);
+    auto m = volio::open((d / "cut03.png").string());
+    ASSERT_TRUE(m.ok()) << m.error().to_string();
+    EXPECT_EQ(m->reader->notes().at(0).code, "series-from-member");
+    auto mv = m->read_all();
+    ASSERT_TRUE(mv.ok());
+    expect_stack<std::uint16_t>(*mv, 13, 9, 1, 6);
+}
+
+TEST(ImageStack, TgaRgbaAndSgiRgbSeries) {
+    TempDir d;
+    for (int z = 0; z < 4; ++z) write_image<std::uint8_t>((d / numbered("t", z, "tga")).string(), 8, 5, 4, z);
+    auto t = volio::read((d / "t%d.tga").string());
+    ASSERT_TRUE(t.ok()) << t.error().to_string();
+    expect_stack<std::uint8_t>(*t, 8, 5, 4, 4);
+
+    TempDir e;
+    for (int z = 0; z < 3; ++z) write_image<std::uint8_t>((e / numbered("s", z, "rgb")).string(), 7, 6, 3, z);
+    auto s = volio::read(e.path().string());
+    ASSERT_TRUE(s.ok()) << s.error().to_string();
+    expect_stack<std::uint8_t>(*s, 7, 6, 3, 3);
+}
+
+TEST(ImageStack, PngFromMemoryByMagic) {
+    TempDir d;
+    write_image<std::uint8_t>((d / "one.png").string(), 10, 4, 3, 0);
+    auto bytes = volio::test::read_file_bytes(d / "one.png");
+    auto ov = volio::open(volio::memory_source(bytes));
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    EXPECT_EQ(ov->format->name, "imagestack");
+    auto v = ov->read_all();
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    expect_stack<std::uint8_t>(*v, 10, 4, 3, 1);
+}
+
+TEST(ImageStack, DifferingSlicesRefusedByName) {
+    TempDir d;
+    write_image<std::uint8_t>((d / "a0.png").string(), 8, 8, 1, 0);
+    write_image<std::uint8_t>((d / "a1.png").string(), 8, 8, 1, 1);
+    write_image<std::uint8_t>((d / "a2.png").string(), 8, 9, 1, 2);
+    auto ov = volio::open((d / "a%d.png").string());
+    ASSERT_FALSE(ov.ok());
+    EXPECT_EQ(ov.error().code, volio::Errc::corrupt);
+    EXPECT_NE(ov.error().to_string().find("a2.png"), std::string::npos);
+    EXPECT_NE(ov.error().message.find("slice 2 is png 8x9, 1 channel uint8"), std::string::npos)
+        << ov.error().to_string();
+
+    TempDir e;
+    write_image<std::uint8_t>((e / "b0.png").string(), 8, 8, 1, 0);
+    write_image<std::uint16_t>((e / "b1.png").string(), 8, 8, 1, 1);
+    auto t = volio::open((e / "b0.png").string());
+    ASSERT_FALSE(t.ok());
+    EXPECT_NE(t.error().message.find("slice 1 is png 8x8, 1 channel uint16"), std::string::npos)
+        << t.error().to_string();
+}
+
+TEST(ImageStack, BrokenAndMisnamedFiles) {
+    TempDir d;
+    write_image<std::uint8_t>((d / "ok.png").string(), 8, 8, 1, 0);
+    auto bytes = volio::test::read_file_bytes(d / "ok.png");
+    bytes.resize(bytes.size() / 2);
+    volio::test::write_file_bytes(d / "half.png", bytes);
+    auto h = volio::read((d / "half.png").string());
+    ASSERT_FALSE(h.ok());
+    EXPECT_EQ(h.error().code, volio::Errc::corrupt) << h.error().to_string();
+    volio::test::write_file_bytes(d / "text.png", std::vector<std::byte>(100, std::byte{'x'}));
+    auto t = volio::open((d / "text.png").string());
+    ASSERT_FALSE(t.ok());
+    EXPECT_EQ(t.error().code, volio::Errc::corrupt) << t.error().to_string();
+    EXPECT_NE(t.error().message.find("not a readable png image"), std::string::npos) << t.error().to_string();
+}
+
+}  // namespace

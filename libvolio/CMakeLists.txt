@@ -9,6 +9,10 @@ target_include_directories(volio
 find_package(BZip2 REQUIRED)  # Nrrd bzip2 encoding
 target_link_libraries(volio PRIVATE ZLIB::ZLIB BZip2::BZip2 $<BUILD_INTERFACE:volio_warnings>)
 target_link_libraries(volio PRIVATE TIFF::TIFF)
+# 2-D image stacks (formats/imagestack). GLOBAL: the fuzz build links it too.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET GLOBAL OpenImageIO)
+target_link_libraries(volio PRIVATE PkgConfig::OIIO)
 target_compile_features(volio PUBLIC cxx_std_20)
 set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -20,7 +20,7 @@ target_include_directories(volio_fuzz_lib
   PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 find_package(BZip2 REQUIRED)  # the Nrrd bzip2 encoding
-target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 PRIVATE volio_warnings)
+target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 PkgConfig::OIIO PRIVATE volio_warnings)
 find_package(TIFF REQUIRED)
 target_link_libraries(volio_fuzz_lib PUBLIC TIFF::TIFF)
 

@@ -15,6 +15,7 @@ extern const FormatInfo raw_format;
 extern const FormatInfo tiff_format;
 extern const FormatInfo nrrd_format;
 extern const FormatInfo pnm_format;
+extern const FormatInfo imagestack_format;
 
 namespace {
 const FormatInfo* const kFormats[] = {
@@ -25,6 +26,7 @@ const FormatInfo* const kFormats[] = {
     &tiff_format,
     &nrrd_format,
     &pnm_format,
+    &imagestack_format,
 };
 
 std::string lower(std::string_view s) {

@@ -6,6 +6,14 @@ target_include_directories(volio
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(volio PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:volio_warnings>)
+# DICOM: DCMTK (RLE, JPEG, JPEG-LS decoders) and OpenJPEG for JPEG 2000.
+find_package(DCMTK CONFIG REQUIRED)
+# (OpenJPEG by path: Debian's OpenJPEG CMake configs name files that are not installed.)
+find_path(VOLIO_OPENJPEG_INCLUDE_DIR openjpeg.h PATH_SUFFIXES openjpeg-2.5 REQUIRED)
+find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)
+target_include_directories(volio SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUDE_DIR})
+target_link_libraries(volio PRIVATE DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg DCMTK::dcmjpls
+                      ${VOLIO_OPENJPEG_LIBRARY})
 target_compile_features(volio PUBLIC cxx_std_20)
 set_target_properties(volio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

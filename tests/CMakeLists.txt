@@ -23,6 +23,9 @@ file(GLOB VOLIO_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/conformance/*.cpp)
 add_executable(volio_tests ${VOLIO_TEST_SOURCES})
 target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
+# The DICOM tests write their own series with DCMTK.
+find_package(DCMTK CONFIG REQUIRED)
+target_link_libraries(volio_tests PRIVATE DCMTK::dcmdata)
 gtest_discover_tests(volio_tests DISCOVERY_MODE PRE_TEST)
 
 # Command-line tests: run the built `volio` binary and check output and exit codes.

@@ -110,7 +110,11 @@ TEST(FormatsCli, ListsTheRegistry) {
     auto r = run_cli({"formats"});
     ASSERT_EQ(r.exit_code, 0);
     EXPECT_TRUE(r.out.starts_with("NAME ")) << r.out;
-    EXPECT_TRUE(contains(r.out, "\nrvf   yes   yes    .rvf")) << r.out;
+    // Column widths follow the longest name and extension list: compare the words.
+    std::string words;
+    for (char c : r.out)
+        if (c != ' ' || (!words.empty() && words.back() != ' ')) words += c;
+    EXPECT_TRUE(contains(words, "\nrvf yes yes .rvf ")) << r.out;
     EXPECT_TRUE(contains(r.out, std::string(find_format("rvf")->holds))) << r.out;
 
     auto j = run_cli({"formats", "--json"});

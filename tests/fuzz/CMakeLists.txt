@@ -20,10 +20,16 @@ target_include_directories(volio_fuzz_lib
   PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB PRIVATE volio_warnings)
+find_package(DCMTK CONFIG REQUIRED)
+find_path(VOLIO_OPENJPEG_INCLUDE_DIR openjpeg.h PATH_SUFFIXES openjpeg-2.5 REQUIRED)
+find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)
+target_include_directories(volio_fuzz_lib SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUDE_DIR})
+target_link_libraries(volio_fuzz_lib PUBLIC DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg
+                      DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY})
 
 # fuzz_readers: every reader through the registry; fuzz_codecs: RLE, zlib and
-# the transfer-function text parsers.
-foreach(target fuzz_readers fuzz_codecs)
+# the transfer-function text parsers; fuzz_dicom: the DICOM reader with its options.
+foreach(target fuzz_readers fuzz_codecs fuzz_dicom)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -21,3 +21,12 @@ if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}")
   add_test(NAME fuzz_replay_shared_corpus COMMAND fuzz_replay ${VOLIO_CORPUS_DIR})
   set_tests_properties(fuzz_replay_shared_corpus PROPERTIES TIMEOUT 300)
 endif()
+
+# The DICOM fuzz target over its seeds (files made with dcmtk's dump2dcm, dcmcrle, dcmcjpls).
+add_executable(fuzz_dicom_replay
+  ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/fuzz_dicom.cpp)
+target_link_libraries(fuzz_dicom_replay PRIVATE volio volio_warnings)
+add_test(NAME fuzz_dicom_replay_corpus
+         COMMAND fuzz_dicom_replay ${CMAKE_CURRENT_LIST_DIR}/corpus/dicom)
+set_tests_properties(fuzz_dicom_replay_corpus PROPERTIES TIMEOUT 300)

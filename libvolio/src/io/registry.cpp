@@ -12,13 +12,15 @@ extern const FormatInfo rvf_format;
 extern const FormatInfo avf_format;
 extern const FormatInfo xvf_format;
 extern const FormatInfo raw_format;
+extern const FormatInfo dicom_format;
 
 namespace {
-const std::array<const FormatInfo*, 4> kFormats{
+const std::array<const FormatInfo*, 5> kFormats{
     &rvf_format,
     &avf_format,
     &xvf_format,
     &raw_format,
+    &dicom_format,
 };
 
 std::string lower(std::string_view s) {

@@ -1,0 +1,307 @@
+// The DICOM reader: one file (single- or multi-frame), a folder of series, or
+// a DICOMDIR. open() reads headers only; read_frame() decodes the images, a
+// series' slices on all cores.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+#include "dcmtk/config/osconfig.h"
+#include "dcmtk/dcmdata/dcfilefo.h"
+
+#include "formats/dicom/dicom.h"
+
+namespace volio::dicom {
+
+namespace {
+
+bool truthy(const std::string& v) { return v.empty() || v == "1" || v == "true" || v == "yes" || v == "on"; }
+
+std::string compression_of(const SliceHeader& h) {
+    const std::string& uid = h.transfer_syntax_uid;
+    if (!h.encapsulated) return uid == "1.2.840.10008.1.2.1.99" ? "deflate" : "none";
+    if (uid == "1.2.840.10008.1.2.5") return "rle";
+    if (uid == "1.2.840.10008.1.2.4.80" || uid == "1.2.840.10008.1.2.4.81") return "jpeg-ls";
+    if (h.jpeg2000) return "jpeg2000";
+    if (uid.rfind("1.2.840.10008.1.2.4.", 0) == 0) return "jpeg";
+    return "encapsulated";
+}
+
+std::string num(double d) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.10g", d);
+    return b;
+}
+
+bool same_orientation(const std::array<double, 6>& a, const std::array<double, 6>& b) {
+    for (int i = 0; i < 6; ++i)
+        if (std::fabs(a[static_cast<std::size_t>(i)] - b[static_cast<std::size_t>(i)]) > 1e-4) return false;
+    return true;
+}
+
+class DicomReader final : public Reader {
+public:
+    Status configure(const FormatOptions& options) override {
+        for (const auto& [k, v] : options) {
+            if (k == "series") series_ = v;
+            else if (k == "allow-irregular") allow_irregular_ = truthy(v);
+            else if (k == "rescale") rescale_ = truthy(v);
+            else if (k == "invert-monochrome1") invert_ = truthy(v);
+            else if (k == "show-phi") show_phi_ = truthy(v);
+        }
+        return Status::success();
+    }
+
+    Result<Spec> open(const Source& src, const Limits& limits) override {
+        name_ = src.name();
+        Result<Loaded> l = Error{};
+        if (!src.memory().empty()) {
+            l = load_memory(src.memory(), name_);
+        } else if (!src.path().empty()) {
+            l = load_path(src.path());
+        } else {
+            if (src.size() > limits.max_total_bytes)
+                return make_error(Errc::limit_exceeded, name_, std::nullopt, "input larger than the memory limit");
+            bytes_.resize(static_cast<std::size_t>(src.size()));
+            VOLIO_TRY(src.read_exact(0, bytes_, "DICOM file"));
+            l = load_memory(bytes_, name_);
+        }
+        if (!l) return l.take_error();
+        auto h = read_header(*l->dataset(), name_, show_phi_);
+        if (!h) return h.take_error();
+        if (h->is_dicomdir) {
+            auto files = dicomdir_files(*l->dataset(), src.path());
+            if (!files) return files.take_error();
+            auto series = scan_files(*files, limits, show_phi_, skipped_);
+            if (!series) return series.take_error();
+            return open_series(std::move(*series), limits);
+        }
+        single_ = std::move(*l);
+        headers_.push_back(std::move(*h));
+        return finish(limits, src.size());
+    }
+
+    Result<Spec> open_path(const std::string& path, const Limits& limits) override {
+        name_ = path;
+        auto series = scan_folder(path, limits, show_phi_, skipped_);
+        if (!series) return series.take_error();
+        return open_series(std::move(*series), limits);
+    }
+
+    Status read_frame(std::uint64_t frame, std::span<std::byte> out) override {
+        return read_slices(frame, 0, spec_.dims[2], out);
+    }
+
+    Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1, std::span<std::byte> out) override {
+        const std::uint64_t slice = spec_.bytes_per_slice();
+        if (frame >= spec_.frames || z1 < z0 || z1 > spec_.dims[2] || out.size() != (z1 - z0) * slice)
+            return make_error(Errc::internal, name_, std::nullopt, "read_slices: bad range");
+        auto image = [&](std::uint64_t z) { return geometry_.order[frame * spec_.dims[2] + z]; };
+        auto target = [&](std::uint64_t z) { return out.subspan((z - z0) * slice, slice); };
+        if (single_.file) {
+            for (std::uint64_t z = z0; z < z1; ++z)
+                VOLIO_TRY(decode_frame(*single_.dataset(), headers_[0], plans_[0], image(z).frame, target(z), name_));
+            return Status::success();
+        }
+        // One file per slice: decode them on all cores.
+        return parallel_for(z1 - z0, [&](std::size_t i) -> Status {
+            const std::uint64_t z = z0 + i;
+            const Place p = image(z);
+            const SliceHeader& h = headers_[p.source];
+            auto l = load_path(h.file);
+            if (!l) return l.take_error();
+            return decode_frame(*l->dataset(), h, plans_[p.source], p.frame, target(z), h.file);
+        });
+    }
+
+private:
+    Result<Spec> open_series(std::vector<SeriesEntry> series, const Limits& limits) {
+        if (series.empty()) return make_error(Errc::unknown_format, name_, std::nullopt, "no DICOM image found");
+        std::size_t pick = 0;
+        if (!series_.empty()) {
+            auto it = std::find_if(series.begin(), series.end(), [&](const SeriesEntry& s) { return s.uid == series_; });
+            char* end = nullptr;
+            const unsigned long n = std::strtoul(series_.c_str(), &end, 10);
+            if (it != series.end()) pick = static_cast<std::size_t>(it - series.begin());
+            else if (end && *end == 0 && n >= 1 && n <= series.size()) pick = n - 1;
+            else
+                return make_error(Errc::usage, name_, std::nullopt,
+                                  "no series '" + series_ + "'; the input holds:" + series_list(series));
+        } else if (series.size() > 1) {
+            return make_error(Errc::usage, name_, std::nullopt,
+                              std::to_string(series.size()) + " series; pick one with --series UID or --series N:" +
+                                  series_list(series));
+        }
+        headers_ = std::move(series[pick].slices);
+        for (auto& f : skipped_) note(f.code, std::nullopt, f.message);
+        return finish(limits, 0);
+    }
+
+    // Everything after the headers: consistency, geometry, pixel plan, spec, gate.
+    Result<Spec> finish(const Limits& limits, std::uint64_t source_bytes) {
+        const SliceHeader& h0 = headers_.front();
+        auto fail = [&](Errc c, std::string m) { return make_error(c, name_, std::nullopt, std::move(m)); };
+        // Mixed sizes or pixel formats cannot share one grid.
+        for (const SliceHeader& h : headers_) {
+            if (!(h.px == h0.px)) {
+                std::map<std::string, std::size_t> sizes;
+                for (const SliceHeader& x : headers_)
+                    ++sizes[std::to_string(x.px.cols) + "x" + std::to_string(x.px.rows) + " " +
+                            std::to_string(x.px.bits_allocated) + "-bit " + x.px.photometric_text];
+                std::string list;
+                for (const auto& [k, n] : sizes) {
+                    if (!list.empty()) list += ", ";
+                    list += k + " (" + std::to_string(n) + ")";
+                }
+                return fail(Errc::unsupported, "mixed image sizes or pixel formats in one series: " + list);
+            }
+            if (h.orientation && h0.orientation && !same_orientation(*h.orientation, *h0.orientation))
+                return fail(Errc::unsupported, "mixed ImageOrientationPatient in one series (" + h0.file + ", " + h.file + ")");
+        }
+
+        GeometryInput gi;
+        gi.rows = h0.px.rows;
+        gi.cols = h0.px.cols;
+        gi.allow_irregular = allow_irregular_;
+        if (h0.orientation) {
+            gi.orientation = *h0.orientation;
+            gi.has_orientation = true;
+        }
+        if (h0.pixel_spacing) gi.pixel_spacing = {(*h0.pixel_spacing)[1], (*h0.pixel_spacing)[0]};
+        gi.lone_spacing = h0.spacing_between_slices ? h0.spacing_between_slices : h0.slice_thickness;
+        if (gi.lone_spacing && !(*gi.lone_spacing > 0)) gi.lone_spacing.reset();
+        std::uint64_t images = 0;
+        for (std::size_t s = 0; s < headers_.size(); ++s) {
+            const SliceHeader& h = headers_[s];
+            if (!checked_add(images, h.frames, images) || images > limits.max_axis * limits.max_frames)
+                return fail(Errc::limit_exceeded, "too many images");
+            const std::array<double, 3> normal{gi.orientation[1] * gi.orientation[5] - gi.orientation[2] * gi.orientation[4],
+                                               gi.orientation[2] * gi.orientation[3] - gi.orientation[0] * gi.orientation[5],
+                                               gi.orientation[0] * gi.orientation[4] - gi.orientation[1] * gi.orientation[3]};
+            for (std::uint64_t f = 0; f < h.frames; ++f) {
+                Place p;
+                p.source = s;
+                p.frame = f;
+                p.time_key = h.frames > 1 ? static_cast<double>(f) : h.time_key;
+                if (!h.frame_positions.empty()) p.position = h.frame_positions[f];
+                else if (!h.grid_frame_offsets.empty() && h.position)
+                    p.position = std::array<double, 3>{(*h.position)[0] + h.grid_frame_offsets[f] * normal[0],
+                                                       (*h.position)[1] + h.grid_frame_offsets[f] * normal[1],
+                                                       (*h.position)[2] + h.grid_frame_offsets[f] * normal[2]};
+                else if (h.frames == 1) p.position = h.position;
+                gi.places.push_back(p);
+            }
+        }
+        gi.keep_stored_order = headers_.size() == 1;
+        if (gi.keep_stored_order && h0.frames > 1 && h0.frame_positions.empty() && h0.grid_frame_offsets.empty() &&
+            h0.position) {
+            // A multi-frame file with one position for all frames: stacked from there.
+            for (auto& p : gi.places) p.position.reset();
+            gi.places.front().position = h0.position;
+        }
+        auto g = assemble(std::move(gi), name_);
+        if (!g) return g.take_error();
+        geometry_ = std::move(*g);
+
+        // Pixel plans (one per file: the rescale may differ from slice to slice).
+        bool rescale_varies = false;
+        for (const SliceHeader& h : headers_) {
+            if (h.rescale != h0.rescale) rescale_varies = true;
+            auto plan = plan_pixels(h, rescale_, invert_, h.file.empty() ? name_ : h.file);
+            if (!plan) return plan.take_error();
+            plans_.push_back(*plan);
+        }
+        if (rescale_varies && rescale_)
+            for (auto& p : plans_)
+                if (p.apply_rescale) p.out = SampleType::f32;
+
+        Spec& sp = spec_;
+        sp = Spec{};
+        sp.dims = {h0.px.cols, h0.px.rows, geometry_.depth};
+        sp.frames = geometry_.time_points;
+        sp.type = plans_[0].out;
+        sp.set_channels(plans_[0].channels);
+        sp.reset_ranges();
+        if (!h0.px.float_bits && !plans_[0].palette && !plans_[0].apply_rescale) {
+            const double top = std::ldexp(1.0, static_cast<int>(h0.px.bits_stored));
+            for (auto& ch : sp.channels)
+                ch.range = h0.px.is_signed ? Range{-top / 2, top / 2 - 1} : Range{0, top - 1};
+        }
+        sp.spacing = geometry_.spacing;
+        sp.position = geometry_.centre;
+        sp.orientation = geometry_.orientation;
+        if (h0.rescale && !rescale_) sp.rescale = Rescale{h0.rescale->first, h0.rescale->second};
+        if (h0.window) sp.window = Window{h0.window->first, h0.window->second};
+        sp.compression = compression_of(h0);
+        sp.metadata = h0.metadata;
+        sp.metadata.emplace_back("dicom.TransferSyntaxUID", h0.transfer_syntax_uid);
+        sp.metadata.emplace_back("dicom.TransferSyntax", h0.transfer_syntax_name);
+        sp.metadata.emplace_back("dicom.images", std::to_string(images));
+        sp.metadata.emplace_back("dicom.first_position", num(geometry_.first_position[0]) + " " +
+                                                             num(geometry_.first_position[1]) + " " +
+                                                             num(geometry_.first_position[2]));
+        for (auto& kv : geometry_.metadata) sp.metadata.push_back(kv);
+        for (auto& f : geometry_.findings) note(f.code, std::nullopt, f.message);
+        if (rescale_varies) {
+            note("rescale-varies", std::nullopt,
+                 rescale_ ? "RescaleSlope/Intercept differ between slices: each applied to its own slice (float32)"
+                          : "RescaleSlope/Intercept differ between slices: the first is recorded; --rescale applies each");
+        }
+        if (h0.px.photometric == Photometric::mono1 && !invert_)
+            note("monochrome1", std::nullopt, "MONOCHROME1: higher values are darker (--invert-monochrome1 inverts)");
+
+        // Native pixel data must hold what the header declares, before anything is allocated.
+        std::uint64_t stored_frame = 0, available = 0;
+        bool compressed = false;
+        if (!checked_mul(std::uint64_t{h0.px.rows} * h0.px.cols, std::uint64_t{h0.px.samples} * (h0.px.bits_allocated / 8),
+                         stored_frame))
+            return fail(Errc::limit_exceeded, "image size overflows");
+        for (const SliceHeader& h : headers_) {
+            if (h.encapsulated && !h.px.float_bits) {
+                compressed = true;
+                continue;
+            }
+            std::uint64_t need = 0;
+            if (!checked_mul(stored_frame, h.frames, need)) return fail(Errc::limit_exceeded, "image size overflows");
+            if (h.pixel_bytes < need)
+                return make_error(Errc::corrupt, h.file.empty() ? name_ : h.file, std::nullopt,
+                                  "pixel data is " + std::to_string(h.pixel_bytes) + " bytes, the header needs " +
+                                      std::to_string(need) + " (" + std::to_string(h.frames) + " frame(s) of " +
+                                      std::to_string(h0.px.cols) + "x" + std::to_string(h0.px.rows) + "x" +
+                                      std::to_string(h0.px.samples) + " at " + std::to_string(h0.px.bits_allocated) +
+                                      " bits)");
+            if (source_bytes && h.pixel_bytes > source_bytes)
+                return make_error(Errc::corrupt, name_, std::nullopt,
+                                  "pixel data length " + std::to_string(h.pixel_bytes) + " runs past the end of the " +
+                                      std::to_string(source_bytes) + "-byte file");
+            available += need;
+        }
+        Evidence ev;
+        ev.compressed = compressed;
+        // In output samples: what the stored data expands to (colour lookup, rescale to float).
+        const double expand = static_cast<double>(sp.bytes_per_voxel()) /
+                              static_cast<double>(std::max<std::uint64_t>(1, std::uint64_t{h0.px.samples} * (h0.px.bits_allocated / 8)));
+        ev.available_bytes = compressed ? std::max<std::uint64_t>(source_bytes, 1)
+                                        : static_cast<std::uint64_t>(static_cast<double>(available) * expand);
+        if (compressed && !source_bytes) ev.available_bytes = std::uint64_t{1} << 62;  // series: files checked when read
+        VOLIO_TRY(check_spec(sp, limits, ev, name_));
+        if (images != sp.dims[2] * sp.frames)
+            return make_error(Errc::internal, name_, std::nullopt, "image count does not match the geometry");
+        return sp;
+    }
+
+    std::string name_, series_;
+    bool allow_irregular_ = false, rescale_ = false, invert_ = false, show_phi_ = false;
+    std::vector<std::byte> bytes_;
+    Loaded single_;
+    std::vector<SliceHeader> headers_;
+    std::vector<PixelPlan> plans_;
+    Geometry geometry_;
+    std::vector<Finding> skipped_;
+};
+
+}  // namespace
+
+std::unique_ptr<Reader> make_reader() { return std::make_unique<DicomReader>(); }
+
+}  // namespace volio::dicom

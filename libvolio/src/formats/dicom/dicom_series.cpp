@@ -1,0 +1,169 @@
+// Folders and DICOMDIRs: every DICOM image found is read up to its pixel data
+// (which stays on disk) and grouped by SeriesInstanceUID.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "dcmtk/config/osconfig.h"
+#include "dcmtk/dcmdata/dcdeftag.h"
+#include "dcmtk/dcmdata/dcfilefo.h"
+#include "dcmtk/dcmdata/dcitem.h"
+#include "dcmtk/dcmdata/dcsequen.h"
+
+#include "formats/dicom/dicom.h"
+
+namespace volio::dicom {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// More files than this in one input is a mistake (a whole archive), not a series.
+constexpr std::size_t kMaxFiles = 100000;
+
+bool has_dicm_magic(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    char b[132];
+    const bool ok = std::fread(b, 1, sizeof b, f) == sizeof b && std::equal(b + 128, b + 132, "DICM");
+    std::fclose(f);
+    return ok;
+}
+
+}  // namespace
+
+Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& files, const Limits&, bool show_phi,
+                                            std::vector<Finding>& skipped) {
+    if (files.size() > kMaxFiles)
+        return make_error(Errc::limit_exceeded, files.front(), std::nullopt,
+                          std::to_string(files.size()) + " files, over the limit of " + std::to_string(kMaxFiles));
+    std::vector<std::optional<SliceHeader>> headers(files.size());
+    std::vector<std::string> why(files.size());
+    (void)parallel_for(files.size(), [&](std::size_t i) -> Status {
+        auto l = load_path(files[i]);
+        if (!l) {
+            why[i] = l.error().message;
+            return Status::success();
+        }
+        auto h = read_header(*l->dataset(), files[i], show_phi);
+        if (!h) why[i] = h.error().message;
+        else if (h->is_dicomdir) why[i] = "a DICOMDIR";
+        else headers[i] = std::move(*h);
+        return Status::success();
+    });
+    std::vector<SeriesEntry> out;
+    std::map<std::string, std::size_t> by_uid;
+    std::size_t bad = 0;
+    std::string first_bad;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        if (!headers[i]) {
+            if (why[i] == "a DICOMDIR") continue;
+            if (!bad++) first_bad = files[i] + ": " + why[i];
+            continue;
+        }
+        auto [it, fresh] = by_uid.try_emplace(headers[i]->series_uid, out.size());
+        if (fresh) out.push_back({headers[i]->series_uid, {}});
+        out[it->second].slices.push_back(std::move(*headers[i]));
+    }
+    if (bad)
+        skipped.push_back({"skipped-files", std::to_string(bad) + " file(s) skipped as not readable DICOM images (first: " +
+                                                first_bad + ")"});
+    return out;
+}
+
+Result<std::vector<SeriesEntry>> scan_folder(const std::string& folder, const Limits& limits, bool show_phi,
+                                             std::vector<Finding>& skipped) {
+    std::vector<std::string> files;
+    std::size_t other = 0;
+    std::error_code ec;
+    // Links are not followed: a series folder cannot reach files outside itself.
+    fs::recursive_directory_iterator it(folder, fs::directory_options::skip_permission_denied, ec), end;
+    if (ec) return make_error(Errc::cannot_open, folder, std::nullopt, "cannot list the folder: " + ec.message());
+    for (; it != end; it.increment(ec)) {
+        if (ec) return make_error(Errc::cannot_open, folder, std::nullopt, "cannot list the folder: " + ec.message());
+        if (it.depth() > 8) {
+            it.disable_recursion_pending();
+            continue;
+        }
+        const fs::directory_entry& e = *it;
+        if (e.is_symlink(ec) || !e.is_regular_file(ec)) continue;
+        const std::string p = e.path().string();
+        if (e.path().filename() == "DICOMDIR") continue;
+        if (has_dicm_magic(p)) files.push_back(p);
+        else ++other;
+        if (files.size() > kMaxFiles)
+            return make_error(Errc::limit_exceeded, folder, std::nullopt,
+                              "more than " + std::to_string(kMaxFiles) + " DICOM files under the folder");
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty())
+        return make_error(Errc::unknown_format, folder, std::nullopt, "no DICOM file (with the DICM preamble) in the folder");
+    if (other) skipped.push_back({"other-files", std::to_string(other) + " file(s) without the DICM preamble ignored"});
+    return scan_files(files, limits, show_phi, skipped);
+}
+
+Result<std::vector<std::string>> dicomdir_files(DcmDataset& ds, const std::string& dicomdir_path) {
+    if (dicomdir_path.empty())
+        return make_error(Errc::unsupported, "<memory>", std::nullopt,
+                          "a DICOMDIR read from memory cannot reach the files it lists");
+    const fs::path base = fs::path(dicomdir_path).parent_path();
+    std::error_code ec;
+    const fs::path root = fs::weakly_canonical(base.empty() ? fs::path(".") : base, ec);
+    DcmSequenceOfItems* seq = nullptr;
+    if (ds.findAndGetSequence(DCM_DirectoryRecordSequence, seq).bad() || !seq)
+        return make_error(Errc::corrupt, dicomdir_path, std::nullopt, "DICOMDIR without a DirectoryRecordSequence");
+    std::vector<std::string> files;
+    for (unsigned long i = 0; i < seq->card(); ++i) {
+        DcmItem* rec = seq->getItem(i);
+        OFString id;
+        if (!rec || rec->findAndGetOFStringArray(DCM_ReferencedFileID, id).bad() || id.empty()) continue;
+        // Components are separated by backslashes; each must be a plain name.
+        fs::path rel;
+        std::string comp;
+        std::string s = id.c_str();
+        s += '\\';
+        for (char ch : s) {
+            if (ch != '\\') {
+                comp += ch;
+                continue;
+            }
+            while (!comp.empty() && comp.back() == ' ') comp.pop_back();
+            if (comp.empty() || comp == "." || comp == ".." || comp.find('/') != std::string::npos)
+                return make_error(Errc::corrupt, dicomdir_path, std::nullopt,
+                                  "DICOMDIR names a file outside its folder: '" + std::string(id.c_str()) + "'");
+            rel /= comp;
+            comp.clear();
+        }
+        const fs::path full = fs::weakly_canonical(base / rel, ec);
+        const auto [r, f] = std::mismatch(root.begin(), root.end(), full.begin(), full.end());
+        if (ec || r != root.end())
+            return make_error(Errc::corrupt, dicomdir_path, std::nullopt,
+                              "DICOMDIR entry '" + std::string(id.c_str()) + "' leads outside its folder");
+        files.push_back((base / rel).string());
+        if (files.size() > kMaxFiles)
+            return make_error(Errc::limit_exceeded, dicomdir_path, std::nullopt,
+                              "DICOMDIR lists more than " + std::to_string(kMaxFiles) + " files");
+    }
+    if (files.empty()) return make_error(Errc::corrupt, dicomdir_path, std::nullopt, "DICOMDIR lists no image file");
+    return files;
+}
+
+std::string series_list(const std::vector<SeriesEntry>& series) {
+    std::string s;
+    for (std::size_t i = 0; i < series.size(); ++i) {
+        const SliceHeader& h = series[i].slices.front();
+        std::size_t images = 0;
+        for (const auto& sl : series[i].slices) images += sl.frames;
+        s += "\n  " + std::to_string(i + 1) + ": " + (series[i].uid.empty() ? "(no SeriesInstanceUID)" : series[i].uid) +
+             "  " + (h.modality.empty() ? "?" : h.modality) + "  " + std::to_string(h.px.cols) + "x" +
+             std::to_string(h.px.rows) + "  " + std::to_string(images) + " image(s)";
+        if (!h.series_number.empty()) s += "  series " + h.series_number;
+        if (!h.description.empty()) s += "  \"" + h.description + "\"";
+    }
+    return s;
+}
+
+}  // namespace volio::dicom

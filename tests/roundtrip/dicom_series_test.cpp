@@ -1,0 +1,393 @@
+// Series written here with DCMTK, then read back: shuffled file names and
+// InstanceNumbers, a tilted orientation, odd spacing, rescale, explicit
+// big-endian and 12 bits stored under junk high bits. Order, geometry and
+// every voxel are checked; then gaps, tilt, time points, mixed sizes, several
+// series in one folder, a DICOMDIR, and the compressed transfer syntaxes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dcmtk/config/osconfig.h"
+#include "dcmtk/dcmdata/dctk.h"
+
+#include "test_support.h"
+#include "volio/io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Vec = std::array<double, 3>;
+
+Vec cross(const Vec& a, const Vec& b) {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+std::string triple(const Vec& v) {
+    char b[128];
+    std::snprintf(b, sizeof b, "%.6f\\%.6f\\%.6f", v[0], v[1], v[2]);
+    return b;
+}
+
+struct SeriesSpec {
+    std::uint16_t nx = 7, ny = 5, nz = 6;
+    Vec row{1, 0, 0}, col{0, 1, 0};
+    Vec first{-12.5, 30.25, 7.0};
+    double dx = 0.7, dy = 0.9, dz = 1.37;
+    Vec shift{0, 0, 0};                  // extra per-slice offset (gantry tilt)
+    std::vector<int> skip;               // slice indices left out (gaps)
+    int time_points = 1;
+    std::string uid = "1.2.826.0.1.3680043.9.9999.1";
+    E_TransferSyntax xfer = EXS_BigEndianExplicit;
+    bool junk_high_bits = true;          // 12 bits stored, bits 12..15 random
+    std::uint32_t seed = 7;
+};
+
+// The stored (12-bit signed) value of voxel (x, y, z) at time t.
+std::int16_t expected_value(const SeriesSpec& s, int x, int y, int z, int t) {
+    int v = (x * 37 + y * 101 + z * 211 + t * 409 + static_cast<int>(s.seed) * 13) % 4096;
+    return static_cast<std::int16_t>(v - 2048);
+}
+
+Vec normal_of(const SeriesSpec& s) { return cross(s.row, s.col); }
+
+Vec position_of(const SeriesSpec& s, int z) {
+    const Vec n = normal_of(s);
+    Vec p = s.first;
+    for (int i = 0; i < 3; ++i) p[static_cast<std::size_t>(i)] += z * (s.dz * n[static_cast<std::size_t>(i)] + s.shift[static_cast<std::size_t>(i)]);
+    return p;
+}
+
+void write_slice(const SeriesSpec& s, const fs::path& file, int z, int t, int instance, std::mt19937& rng) {
+    DcmFileFormat ff;
+    DcmDataset* ds = ff.getDataset();
+    char uid[100];
+    ds->putAndInsertString(DCM_SOPClassUID, UID_CTImageStorage);
+    ds->putAndInsertString(DCM_SOPInstanceUID, dcmGenerateUniqueIdentifier(uid));
+    ds->putAndInsertString(DCM_StudyInstanceUID, "1.2.826.0.1.3680043.9.9999.100");
+    ds->putAndInsertString(DCM_SeriesInstanceUID, s.uid.c_str());
+    ds->putAndInsertString(DCM_Modality, "CT");
+    ds->putAndInsertString(DCM_PatientName, "Secret^Patient");
+    ds->putAndInsertString(DCM_PatientID, "ID-12345");
+    ds->putAndInsertString(DCM_SeriesDescription, "generated");
+    ds->putAndInsertString(DCM_InstanceNumber, std::to_string(instance).c_str());
+    ds->putAndInsertString(DCM_TemporalPositionIdentifier, std::to_string(t + 1).c_str());
+    ds->putAndInsertUint16(DCM_Rows, s.ny);
+    ds->putAndInsertUint16(DCM_Columns, s.nx);
+    ds->putAndInsertUint16(DCM_SamplesPerPixel, 1);
+    ds->putAndInsertString(DCM_PhotometricInterpretation, "MONOCHROME2");
+    ds->putAndInsertUint16(DCM_BitsAllocated, 16);
+    ds->putAndInsertUint16(DCM_BitsStored, 12);
+    ds->putAndInsertUint16(DCM_HighBit, 11);
+    ds->putAndInsertUint16(DCM_PixelRepresentation, 1);
+    ds->putAndInsertString(DCM_ImagePositionPatient, triple(position_of(s, z)).c_str());
+    ds->putAndInsertString(DCM_ImageOrientationPatient, (triple(s.row) + "\\" + triple(s.col)).c_str());
+    char ps[64];
+    std::snprintf(ps, sizeof ps, "%.6f\\%.6f", s.dy, s.dx);  // row spacing (y), column spacing (x)
+    ds->putAndInsertString(DCM_PixelSpacing, ps);
+    ds->putAndInsertString(DCM_SliceThickness, "5");  // deliberately not the spacing
+    ds->putAndInsertString(DCM_RescaleSlope, "2");
+    ds->putAndInsertString(DCM_RescaleIntercept, "-1000");
+    ds->putAndInsertString(DCM_WindowCenter, "40");
+    ds->putAndInsertString(DCM_WindowWidth, "400");
+    std::vector<Uint16> px(std::size_t{s.nx} * s.ny);
+    for (int y = 0; y < s.ny; ++y)
+        for (int x = 0; x < s.nx; ++x) {
+            Uint16 v = static_cast<Uint16>(expected_value(s, x, y, z, t)) & 0x0FFF;
+            if (s.junk_high_bits) v = static_cast<Uint16>(v | ((rng() & 0xF) << 12));
+            px[static_cast<std::size_t>(y) * s.nx + static_cast<std::size_t>(x)] = v;
+        }
+    ds->putAndInsertUint16Array(DCM_PixelData, px.data(), static_cast<unsigned long>(px.size()));
+    ASSERT_TRUE(ff.saveFile(file.c_str(), s.xfer).good()) << file;
+}
+
+// Writes the series into `dir`; file names are a shuffled permutation, so
+// name order says nothing about position. Returns the files written.
+std::vector<fs::path> write_series(const SeriesSpec& s, const fs::path& dir, const std::string& prefix = "im") {
+    fs::create_directories(dir);
+    std::mt19937 rng(s.seed);
+    std::vector<std::pair<int, int>> images;  // z, t
+    for (int t = 0; t < s.time_points; ++t)
+        for (int z = 0; z < s.nz; ++z)
+            if (std::find(s.skip.begin(), s.skip.end(), z) == s.skip.end()) images.emplace_back(z, t);
+    std::vector<int> names(images.size());
+    for (std::size_t i = 0; i < names.size(); ++i) names[i] = static_cast<int>(i);
+    std::shuffle(names.begin(), names.end(), rng);
+    std::vector<fs::path> files;
+    for (std::size_t i = 0; i < images.size(); ++i) {
+        char n[32];
+        std::snprintf(n, sizeof n, "%s%03d.dcm", prefix.c_str(), names[i]);
+        files.push_back(dir / n);
+        // InstanceNumber runs against the position order: it must not be used.
+        write_slice(s, files.back(), images[i].first, images[i].second,
+                    static_cast<int>(images.size() - i), rng);
+    }
+    return files;
+}
+
+// A tilted, odd-spaced basis: rotations about z then x.
+SeriesSpec tilted() {
+    SeriesSpec s;
+    const double a = 0.3, b = -0.45;
+    s.row = {std::cos(a), std::sin(a), 0};
+    s.col = {-std::sin(a) * std::cos(b), std::cos(a) * std::cos(b), std::sin(b)};
+    return s;
+}
+
+void expect_voxels(const volio::Volume& v, const SeriesSpec& s) {
+    ASSERT_EQ(v.spec.type, volio::SampleType::i16);
+    for (int t = 0; t < s.time_points; ++t) {
+        auto d = v.samples<std::int16_t>(static_cast<std::size_t>(t));
+        for (int z = 0; z < s.nz; ++z)
+            for (int y = 0; y < s.ny; ++y)
+                for (int x = 0; x < s.nx; ++x) {
+                    const std::size_t i = (static_cast<std::size_t>(z) * s.ny + static_cast<std::size_t>(y)) * s.nx +
+                                          static_cast<std::size_t>(x);
+                    ASSERT_EQ(d[i], expected_value(s, x, y, z, t)) << "x " << x << " y " << y << " z " << z << " t " << t;
+                }
+    }
+}
+
+bool has_note(const volio::OpenedVolume& ov, const std::string& code) {
+    for (const auto& n : ov.reader->notes())
+        if (n.code == code) return true;
+    return false;
+}
+
+TEST(DicomSeries, ShuffledTiltedBigEndianSeriesReadsInPositionOrder) {
+    volio::test::TempDir tmp;
+    const SeriesSpec s = tilted();
+    write_series(s, tmp.path());
+    auto ov = volio::open(tmp.path().string());
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    const volio::Spec& sp = ov->spec;
+    EXPECT_EQ(ov->format->name, "dicom");
+    EXPECT_EQ(sp.dims, (std::array<std::uint64_t, 3>{s.nx, s.ny, s.nz}));
+    EXPECT_EQ(sp.frames, 1u);
+    EXPECT_NEAR(sp.spacing[0], s.dx, 1e-9);
+    EXPECT_NEAR(sp.spacing[1], s.dy, 1e-9);
+    EXPECT_NEAR(sp.spacing[2], s.dz, 1e-5);  // from the positions, not SliceThickness 5
+    const Vec n = normal_of(s);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(sp.orientation[static_cast<std::size_t>(i)], s.row[static_cast<std::size_t>(i)], 1e-6);
+        EXPECT_NEAR(sp.orientation[static_cast<std::size_t>(3 + i)], s.col[static_cast<std::size_t>(i)], 1e-6);
+        EXPECT_NEAR(sp.orientation[static_cast<std::size_t>(6 + i)], n[static_cast<std::size_t>(i)], 1e-6);
+        const double centre = s.first[static_cast<std::size_t>(i)] + s.row[static_cast<std::size_t>(i)] * s.dx * (s.nx - 1) / 2 +
+                              s.col[static_cast<std::size_t>(i)] * s.dy * (s.ny - 1) / 2 +
+                              n[static_cast<std::size_t>(i)] * s.dz * (s.nz - 1) / 2;
+        EXPECT_NEAR(sp.position[static_cast<std::size_t>(i)], centre, 1e-5) << i;
+    }
+    ASSERT_TRUE(sp.rescale.has_value());
+    EXPECT_EQ(*sp.rescale, (volio::Rescale{2, -1000}));
+    ASSERT_TRUE(sp.window.has_value());
+    EXPECT_EQ(*sp.window, (volio::Window{40, 400}));
+    EXPECT_EQ(sp.channels[0].range, (volio::Range{-2048, 2047}));
+    for (const auto& [k, v] : sp.metadata) {
+        EXPECT_NE(k, "dicom.PatientName");
+        EXPECT_EQ(v.find("Secret"), std::string::npos) << k;
+    }
+    EXPECT_TRUE(ov->reader->notes().empty()) << ov->reader->notes().front().message;
+    auto v = ov->read_all();
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    expect_voxels(*v, s);
+
+    // read_slices decodes just the slices asked for.
+    std::vector<std::byte> two(2 * sp.bytes_per_slice());
+    ASSERT_TRUE(ov->reader->read_slices(0, 3, 5, two).ok());
+    EXPECT_EQ(std::memcmp(two.data(), v->frames[0].data() + 3 * sp.bytes_per_slice(), two.size()), 0);
+}
+
+TEST(DicomSeries, RescaleGivesInt16WhenIntegralAndInRange) {
+    volio::test::TempDir tmp;
+    const SeriesSpec s;
+    write_series(s, tmp.path());
+    volio::ReadOptions ro;
+    ro.options = {{"rescale", "1"}};
+    auto v = volio::read(tmp.path().string(), ro);
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    EXPECT_EQ(v->spec.type, volio::SampleType::i16);
+    EXPECT_FALSE(v->spec.rescale.has_value());
+    auto d = v->samples<std::int16_t>(0);
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x)
+                ASSERT_EQ(d[(static_cast<std::size_t>(z) * s.ny + static_cast<std::size_t>(y)) * s.nx + static_cast<std::size_t>(x)],
+                          2 * expected_value(s, x, y, z, 0) - 1000);
+}
+
+TEST(DicomSeries, GapsAreRefusedUnlessAllowed) {
+    volio::test::TempDir tmp;
+    SeriesSpec s;
+    s.skip = {3};
+    write_series(s, tmp.path());
+    auto refused = volio::open(tmp.path().string());
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.error().code, volio::Errc::unsupported);
+    EXPECT_NE(refused.error().message.find("1.37 1.37 2.74 1.37"), std::string::npos) << refused.error().message;
+    EXPECT_NE(refused.error().message.find("1 slice(s) missing"), std::string::npos) << refused.error().message;
+    volio::ReadOptions ro;
+    ro.options = {{"allow-irregular", "1"}};
+    auto kept = volio::open(tmp.path().string(), ro);
+    ASSERT_TRUE(kept.ok()) << kept.error().to_string();
+    EXPECT_EQ(kept->spec.dims[2], 5u);
+    EXPECT_TRUE(has_note(*kept, "missing-slices"));
+    EXPECT_NEAR(kept->spec.spacing[2], 5 * 1.37 / 4, 1e-5);  // the mean over the span
+}
+
+TEST(DicomSeries, GantryTiltShearsTheZAxis) {
+    volio::test::TempDir tmp;
+    SeriesSpec s;
+    s.shift = {0, 0.5, 0};  // every slice moves 0.5 mm along y as well as 1.37 along z
+    write_series(s, tmp.path());
+    auto ov = volio::open(tmp.path().string());
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    EXPECT_TRUE(has_note(*ov, "gantry-tilt"));
+    const double len = std::sqrt(1.37 * 1.37 + 0.25);
+    EXPECT_NEAR(ov->spec.spacing[2], len, 1e-5);
+    EXPECT_NEAR(ov->spec.orientation[7], 0.5 / len, 1e-6);
+    EXPECT_NEAR(ov->spec.orientation[8], 1.37 / len, 1e-6);
+    auto v = ov->read_all();
+    ASSERT_TRUE(v.ok());
+    expect_voxels(*v, s);
+}
+
+TEST(DicomSeries, SeveralImagesPerPositionBecomeTimeSteps) {
+    volio::test::TempDir tmp;
+    SeriesSpec s;
+    s.time_points = 3;
+    write_series(s, tmp.path());
+    auto ov = volio::open(tmp.path().string());
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    EXPECT_EQ(ov->spec.frames, 3u);
+    EXPECT_EQ(ov->spec.dims[2], s.nz);
+    EXPECT_TRUE(has_note(*ov, "time-points"));
+    auto v = ov->read_all();
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    expect_voxels(*v, s);
+}
+
+TEST(DicomSeries, MixedSizesAreRefused) {
+    volio::test::TempDir tmp;
+    SeriesSpec a;
+    write_series(a, tmp.path());
+    SeriesSpec b = a;
+    b.nx = 9;
+    b.first = {-12.5, 30.25, 100};
+    write_series(b, tmp.path(), "other");
+    auto r = volio::open(tmp.path().string());
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, volio::Errc::unsupported);
+    EXPECT_NE(r.error().message.find("7x5"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("9x5"), std::string::npos) << r.error().message;
+}
+
+TEST(DicomSeries, SeveralSeriesAreListedAndPickedByUidOrNumber) {
+    volio::test::TempDir tmp;
+    SeriesSpec a;
+    write_series(a, tmp.path() / "a");
+    SeriesSpec b = tilted();
+    b.uid = "1.2.826.0.1.3680043.9.9999.2";
+    b.nz = 4;
+    b.seed = 3;
+    write_series(b, tmp.path() / "b");
+    auto r = volio::open(tmp.path().string());
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, volio::Errc::usage);
+    EXPECT_NE(r.error().message.find("1: " + a.uid), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("2: " + b.uid), std::string::npos) << r.error().message;
+    volio::ReadOptions ro;
+    ro.options = {{"series", "2"}};
+    auto two = volio::read(tmp.path().string(), ro);
+    ASSERT_TRUE(two.ok()) << two.error().to_string();
+    expect_voxels(*two, b);
+    ro.options = {{"series", a.uid}};
+    auto one = volio::read(tmp.path().string(), ro);
+    ASSERT_TRUE(one.ok()) << one.error().to_string();
+    expect_voxels(*one, a);
+    ro.options = {{"series", "3"}};
+    auto none = volio::open(tmp.path().string(), ro);
+    ASSERT_FALSE(none.ok());
+    EXPECT_EQ(none.error().code, volio::Errc::usage);
+}
+
+// A DICOMDIR names its images relative to its folder; names leading out are refused.
+void write_dicomdir(const fs::path& path, const std::vector<std::string>& ids) {
+    DcmFileFormat ff;
+    ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPClassUID, UID_MediaStorageDirectoryStorage);
+    DcmDataset* ds = ff.getDataset();
+    ds->putAndInsertString(DCM_FileSetID, "TEST");
+    for (const auto& id : ids) {
+        DcmItem* rec = nullptr;
+        ASSERT_TRUE(ds->findOrCreateSequenceItem(DCM_DirectoryRecordSequence, rec, -2).good());
+        rec->putAndInsertString(DCM_DirectoryRecordType, "IMAGE");
+        rec->putAndInsertString(DCM_ReferencedFileID, id.c_str());
+    }
+    ASSERT_TRUE(ff.saveFile(path.c_str(), EXS_LittleEndianExplicit).good());
+}
+
+TEST(DicomSeries, DicomdirListsTheSeriesFiles) {
+    volio::test::TempDir tmp;
+    const SeriesSpec s = tilted();
+    auto files = write_series(s, tmp.path() / "IMG");
+    std::vector<std::string> ids;
+    for (const auto& f : files) ids.push_back("IMG\\" + f.filename().string());
+    write_dicomdir(tmp.path() / "DICOMDIR", ids);
+    auto v = volio::read((tmp.path() / "DICOMDIR").string());
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    expect_voxels(*v, s);
+    // The folder holding the DICOMDIR reads the same.
+    auto w = volio::read(tmp.path().string());
+    ASSERT_TRUE(w.ok()) << w.error().to_string();
+    EXPECT_TRUE(volio::test::same_voxels(*v, *w));
+
+    write_dicomdir(tmp.path() / "ESCAPE", {"..\\etc\\passwd"});
+    volio::ReadOptions forced;
+    forced.format = "dicom";
+    auto bad = volio::open((tmp.path() / "ESCAPE").string(), forced);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, volio::Errc::corrupt);
+    EXPECT_NE(bad.error().message.find("outside"), std::string::npos) << bad.error().message;
+}
+
+// dcmtk's own encoders make the compressed variants; each decodes to the same voxels.
+TEST(DicomSeries, CompressedTransferSyntaxesDecodeIdentically) {
+    if (std::system("command -v dcmcjpls >/dev/null 2>&1 && command -v dcmcrle >/dev/null 2>&1 && "
+                    "command -v dcmcjpeg >/dev/null 2>&1") != 0)
+        GTEST_SKIP() << "dcmtk command-line tools (dcmcjpls, dcmcrle, dcmcjpeg) not installed";
+    volio::test::TempDir tmp;
+    SeriesSpec s;
+    s.junk_high_bits = false;  // lossless encoders see the 12 stored bits only
+    s.xfer = EXS_LittleEndianExplicit;
+    auto files = write_series(s, tmp.path() / "native");
+    struct Variant {
+        const char* folder;
+        const char* tool;
+        const char* compression;
+    };
+    for (const Variant& var : {Variant{"rle", "dcmcrle", "rle"}, Variant{"jpls", "dcmcjpls", "jpeg-ls"},
+                               Variant{"jpeg14", "dcmcjpeg +e1", "jpeg"}}) {
+        SCOPED_TRACE(var.folder);
+        fs::create_directories(tmp.path() / var.folder);
+        for (const auto& f : files) {
+            const std::string cmd = std::string(var.tool) + " '" + f.string() + "' '" +
+                                    (tmp.path() / var.folder / f.filename()).string() + "'";
+            ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+        }
+        auto ov = volio::open((tmp.path() / var.folder).string());
+        ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+        EXPECT_EQ(ov->spec.compression, var.compression);
+        auto v = ov->read_all();
+        ASSERT_TRUE(v.ok()) << v.error().to_string();
+        expect_voxels(*v, s);
+    }
+}
+
+}  // namespace

@@ -90,6 +90,7 @@ struct SliceHeader {
     std::optional<std::pair<double, double>> value_range;  // Smallest/LargestImagePixelValue
     std::optional<Palette> palette;
     std::uint64_t pixel_bytes = 0;  // length of native pixel data (0 when encapsulated)
+    std::uint64_t fragments = 0;    // encapsulated: fragments after the offset table
     std::vector<std::pair<std::string, std::string>> metadata;  // PHI only with show_phi
     bool is_dicomdir = false;
 };

@@ -8,6 +8,8 @@
 #include "dcmtk/dcmdata/dcdeftag.h"
 #include "dcmtk/dcmdata/dcfilefo.h"
 #include "dcmtk/dcmdata/dcitem.h"
+#include "dcmtk/dcmdata/dcpixel.h"
+#include "dcmtk/dcmdata/dcpixseq.h"
 #include "dcmtk/dcmdata/dcxfer.h"
 
 #include "formats/dicom/dicom.h"
@@ -213,7 +215,16 @@ Result<SliceHeader> read_header(DcmDataset& ds, const std::string& name, bool sh
     } else {
         return fail("no pixel data");
     }
-    if (!h.encapsulated || h.px.float_bits) h.pixel_bytes = pixel->getLengthField();
+    if (!h.encapsulated || h.px.float_bits) {
+        h.pixel_bytes = pixel->getLengthField();
+    } else {
+        E_TransferSyntax x = EXS_Unknown;
+        const DcmRepresentationParameter* rp = nullptr;
+        auto* pd = static_cast<DcmPixelData*>(pixel);
+        pd->getOriginalRepresentationKey(x, rp);
+        DcmPixelSequence* seq = nullptr;
+        if (pd->getEncapsulatedRepresentation(x, rp, seq).good() && seq && seq->card() > 0) h.fragments = seq->card() - 1;
+    }
     if (h.px.photometric == Photometric::palette) {
         h.palette = read_palette(ds);
         if (!h.palette) return fail("PALETTE COLOR without a usable lookup table");

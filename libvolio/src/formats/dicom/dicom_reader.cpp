@@ -159,6 +159,49 @@ private:
                 return fail(Errc::unsupported, "mixed ImageOrientationPatient in one series (" + h0.file + ", " + h.file + ")");
         }
 
+        // Pixel plans (one per file: the rescale may differ from slice to slice).
+        bool rescale_varies = false;
+        for (const SliceHeader& h : headers_) {
+            if (h.rescale != h0.rescale) rescale_varies = true;
+            auto plan = plan_pixels(h, rescale_, invert_, h.file.empty() ? name_ : h.file);
+            if (!plan) return plan.take_error();
+            plans_.push_back(*plan);
+        }
+        if (rescale_varies && rescale_)
+            for (auto& p : plans_)
+                if (p.apply_rescale) p.out = SampleType::f32;
+
+        // Native pixel data must hold what the header declares, before anything is allocated.
+        std::uint64_t stored_frame = 0, available = 0;
+        bool compressed = false;
+        if (!checked_mul(std::uint64_t{h0.px.rows} * h0.px.cols, std::uint64_t{h0.px.samples} * (h0.px.bits_allocated / 8),
+                         stored_frame))
+            return fail(Errc::limit_exceeded, "image size overflows");
+        for (const SliceHeader& h : headers_) {
+            if (h.encapsulated && !h.px.float_bits) {
+                // Every frame needs at least one fragment of its own (a lone frame may span several).
+                if (h.frames > 1 && h.frames > h.fragments)
+                    return make_error(Errc::corrupt, h.file.empty() ? name_ : h.file, std::nullopt,
+                                      "NumberOfFrames is " + std::to_string(h.frames) + " but the pixel data holds " +
+                                          std::to_string(h.fragments) + " fragment(s)");
+                compressed = true;
+                continue;
+            }
+            std::uint64_t need = 0;
+            if (!checked_mul(stored_frame, h.frames, need)) return fail(Errc::limit_exceeded, "image size overflows");
+            if (h.pixel_bytes < need)
+                return make_error(Errc::corrupt, h.file.empty() ? name_ : h.file, std::nullopt,
+                                  "pixel data is " + std::to_string(h.pixel_bytes) + " bytes, the header needs " +
+                                      std::to_string(need) + " (" + std::to_string(h.frames) + " frame(s) of " +
+                                      std::to_string(h0.px.cols) + "x" + std::to_string(h0.px.rows) + "x" +
+                                      std::to_string(h0.px.samples) + " at " + std::to_string(h0.px.bits_allocated) +
+                                      " bits)");
+            if (source_bytes && h.pixel_bytes > source_bytes)
+                return make_error(Errc::corrupt, name_, std::nullopt,
+                                  "pixel data length " + std::to_string(h.pixel_bytes) + " runs past the end of the " +
+                                      std::to_string(source_bytes) + "-byte file");
+            available += need;
+        }
         GeometryInput gi;
         gi.rows = h0.px.rows;
         gi.cols = h0.px.cols;
@@ -203,18 +246,6 @@ private:
         if (!g) return g.take_error();
         geometry_ = std::move(*g);
 
-        // Pixel plans (one per file: the rescale may differ from slice to slice).
-        bool rescale_varies = false;
-        for (const SliceHeader& h : headers_) {
-            if (h.rescale != h0.rescale) rescale_varies = true;
-            auto plan = plan_pixels(h, rescale_, invert_, h.file.empty() ? name_ : h.file);
-            if (!plan) return plan.take_error();
-            plans_.push_back(*plan);
-        }
-        if (rescale_varies && rescale_)
-            for (auto& p : plans_)
-                if (p.apply_rescale) p.out = SampleType::f32;
-
         Spec& sp = spec_;
         sp = Spec{};
         sp.dims = {h0.px.cols, h0.px.rows, geometry_.depth};
@@ -250,32 +281,6 @@ private:
         if (h0.px.photometric == Photometric::mono1 && !invert_)
             note("monochrome1", std::nullopt, "MONOCHROME1: higher values are darker (--invert-monochrome1 inverts)");
 
-        // Native pixel data must hold what the header declares, before anything is allocated.
-        std::uint64_t stored_frame = 0, available = 0;
-        bool compressed = false;
-        if (!checked_mul(std::uint64_t{h0.px.rows} * h0.px.cols, std::uint64_t{h0.px.samples} * (h0.px.bits_allocated / 8),
-                         stored_frame))
-            return fail(Errc::limit_exceeded, "image size overflows");
-        for (const SliceHeader& h : headers_) {
-            if (h.encapsulated && !h.px.float_bits) {
-                compressed = true;
-                continue;
-            }
-            std::uint64_t need = 0;
-            if (!checked_mul(stored_frame, h.frames, need)) return fail(Errc::limit_exceeded, "image size overflows");
-            if (h.pixel_bytes < need)
-                return make_error(Errc::corrupt, h.file.empty() ? name_ : h.file, std::nullopt,
-                                  "pixel data is " + std::to_string(h.pixel_bytes) + " bytes, the header needs " +
-                                      std::to_string(need) + " (" + std::to_string(h.frames) + " frame(s) of " +
-                                      std::to_string(h0.px.cols) + "x" + std::to_string(h0.px.rows) + "x" +
-                                      std::to_string(h0.px.samples) + " at " + std::to_string(h0.px.bits_allocated) +
-                                      " bits)");
-            if (source_bytes && h.pixel_bytes > source_bytes)
-                return make_error(Errc::corrupt, name_, std::nullopt,
-                                  "pixel data length " + std::to_string(h.pixel_bytes) + " runs past the end of the " +
-                                      std::to_string(source_bytes) + "-byte file");
-            available += need;
-        }
         Evidence ev;
         ev.compressed = compressed;
         // In output samples: what the stored data expands to (colour lookup, rescale to float).

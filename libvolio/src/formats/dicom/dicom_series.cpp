@@ -157,7 +157,8 @@ std::string series_list(const std::vector<SeriesEntry>& series) {
         const SliceHeader& h = series[i].slices.front();
         std::size_t images = 0;
         for (const auto& sl : series[i].slices) images += sl.frames;
-        s += "\n  " + std::to_string(i + 1) + ": " + (series[i].uid.empty() ? "(no SeriesInstanceUID)" : series[i].uid) +
+        s += i ? "; " : " ";
+        s += std::to_string(i + 1) + ": " + (series[i].uid.empty() ? "(no SeriesInstanceUID)" : series[i].uid) +
              "  " + (h.modality.empty() ? "?" : h.modality) + "  " + std::to_string(h.px.cols) + "x" +
              std::to_string(h.px.rows) + "  " + std::to_string(images) + " image(s)";
         if (!h.series_number.empty()) s += "  series " + h.series_number;

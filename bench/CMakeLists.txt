@@ -9,3 +9,6 @@ foreach(src ${VOLIO_BENCH_SOURCES})
 endforeach()
 target_compile_definitions(io_bench PRIVATE VOLIO_CLI="$<TARGET_FILE:volio-cli>")
 add_dependencies(io_bench volio-cli)
+# The DICOM benchmark writes its series with DCMTK (JPEG-LS encoder included).
+find_package(DCMTK CONFIG REQUIRED)
+target_link_libraries(dicom_bench PRIVATE DCMTK::dcmdata DCMTK::dcmjpls)

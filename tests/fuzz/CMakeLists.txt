@@ -23,10 +23,16 @@ find_package(BZip2 REQUIRED)  # the Nrrd bzip2 encoding
 target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 PkgConfig::OIIO PRIVATE volio_warnings)
 find_package(TIFF REQUIRED)
 target_link_libraries(volio_fuzz_lib PUBLIC TIFF::TIFF)
+find_package(DCMTK CONFIG REQUIRED)
+find_path(VOLIO_OPENJPEG_INCLUDE_DIR openjpeg.h PATH_SUFFIXES openjpeg-2.5 REQUIRED)
+find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)
+target_include_directories(volio_fuzz_lib SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUDE_DIR})
+target_link_libraries(volio_fuzz_lib PUBLIC DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg
+                      DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY})
 
 # fuzz_readers: every reader through the registry; fuzz_codecs: RLE, zlib and
-# the transfer-function text parsers.
-foreach(target fuzz_readers fuzz_codecs)
+# the transfer-function text parsers; fuzz_dicom: the DICOM reader with its options.
+foreach(target fuzz_readers fuzz_codecs fuzz_dicom)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -14,6 +14,7 @@ extern const FormatInfo xvf_format;
 extern const FormatInfo raw_format;
 extern const FormatInfo tiff_format;
 extern const FormatInfo nrrd_format;
+extern const FormatInfo dicom_format;
 extern const FormatInfo pnm_format;
 extern const FormatInfo imagestack_format;
 
@@ -25,6 +26,7 @@ const FormatInfo* const kFormats[] = {
     &raw_format,
     &tiff_format,
     &nrrd_format,
+    &dicom_format,
     &pnm_format,
     &imagestack_format,
 };

@@ -78,6 +78,17 @@ PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, 
             in.mean(mid, sb, t.tau[2 * e + 1], &t.colour[6 * e + 3]);
             t.visible[e] = t.tau[2 * e] > 0 || t.tau[2 * e + 1] > 0;
         }
+    int first = -1, last = -1;
+    for (int i = 0; i < in.m; ++i)
+        if (in.tau[i] > 0) {
+            if (first < 0) first = i;
+            last = i;
+        }
+    if (first >= 0) {
+        const float cell = 1.0f / (n - 1), h1 = 1.0f / (in.m - 1);
+        t.visible_lo = (first - 1) * h1 - cell;
+        t.visible_hi = (last + 1) * h1 + cell;
+    }
     t.visible_prefix.assign(static_cast<std::size_t>(n + 1) * (n + 1), 0);
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j)

@@ -69,6 +69,9 @@ struct PreintTable {
     // Is any opacity possible for front and back scalars both in [lo, hi]?
     bool any_visible(float lo, float hi) const;
     std::vector<std::uint32_t> visible_prefix;  // (n+1)*(n+1) summed-area table of `visible`
+    // Scalars whose slabs may hold opacity, widened by one table cell: a slab
+    // with both ends below `visible_lo` or both above `visible_hi` looks up zeros.
+    float visible_lo = 2, visible_hi = -1;
 };
 PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n);
 

@@ -396,12 +396,21 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             xi1 = static_cast<int>(std::floor((fc.na - 1 - std::max(prev.a0, rs.a0)) * fc.q + eps));
         }
         const bool any_slab = visible && u1 > u0 + 1e-9;
+        // q = 1: one set of bilinear weights for the row, columns x + ia0 and x + ia0 + 1.
+        const bool fast = fc.q == 1 && fc.na > 1;
+        const int ia0 = static_cast<int>(std::floor(rs.a0));
+        const float fa0 = static_cast<float>(rs.a0 - ia0);
+        const float w00 = wb0 * (1 - fa0), w01 = wb0 * fa0, w10 = wb1 * (1 - fa0), w11 = wb1 * fa0;
+        const int fx0 = fast ? std::max(x0, -ia0) : x1 + 1, fx1 = fast ? std::min(x1, fc.na - 2 - ia0) : x1;
         for (int x = x0; x <= x1; ++x) {
             const double a = x * iq + rs.a0;
-            const float sb = scalar_at(fc, r0, r1, wb0, wb1, a);
+            const float sb = x >= fx0 && x <= fx1
+                                 ? w00 * r0[x + ia0] + w01 * r0[x + ia0 + 1] + w10 * r1[x + ia0] + w11 * r1[x + ia0 + 1]
+                                 : scalar_at(fc, r0, r1, wb0, wb1, a);
             const float sf = sc.front[x];
             sc.front[x] = sb;
             if (!any_slab || sf < 0 || x < alo || x > ahi) continue;
+            if ((sf < tab.visible_lo && sb < tab.visible_lo) || (sf > tab.visible_hi && sb > tab.visible_hi)) continue;
             float* px = I + 4 * x;
             if (px[3] >= j.ert) continue;
             double v0 = u0, v1 = u1;

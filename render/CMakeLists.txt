@@ -15,3 +15,8 @@ install(TARGETS volio_render EXPORT volioTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/volio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Internal headers (slice stacks, tables) for the tests.
+add_library(volio_render_internal INTERFACE)
+target_include_directories(volio_render_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(volio_render_internal INTERFACE volio_render)

@@ -22,7 +22,7 @@ file(GLOB VOLIO_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/hostile/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/conformance/*.cpp)
 add_executable(volio_tests ${VOLIO_TEST_SOURCES})
-target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render)
+target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
 gtest_discover_tests(volio_tests DISCOVERY_MODE PRE_TEST)
 
 # Command-line tests: run the built `volio` binary and check output and exit codes.

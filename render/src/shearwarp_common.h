@@ -101,6 +101,14 @@ inline void composite_under(float* px, float r, float g, float b, float a) {
     px[3] += t * a;
 }
 
+// Composites one resampled slice row into intermediate row `I`, front to back:
+// pixel x in [x0, x1] samples slice k of `s` at (a0 + x * da, b), bilinear over the
+// premultiplied voxels (positions clamped to the slice), opacity-corrected by
+// `corr`; pixels at `ert` opacity or above take nothing. For the perspective
+// shear-warp's magnified slices (da < 1); minified slices need footprints.
+void composite_slice_row(const ClassifiedStack& s, int k, double b, double a0, double da, int x0, int x1,
+                         const OpacityCorrection& corr, float ert, float* I);
+
 // The intermediate image: premultiplied float RGBA, pixel centres on integers.
 struct Intermediate {
     int w = 0, h = 0;

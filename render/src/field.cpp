@@ -82,6 +82,7 @@ Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel)
     f.frame = frame;
     f.channel = channel;
     f.data_colour = s.channels.size() >= 3;
+    f.eight_bit = s.type == SampleType::u8 || s.type == SampleType::i8;
     const std::size_t count = s.voxels_per_frame();
     f.t.resize(count);
     if (f.data_colour) f.rgb.resize(3 * count);

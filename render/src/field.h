@@ -22,6 +22,8 @@ struct Field {
     std::vector<float> rgb;         // 3 per voxel when data_colour, each in [0, 1]
     std::uint64_t frame = 0;
     unsigned channel = 0;
+    // 8-bit data: t takes only the values i / 255 (classification can use a table per value).
+    bool eight_bit = false;
 
     std::size_t index(int i, int j, int k) const {
         return (static_cast<std::size_t>(k) * n[1] + j) * n[0] + i;

@@ -31,12 +31,13 @@ Permutation permutation_for(int principal_axis);
 struct ClassifiedStack {
     Permutation p;
     int na = 0, nb = 0, nc = 0;
-    std::vector<std::uint16_t> rgba;       // [k][b][a][4]
+    // [k][b][a][4]; not zero-filled first: classification writes every voxel.
+    std::unique_ptr<std::uint16_t[]> rgba;
     std::vector<std::uint32_t> run_start;  // per row k * nb + b: index of its first run; nc * nb + 1 entries
     std::vector<std::uint32_t> runs;       // [begin, end) voxel index pairs
 
     const std::uint16_t* row(int k, int b) const {
-        return rgba.data() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
+        return rgba.get() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
     }
     std::size_t row_id(int k, int b) const { return static_cast<std::size_t>(k) * nb + b; }
 };

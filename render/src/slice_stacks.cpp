@@ -69,10 +69,27 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
     st->nb = f.n[st->p.b];
     st->nc = f.n[st->p.c];
     const std::size_t rows = static_cast<std::size_t>(st->nc) * st->nb;
-    st->rgba.resize(rows * st->na * 4);
+    st->rgba.reset(new std::uint16_t[rows * st->na * 4]);
     std::vector<std::vector<std::uint32_t>> slice_runs(st->nc);
     std::vector<std::uint32_t> row_runs(rows);  // run count per row
     ClassifiedStack& s = *st;
+    auto classify = [&lut](float t, const float* rgb, std::uint16_t* out) {
+        float e[4];
+        lut.lookup(t, e);
+        const float* col = rgb ? rgb : e;
+        const float al = e[3];
+        for (int c = 0; c < 3; ++c)
+            out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
+        out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
+    };
+    // 8-bit data without colour channels: one classification per value.
+    std::vector<std::uint16_t> table;
+    const std::uint16_t* per_value = nullptr;
+    if (f.eight_bit && !f.data_colour) {
+        table.resize(256 * 4);
+        for (int v = 0; v < 256; ++v) classify(static_cast<float>(v / 255.0), nullptr, &table[4 * v]);
+        per_value = table.data();
+    }
     pool_->run(s.nc, [&](int k, int) {
         auto& runs = slice_runs[k];
         int open = -1, row = -1;
@@ -82,14 +99,13 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
                 open = -1;
                 row = b;
             }
-            float e[4];
-            lut.lookup(f.t[i], e);
-            const float* col = f.data_colour ? &f.rgb[3 * i] : e;
-            std::uint16_t* out = s.rgba.data() + ((s.row_id(k, b)) * s.na + a) * 4;
-            const float al = e[3];
-            for (int c = 0; c < 3; ++c)
-                out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
-            out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
+            std::uint16_t* out = s.rgba.get() + ((s.row_id(k, b)) * s.na + a) * 4;
+            if (per_value) {
+                const std::uint16_t* e = &per_value[4 * static_cast<int>(f.t[i] * 255.0f + 0.5f)];
+                for (int c = 0; c < 4; ++c) out[c] = e[c];
+            } else {
+                classify(f.t[i], f.data_colour ? &f.rgb[3 * i] : nullptr, out);
+            }
             const bool solid = out[3] != 0;
             if (solid && open < 0) open = a;
             if (!solid && open >= 0) {

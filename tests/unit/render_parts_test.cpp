@@ -30,7 +30,7 @@ TEST(RenderParts, CompositeSliceRowIsBilinearAndFrontToBack) {
     s.nc = 1;
     // Row 0: alpha 0, 0.5, 1 (grey = alpha, premultiplied); row 1: all alpha 0.
     const float row0[3] = {0.0f, 0.5f, 1.0f};
-    s.rgba.assign(3 * 2 * 4, 0);
+    s.rgba.reset(new std::uint16_t[3 * 2 * 4]());
     for (int a = 0; a < 3; ++a)
         for (int e = 0; e < 4; ++e) s.rgba[4 * a + e] = static_cast<std::uint16_t>(std::lround(row0[a] * 65535));
     OpacityCorrection none;

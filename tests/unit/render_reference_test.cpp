@@ -126,11 +126,19 @@ TEST(RenderReference, EyeInsideTheVolumeIsFinite) {
         EXPECT_TRUE(all_finite(*img));
         EXPECT_GT(mean_alpha(*img), 0.01) << "distance " << d;
     }
-    // A volume behind the eye is not drawn: looking away from it (eye at -z... facing -z).
-    Options o = view(Mode::reference, 180, 0, 32, marschner_lobb_tf());
-    o.camera.distance = 100;  // eye at (0, 0, -100)·(-1): far on -z, looking at +z through the volume
-    auto img = r.render(o);
-    EXPECT_GT(mean_alpha(*img), 0.01);
+    // What lies behind the eye is not drawn: an eye at z = 3 inside the box looking
+    // down -z sees exactly what it sees with the part z > 3 cut away by a probe.
+    Options o = view(Mode::reference, 0, 0, 32, marschner_lobb_tf());
+    o.camera.distance = 3;
+    o.camera.fov_deg = 90;
+    auto all = r.render(o);
+    o.probe = Probe{{-100, -100, -100}, {100, 100, 3}};
+    auto front = r.render(o);
+    o.probe = Probe{{-100, -100, -100}, {100, 100, 1}};
+    auto less = r.render(o);
+    ASSERT_TRUE(all.ok() && front.ok() && less.ok());
+    EXPECT_LT(max_abs_diff(*all, *front), 1e-6);
+    EXPECT_GT(max_abs_diff(*all, *less), 1e-2);
 }
 
 }  // namespace

@@ -89,8 +89,9 @@ struct Limits {
         cut1 = -1;
         const double q = fc.q;
         if (o.probe) {
-            x0 = std::max(x0, static_cast<int>(std::ceil((pmin[fc.p.a] - a0) * q - eps)));
-            x1 = std::min(x1, static_cast<int>(std::floor((pmax[fc.p.a] - a0) * q + eps)));
+            // clamped before the conversion: a probe may reach far beyond the volume
+            x0 = std::max(x0, static_cast<int>(std::clamp(std::ceil((pmin[fc.p.a] - a0) * q - eps), -1e9, 1e9)));
+            x1 = std::min(x1, static_cast<int>(std::clamp(std::floor((pmax[fc.p.a] - a0) * q + eps), -1e9, 1e9)));
         }
         if (!o.clip || x0 > x1) return;
         const V3 n = o.clip->normal;

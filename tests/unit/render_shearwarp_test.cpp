@@ -278,6 +278,22 @@ TEST(RenderShearWarp, ClipPlaneAndProbe) {
     }
 }
 
+TEST(RenderShearWarp, ProbeFarBeyondTheVolume) {
+    const Volume blob = gaussian_blob(16);
+    Renderer r(blob);
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip, Mode::reference}) {
+        Options o = view(m, 30, 20, 16, blob_tf());
+        auto whole = r.render(o);
+        o.probe = Probe{{-1e300, -1e300, -1e300}, {1e300, 1e300, 1e300}};
+        auto img = r.render(o);
+        ASSERT_TRUE(whole.ok() && img.ok());
+        EXPECT_EQ(img->rgba, whole->rgba) << "mode " << int(m);
+        o.probe = Probe{{1e300, 1e300, 1e300}, {2e300, 2e300, 2e300}};
+        img = r.render(o);
+        EXPECT_EQ(mean_alpha(*img), 0.0) << "mode " << int(m);
+    }
+}
+
 TEST(RenderShearWarp, EarlyRayTerminationAndThreads) {
     const Volume ml = marschner_lobb(41);
     Renderer r(ml);

@@ -114,6 +114,10 @@ void PreintTable::for_length(double k) {
     rgba.resize(4 * cells);
     const float half = static_cast<float>(0.5 * k);
     for (std::size_t e = 0; e < cells; ++e) {
+        if (tau[2 * e] == 0 && tau[2 * e + 1] == 0) {  // most entries of a narrow TF
+            std::fill_n(&rgba[4 * e], 4, 0.0f);
+            continue;
+        }
         const float a1 = -std::expm1(-half * tau[2 * e]), a2 = -std::expm1(-half * tau[2 * e + 1]);
         const float* c = &colour[6 * e];
         float* o = &rgba[4 * e];

@@ -11,6 +11,7 @@ namespace volio::render {
 namespace {
 
 constexpr float eps = 1e-5f;
+constexpr int max_sub = 8;
 
 // The factorisation of one view: slice k is sampled at a = x / q + a0 + k * sa,
 // b = y / q + b0 + k * sb for intermediate pixel (x, y).
@@ -195,6 +196,7 @@ struct Job {
     const Limits& lim;
     Intermediate& im;
     float ert;
+    int sub;  // pre-integration: sub-slabs per slab
 };
 
 // alpha' / alpha for a segment of `frac` slabs: tables for the common cases.
@@ -363,6 +365,8 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
     int px0 = 0, px1 = -1;  // pixels the previous slice covered
     float prev_lo = 1, prev_hi = 0;
     RowSample prev;
+    int prev_k = 0;
+    const int sub = j.sub;
     for (int n = 0; n < fc.nc; ++n) {
         const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
         RowSample rs;
@@ -397,6 +401,23 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             xi1 = static_cast<int>(std::floor((fc.na - 1 - std::max(prev.a0, rs.a0)) * fc.q + eps));
         }
         const bool any_slab = visible && u1 > u0 + 1e-9;
+        // Sub-slab i of `sub` samples both slices at row b(u), u = i / sub.
+        struct SubRow {
+            float u, fb;
+            const float *f0, *f1, *b0, *b1;
+        };
+        std::array<SubRow, max_sub + 1> subrows{};
+        for (int i = 1; any_slab && i < sub; ++i) {
+            SubRow& w = subrows[i];
+            w.u = static_cast<float>(i) / sub;
+            const double bu = std::clamp(prev.b + w.u * (rs.b - prev.b), 0.0, fc.nb - 1.0);
+            const int bi = fc.nb > 1 ? std::min(static_cast<int>(bu), fc.nb - 2) : 0;
+            w.fb = static_cast<float>(bu - bi);
+            w.f0 = s.row(prev_k, bi);
+            w.f1 = s.row(prev_k, bi + rs.bstep);
+            w.b0 = s.row(k, bi);
+            w.b1 = s.row(k, bi + rs.bstep);
+        }
         // q = 1: one set of bilinear weights for the row, columns x + ia0 and x + ia0 + 1.
         const bool fast = fc.q == 1 && fc.na > 1;
         const int ia0 = static_cast<int>(std::floor(rs.a0));
@@ -422,13 +443,30 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             }
             float c[4];
             const bool whole = v0 <= 1e-9 && v1 >= 1 - 1e-9;
+            if (whole && sub > 1) {  // sub-slabs: trilinear samples between the slices
+                float s_prev = sf;
+                const double af = x * iq + prev.a0;
+                for (int i = 1; i <= sub; ++i) {
+                    float s_i = sb;
+                    if (i < sub) {
+                        const SubRow& w = subrows[i];
+                        const double au = af + w.u * (a - af);
+                        s_i = (1 - w.u) * scalar_at(fc, w.f0, w.f1, 1 - w.fb, w.fb, au) +
+                              w.u * scalar_at(fc, w.b0, w.b1, 1 - w.fb, w.fb, au);
+                    }
+                    preint_lookup(tab, bilinear, s_prev, s_i, c);
+                    s_prev = s_i;
+                    if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
+                }
+                continue;
+            }
             if (whole) {
                 preint_lookup(tab, bilinear, sf, sb, c);
             } else {
                 const float d = sb - sf;
                 preint_lookup(tab, bilinear, sf + static_cast<float>(v0) * d, sf + static_cast<float>(v1) * d, c);
-                if (c[3] > 0 && c[3] < 1) {  // the table is for a whole slab: shorten it
-                    const double a2 = -std::expm1((v1 - v0) * std::log1p(-static_cast<double>(c[3])));
+                if (c[3] > 0 && c[3] < 1) {  // the table is for a whole (sub-)slab: shorten it
+                    const double a2 = -std::expm1((v1 - v0) * sub * std::log1p(-static_cast<double>(c[3])));
                     const float r = static_cast<float>(a2 / c[3]);
                     for (float& e : c) e *= r;
                 }
@@ -439,6 +477,7 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
         px0 = x0;
         px1 = x1;
         prev = rs;
+        prev_k = k;
         prev_lo = lo;
         prev_hi = hi;
         while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
@@ -492,7 +531,9 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     im.reset(fc.W, fc.H);
     const Limits lim(f, fc, o);
     const float ert = o.ert_threshold >= 1 || !(o.ert_threshold > 0) ? 2.0f : static_cast<float>(o.ert_threshold);
-    const Job job{f, fc, o, lim, im, ert};
+    // Pre-integration: quality q also cuts each slab into round(q / 2) sub-slabs.
+    const int sub = std::clamp(static_cast<int>(std::lround(fc.q / 2)), 1, max_sub);
+    const Job job{f, fc, o, lim, im, ert, sub};
     ThreadPool& pool = stacks.pool();
     std::vector<Scratch> scratch(pool.size());
     constexpr int rows_per_task = 4;
@@ -512,7 +553,7 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     } else if (o.mode == Mode::preintegrated) {
         const ScalarStack& s = stacks.scalars(fc.c);
         PreintTable& tab = stacks.preint(o.preint_table_size);
-        tab.for_length(fc.k_len);
+        tab.for_length(fc.k_len / sub);
         rows([&](int y, Scratch& sc) { composite_preint(job, s, tab, y, sc); });
     } else {
         const ScalarStack& s = stacks.scalars(fc.c);

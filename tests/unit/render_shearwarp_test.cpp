@@ -61,7 +61,7 @@ TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
     std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, preintegrated q4 %.4f\n", sw, pre, pre4);
     EXPECT_LT(sw, 0.065);    // measured 0.0576
     EXPECT_LT(pre, 0.050);   // measured 0.0448
-    EXPECT_LT(pre4, 0.012);  // measured 0.0096
+    EXPECT_LT(pre4, 0.006);  // measured 0.0049 (0.0096 without the 2 sub-slabs)
     EXPECT_LT(pre4, pre) << "a finer intermediate image helps";
 }
 

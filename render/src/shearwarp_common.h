@@ -123,7 +123,8 @@ struct Intermediate {
 void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool);
 
 // Everything the shear-warps build once per volume, frame, channel and transfer
-// function, kept by the Renderer between frames.
+// function, kept by the Renderer between frames. The builders use the pool
+// themselves: call them before pool().run(), never from inside a task.
 class SliceStacks {
 public:
     explicit SliceStacks(const Volume& v) : volume_(v) {}

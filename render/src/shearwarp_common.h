@@ -118,9 +118,20 @@ struct Intermediate {
     float* row(int y) { return rgba.data() + static_cast<std::size_t>(y) * w * 4; }
 };
 
+// Where the rays of an orthographic intermediate image cross the box: pixel
+// (x, y) sees slice k at a = x / q + a0 + k sa, b = y / q + b0 + k sb.
+struct Footprint {
+    double q = 1, a0 = 0, b0 = 0, sa = 0, sb = 0;
+    int na = 1, nb = 1, nc = 1;
+    bool inside(double x, double y) const;  // the ray crosses the box for a positive length
+};
+
 // out(c, r) = bilinear sample of `im` at (x, y) = (m0 c + m1 r + m2, m3 c + m4 r + m5) / (m6 c + m7 r + m8);
-// outside the intermediate image counts as transparent black. All cores over output rows.
-void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool);
+// outside the intermediate image counts as transparent black. With a footprint,
+// pixels whose ray misses the box stay black and the others interpolate only
+// the neighbours whose rays cross it (silhouettes stay sharp). All cores over output rows.
+void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool,
+          const Footprint* footprint = nullptr);
 
 // Everything the shear-warps build once per volume, frame, channel and transfer
 // function, kept by the Renderer between frames. The builders use the pool

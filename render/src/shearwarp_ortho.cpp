@@ -560,7 +560,16 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         const TfTable& lut = stacks.classify_table();
         rows([&](int y, Scratch& sc) { composite_mip(job, s, lut, y, sc); });
     }
-    warp(im, fc.warp, img, pool);
+    Footprint fp;
+    fp.q = fc.q;
+    fp.a0 = fc.a0;
+    fp.b0 = fc.b0;
+    fp.sa = fc.sa;
+    fp.sb = fc.sb;
+    fp.na = fc.na;
+    fp.nb = fc.nb;
+    fp.nc = fc.nc;
+    warp(im, fc.warp, img, pool, o.probe || o.mode == Mode::mip ? nullptr : &fp);
     return img;
 }
 

@@ -177,7 +177,26 @@ void Intermediate::reset(int width, int height) {
     rgba.assign(static_cast<std::size_t>(w) * h * 4, 0.0f);
 }
 
-void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool) {
+bool Footprint::inside(double x, double y) const {
+    // u in [0, nc - 1] with a(u) in [0, na - 1] and b(u) in [0, nb - 1].
+    double u0 = 0, u1 = nc - 1;
+    auto keep = [&](double p, double d, double hi) {
+        if (d == 0) {
+            if (p < -1e-9 || p > hi + 1e-9) u1 = -1;
+            return;
+        }
+        double ua = -p / d, ub = (hi - p) / d;
+        if (ua > ub) std::swap(ua, ub);
+        u0 = std::max(u0, ua);
+        u1 = std::min(u1, ub);
+    };
+    keep(x / q + a0, sa, na - 1);
+    keep(y / q + b0, sb, nb - 1);
+    return u1 > u0;
+}
+
+void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool,
+          const Footprint* fp) {
     const bool affine = m[6] == 0 && m[7] == 0 && m[8] == 1;
     pool.run(out.height, [&](int r, int) {
         for (int c = 0; c < out.width; ++c) {
@@ -193,9 +212,14 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                 px[0] = px[1] = px[2] = px[3] = 0;
                 continue;
             }
+            if (fp && !fp->inside(x, y)) {
+                px[0] = px[1] = px[2] = px[3] = 0;
+                continue;
+            }
             const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
             const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-            float acc[4] = {0, 0, 0, 0};
+            float acc[4] = {0, 0, 0, 0}, wsum = 0;
+            bool dropped = false;
             for (int j = 0; j < 2; ++j) {
                 const int yy = y0 + j;
                 if (yy < 0 || yy >= im.h) continue;
@@ -204,11 +228,17 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                     const int xx = x0 + i;
                     if (xx < 0 || xx >= im.w) continue;
                     const float w = wy * (i ? fx : 1 - fx);
+                    if (fp && !fp->inside(xx, yy)) {
+                        dropped = true;
+                        continue;
+                    }
                     const float* s = im.rgba.data() + (static_cast<std::size_t>(yy) * im.w + xx) * 4;
                     for (int k = 0; k < 4; ++k) acc[k] += w * s[k];
+                    wsum += w;
                 }
             }
-            for (int k = 0; k < 4; ++k) px[k] = acc[k];
+            const float norm = dropped && wsum > 1e-6f ? 1.0f / wsum : 1.0f;
+            for (int k = 0; k < 4; ++k) px[k] = acc[k] * norm;
         }
     });
 }

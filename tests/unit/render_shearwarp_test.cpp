@@ -59,9 +59,9 @@ TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
     const double pre = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 1);
     const double pre4 = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 4);
     std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, preintegrated q4 %.4f\n", sw, pre, pre4);
-    EXPECT_LT(sw, 0.065);    // measured 0.0576
-    EXPECT_LT(pre, 0.050);   // measured 0.0448
-    EXPECT_LT(pre4, 0.006);  // measured 0.0049 (0.0096 without the 2 sub-slabs)
+    EXPECT_LT(sw, 0.045);    // measured 0.0398
+    EXPECT_LT(pre, 0.020);   // measured 0.0170
+    EXPECT_LT(pre4, 0.006);  // measured 0.0050 (0.0096 without the 2 sub-slabs)
     EXPECT_LT(pre4, pre) << "a finer intermediate image helps";
 }
 
@@ -92,7 +92,7 @@ TEST(RenderShearWarp, ContinuousAcrossThePrincipalAxisSwitch) {
         auto b = r.render(view(m, 45.1, 0, 64, marschner_lobb_tf()));
         ASSERT_TRUE(a.ok() && b.ok());
         std::printf("az 44.9 vs 45.1 RMSE: mode %d %.4f (reference %.4f)\n", int(m), rmse(*a, *b), ref_step);
-        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0019, 0.0045, 0.0076
+        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0018, 0.0044, 0.0076
     }
 }
 

@@ -124,6 +124,8 @@ struct Footprint {
     double q = 1, a0 = 0, b0 = 0, sa = 0, sb = 0;
     int na = 1, nb = 1, nc = 1;
     bool inside(double x, double y) const;  // the ray crosses the box for a positive length
+    // The pixels x of row y whose rays cross the box: [xlo, xhi] (empty when xlo > xhi).
+    void row_span(int y, int& xlo, int& xhi) const;
 };
 
 // out(c, r) = bilinear sample of `im` at (x, y) = (m0 c + m1 r + m2, m3 c + m4 r + m5) / (m6 c + m7 r + m8);

@@ -195,9 +195,40 @@ bool Footprint::inside(double x, double y) const {
     return u1 > u0;
 }
 
+void Footprint::row_span(int y, int& xlo, int& xhi) const {
+    xlo = 1;
+    xhi = 0;
+    double u0 = 0, u1 = nc - 1;
+    const double pb = y / q + b0;
+    if (sb == 0) {
+        if (pb < -1e-9 || pb > nb - 1 + 1e-9) return;
+    } else {
+        double ua = -pb / sb, ub = (nb - 1 - pb) / sb;
+        if (ua > ub) std::swap(ua, ub);
+        u0 = std::max(u0, ua);
+        u1 = std::min(u1, ub);
+    }
+    if (u1 < u0) return;
+    const double lo = std::min(-u0 * sa, -u1 * sa), hi = na - 1 + std::max(-u0 * sa, -u1 * sa);
+    xlo = static_cast<int>(std::clamp(std::ceil(q * (lo - a0) - 1e-9), -1e9, 1e9));
+    xhi = static_cast<int>(std::clamp(std::floor(q * (hi - a0) + 1e-9), -1e9, 1e9));
+}
+
 void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool,
           const Footprint* fp) {
     const bool affine = m[6] == 0 && m[7] == 0 && m[8] == 1;
+    // Per intermediate row, the pixels whose rays cross the box: a neighbourhood
+    // inside those spans needs no further test (the footprint is convex).
+    std::vector<int> span_lo, span_hi;
+    if (fp) {
+        span_lo.resize(im.h);
+        span_hi.resize(im.h);
+        for (int y = 0; y < im.h; ++y) fp->row_span(y, span_lo[y], span_hi[y]);
+    }
+    auto all_inside = [&](int x0, int y0) {
+        return y0 >= 0 && y0 + 1 < im.h && x0 >= span_lo[y0] && x0 + 1 <= span_hi[y0] && x0 >= span_lo[y0 + 1] &&
+               x0 + 1 <= span_hi[y0 + 1];
+    };
     pool.run(out.height, [&](int r, int) {
         for (int c = 0; c < out.width; ++c) {
             double x = m[0] * c + m[1] * r + m[2], y = m[3] * c + m[4] * r + m[5];
@@ -212,11 +243,12 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                 px[0] = px[1] = px[2] = px[3] = 0;
                 continue;
             }
-            if (fp && !fp->inside(x, y)) {
+            const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+            const Footprint* edge = fp && !all_inside(x0, y0) ? fp : nullptr;  // near the silhouette
+            if (edge && !edge->inside(x, y)) {
                 px[0] = px[1] = px[2] = px[3] = 0;
                 continue;
             }
-            const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
             const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
             float acc[4] = {0, 0, 0, 0}, wsum = 0;
             bool dropped = false;
@@ -228,7 +260,7 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                     const int xx = x0 + i;
                     if (xx < 0 || xx >= im.w) continue;
                     const float w = wy * (i ? fx : 1 - fx);
-                    if (fp && !fp->inside(xx, yy)) {
+                    if (edge && !edge->inside(xx, yy)) {
                         dropped = true;
                         continue;
                     }
@@ -237,7 +269,7 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                     wsum += w;
                 }
             }
-            const float norm = dropped && wsum > 1e-6f ? 1.0f / wsum : 1.0f;
+            const float norm = dropped && wsum > 1e-6f ? 1.0f / wsum : 1.0f;  // only near the silhouette
             for (int k = 0; k < 4; ++k) px[k] = acc[k] * norm;
         }
     });

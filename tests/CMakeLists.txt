@@ -22,7 +22,7 @@ file(GLOB VOLIO_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/hostile/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/conformance/*.cpp)
 add_executable(volio_tests ${VOLIO_TEST_SOURCES})
-target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render)
+target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
 target_link_libraries(volio_tests PRIVATE PkgConfig::OIIO)  # imagestack tests make their images with OIIO
 # The DICOM tests write their own series with DCMTK.
 find_package(DCMTK CONFIG REQUIRED)

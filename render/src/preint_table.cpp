@@ -78,6 +78,17 @@ PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, 
             in.mean(mid, sb, t.tau[2 * e + 1], &t.colour[6 * e + 3]);
             t.visible[e] = t.tau[2 * e] > 0 || t.tau[2 * e + 1] > 0;
         }
+    int first = -1, last = -1;
+    for (int i = 0; i < in.m; ++i)
+        if (in.tau[i] > 0) {
+            if (first < 0) first = i;
+            last = i;
+        }
+    if (first >= 0) {
+        const float cell = 1.0f / (n - 1), h1 = 1.0f / (in.m - 1);
+        t.visible_lo = (first - 1) * h1 - cell;
+        t.visible_hi = (last + 1) * h1 + cell;
+    }
     t.visible_prefix.assign(static_cast<std::size_t>(n + 1) * (n + 1), 0);
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j)
@@ -103,6 +114,10 @@ void PreintTable::for_length(double k) {
     rgba.resize(4 * cells);
     const float half = static_cast<float>(0.5 * k);
     for (std::size_t e = 0; e < cells; ++e) {
+        if (tau[2 * e] == 0 && tau[2 * e + 1] == 0) {  // most entries of a narrow TF
+            std::fill_n(&rgba[4 * e], 4, 0.0f);
+            continue;
+        }
         const float a1 = -std::expm1(-half * tau[2 * e]), a2 = -std::expm1(-half * tau[2 * e + 1]);
         const float* c = &colour[6 * e];
         float* o = &rgba[4 * e];

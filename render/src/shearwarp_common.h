@@ -31,12 +31,13 @@ Permutation permutation_for(int principal_axis);
 struct ClassifiedStack {
     Permutation p;
     int na = 0, nb = 0, nc = 0;
-    std::vector<std::uint16_t> rgba;       // [k][b][a][4]
+    // [k][b][a][4]; not zero-filled first: classification writes every voxel.
+    std::unique_ptr<std::uint16_t[]> rgba;
     std::vector<std::uint32_t> run_start;  // per row k * nb + b: index of its first run; nc * nb + 1 entries
     std::vector<std::uint32_t> runs;       // [begin, end) voxel index pairs
 
     const std::uint16_t* row(int k, int b) const {
-        return rgba.data() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
+        return rgba.get() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
     }
     std::size_t row_id(int k, int b) const { return static_cast<std::size_t>(k) * nb + b; }
 };
@@ -69,6 +70,9 @@ struct PreintTable {
     // Is any opacity possible for front and back scalars both in [lo, hi]?
     bool any_visible(float lo, float hi) const;
     std::vector<std::uint32_t> visible_prefix;  // (n+1)*(n+1) summed-area table of `visible`
+    // Scalars whose slabs may hold opacity, widened by one table cell: a slab
+    // with both ends below `visible_lo` or both above `visible_hi` looks up zeros.
+    float visible_lo = 2, visible_hi = -1;
 };
 PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n);
 
@@ -98,6 +102,14 @@ inline void composite_under(float* px, float r, float g, float b, float a) {
     px[3] += t * a;
 }
 
+// Composites one resampled slice row into intermediate row `I`, front to back:
+// pixel x in [x0, x1] samples slice k of `s` at (a0 + x * da, b), bilinear over the
+// premultiplied voxels (positions clamped to the slice), opacity-corrected by
+// `corr`; pixels at `ert` opacity or above take nothing. For the perspective
+// shear-warp's magnified slices (da < 1); minified slices need footprints.
+void composite_slice_row(const ClassifiedStack& s, int k, double b, double a0, double da, int x0, int x1,
+                         const OpacityCorrection& corr, float ert, float* I);
+
 // The intermediate image: premultiplied float RGBA, pixel centres on integers.
 struct Intermediate {
     int w = 0, h = 0;
@@ -106,12 +118,26 @@ struct Intermediate {
     float* row(int y) { return rgba.data() + static_cast<std::size_t>(y) * w * 4; }
 };
 
+// Where the rays of an orthographic intermediate image cross the box: pixel
+// (x, y) sees slice k at a = x / q + a0 + k sa, b = y / q + b0 + k sb.
+struct Footprint {
+    double q = 1, a0 = 0, b0 = 0, sa = 0, sb = 0;
+    int na = 1, nb = 1, nc = 1;
+    bool inside(double x, double y) const;  // the ray crosses the box for a positive length
+    // The pixels x of row y whose rays cross the box: [xlo, xhi] (empty when xlo > xhi).
+    void row_span(int y, int& xlo, int& xhi) const;
+};
+
 // out(c, r) = bilinear sample of `im` at (x, y) = (m0 c + m1 r + m2, m3 c + m4 r + m5) / (m6 c + m7 r + m8);
-// outside the intermediate image counts as transparent black. All cores over output rows.
-void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool);
+// outside the intermediate image counts as transparent black. With a footprint,
+// pixels whose ray misses the box stay black and the others interpolate only
+// the neighbours whose rays cross it (silhouettes stay sharp). All cores over output rows.
+void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool,
+          const Footprint* footprint = nullptr);
 
 // Everything the shear-warps build once per volume, frame, channel and transfer
-// function, kept by the Renderer between frames.
+// function, kept by the Renderer between frames. The builders use the pool
+// themselves: call them before pool().run(), never from inside a task.
 class SliceStacks {
 public:
     explicit SliceStacks(const Volume& v) : volume_(v) {}

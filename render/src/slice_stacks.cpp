@@ -69,10 +69,27 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
     st->nb = f.n[st->p.b];
     st->nc = f.n[st->p.c];
     const std::size_t rows = static_cast<std::size_t>(st->nc) * st->nb;
-    st->rgba.resize(rows * st->na * 4);
+    st->rgba.reset(new std::uint16_t[rows * st->na * 4]);
     std::vector<std::vector<std::uint32_t>> slice_runs(st->nc);
     std::vector<std::uint32_t> row_runs(rows);  // run count per row
     ClassifiedStack& s = *st;
+    auto classify = [&lut](float t, const float* rgb, std::uint16_t* out) {
+        float e[4];
+        lut.lookup(t, e);
+        const float* col = rgb ? rgb : e;
+        const float al = e[3];
+        for (int c = 0; c < 3; ++c)
+            out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
+        out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
+    };
+    // 8-bit data without colour channels: one classification per value.
+    std::vector<std::uint16_t> table;
+    const std::uint16_t* per_value = nullptr;
+    if (f.eight_bit && !f.data_colour) {
+        table.resize(256 * 4);
+        for (int v = 0; v < 256; ++v) classify(static_cast<float>(v / 255.0), nullptr, &table[4 * v]);
+        per_value = table.data();
+    }
     pool_->run(s.nc, [&](int k, int) {
         auto& runs = slice_runs[k];
         int open = -1, row = -1;
@@ -82,14 +99,13 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
                 open = -1;
                 row = b;
             }
-            float e[4];
-            lut.lookup(f.t[i], e);
-            const float* col = f.data_colour ? &f.rgb[3 * i] : e;
-            std::uint16_t* out = s.rgba.data() + ((s.row_id(k, b)) * s.na + a) * 4;
-            const float al = e[3];
-            for (int c = 0; c < 3; ++c)
-                out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
-            out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
+            std::uint16_t* out = s.rgba.get() + ((s.row_id(k, b)) * s.na + a) * 4;
+            if (per_value) {
+                const std::uint16_t* e = &per_value[4 * static_cast<int>(f.t[i] * 255.0f + 0.5f)];
+                for (int c = 0; c < 4; ++c) out[c] = e[c];
+            } else {
+                classify(f.t[i], f.data_colour ? &f.rgb[3 * i] : nullptr, out);
+            }
             const bool solid = out[3] != 0;
             if (solid && open < 0) open = a;
             if (!solid && open >= 0) {
@@ -161,8 +177,58 @@ void Intermediate::reset(int width, int height) {
     rgba.assign(static_cast<std::size_t>(w) * h * 4, 0.0f);
 }
 
-void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool) {
+bool Footprint::inside(double x, double y) const {
+    // u in [0, nc - 1] with a(u) in [0, na - 1] and b(u) in [0, nb - 1].
+    double u0 = 0, u1 = nc - 1;
+    auto keep = [&](double p, double d, double hi) {
+        if (d == 0) {
+            if (p < -1e-9 || p > hi + 1e-9) u1 = -1;
+            return;
+        }
+        double ua = -p / d, ub = (hi - p) / d;
+        if (ua > ub) std::swap(ua, ub);
+        u0 = std::max(u0, ua);
+        u1 = std::min(u1, ub);
+    };
+    keep(x / q + a0, sa, na - 1);
+    keep(y / q + b0, sb, nb - 1);
+    return u1 > u0;
+}
+
+void Footprint::row_span(int y, int& xlo, int& xhi) const {
+    xlo = 1;
+    xhi = 0;
+    double u0 = 0, u1 = nc - 1;
+    const double pb = y / q + b0;
+    if (sb == 0) {
+        if (pb < -1e-9 || pb > nb - 1 + 1e-9) return;
+    } else {
+        double ua = -pb / sb, ub = (nb - 1 - pb) / sb;
+        if (ua > ub) std::swap(ua, ub);
+        u0 = std::max(u0, ua);
+        u1 = std::min(u1, ub);
+    }
+    if (u1 < u0) return;
+    const double lo = std::min(-u0 * sa, -u1 * sa), hi = na - 1 + std::max(-u0 * sa, -u1 * sa);
+    xlo = static_cast<int>(std::clamp(std::ceil(q * (lo - a0) - 1e-9), -1e9, 1e9));
+    xhi = static_cast<int>(std::clamp(std::floor(q * (hi - a0) + 1e-9), -1e9, 1e9));
+}
+
+void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool,
+          const Footprint* fp) {
     const bool affine = m[6] == 0 && m[7] == 0 && m[8] == 1;
+    // Per intermediate row, the pixels whose rays cross the box: a neighbourhood
+    // inside those spans needs no further test (the footprint is convex).
+    std::vector<int> span_lo, span_hi;
+    if (fp) {
+        span_lo.resize(im.h);
+        span_hi.resize(im.h);
+        for (int y = 0; y < im.h; ++y) fp->row_span(y, span_lo[y], span_hi[y]);
+    }
+    auto all_inside = [&](int x0, int y0) {
+        return y0 >= 0 && y0 + 1 < im.h && x0 >= span_lo[y0] && x0 + 1 <= span_hi[y0] && x0 >= span_lo[y0 + 1] &&
+               x0 + 1 <= span_hi[y0 + 1];
+    };
     pool.run(out.height, [&](int r, int) {
         for (int c = 0; c < out.width; ++c) {
             double x = m[0] * c + m[1] * r + m[2], y = m[3] * c + m[4] * r + m[5];
@@ -178,8 +244,14 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                 continue;
             }
             const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+            const Footprint* edge = fp && !all_inside(x0, y0) ? fp : nullptr;  // near the silhouette
+            if (edge && !edge->inside(x, y)) {
+                px[0] = px[1] = px[2] = px[3] = 0;
+                continue;
+            }
             const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-            float acc[4] = {0, 0, 0, 0};
+            float acc[4] = {0, 0, 0, 0}, wsum = 0;
+            bool dropped = false;
             for (int j = 0; j < 2; ++j) {
                 const int yy = y0 + j;
                 if (yy < 0 || yy >= im.h) continue;
@@ -188,11 +260,17 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                     const int xx = x0 + i;
                     if (xx < 0 || xx >= im.w) continue;
                     const float w = wy * (i ? fx : 1 - fx);
+                    if (edge && !edge->inside(xx, yy)) {
+                        dropped = true;
+                        continue;
+                    }
                     const float* s = im.rgba.data() + (static_cast<std::size_t>(yy) * im.w + xx) * 4;
                     for (int k = 0; k < 4; ++k) acc[k] += w * s[k];
+                    wsum += w;
                 }
             }
-            for (int k = 0; k < 4; ++k) px[k] = acc[k];
+            const float norm = dropped && wsum > 1e-6f ? 1.0f / wsum : 1.0f;  // only near the silhouette
+            for (int k = 0; k < 4; ++k) px[k] = acc[k] * norm;
         }
     });
 }

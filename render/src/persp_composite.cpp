@@ -27,6 +27,36 @@ inline void row_span(const StackView& s, std::size_t r, int& lo, int& hi) {
     hi = static_cast<int>(s.runs[e - 1]) - 1;
 }
 
+}  // namespace
+
+float exp2_negative(float x) {
+    if (!(x > -126.0f)) return 0.0f;
+    const float xi = std::nearbyint(x), f = x - xi;
+    const float p =
+        1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
+    const std::uint32_t bits = static_cast<std::uint32_t>(static_cast<int>(xi) + 127) << 23;
+    return p * std::bit_cast<float>(bits);
+}
+
+SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
+                           const IntermediateGrid& g, int na, int nb, double near_depth) {
+    SliceWeights w;
+    const std::size_t n = static_cast<std::size_t>(std::max(slices.count, 0));
+    w.a.resize(n);
+    w.b.resize(n);
+    w.segment.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const int k = slices.at(static_cast<int>(i));
+        const SliceMap m = slice_map(f, g, k);
+        build_taps(m.offset_a, m.scale, na, g.width, w.a[i]);
+        build_taps(m.offset_b, m.scale, nb, g.height, w.b[i]);
+        w.segment[i] = static_cast<float>(slice_segment(f, k, near_depth, i == 0));
+    }
+    return w;
+}
+
+namespace {
+
 // Opacity correction with a different exponent per ray: 1 - 2^(e * log2(1 - a)),
 // log2(1 - a) from a table (linear between entries), 2^x by its Taylor series
 // on [-1/2, 1/2] (relative error below 1e-7) times a power of two.
@@ -47,14 +77,6 @@ public:
     }
 
 private:
-    static float exp2_negative(float x) {
-        if (!(x > -126.0f)) return 0.0f;
-        const float xi = std::nearbyint(x), f = x - xi;
-        const float p =
-            1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
-        const std::uint32_t bits = static_cast<std::uint32_t>(static_cast<int>(xi) + 127) << 23;
-        return p * std::bit_cast<float>(bits);
-    }
     static constexpr int N = 4096;
     std::array<float, N + 1> log2_{};
 };
@@ -73,16 +95,9 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
     if (g.empty() || slices.count <= 0 || !stack.rgba) return;
 
     // Weights per slice, shared by all bands (cheap: slices x (width + height)).
-    std::vector<Taps> taps_a(static_cast<std::size_t>(slices.count));
-    std::vector<Taps> taps_b(static_cast<std::size_t>(slices.count));
-    std::vector<float> segment(static_cast<std::size_t>(slices.count));
-    for (int n = 0; n < slices.count; ++n) {
-        const int k = slices.at(n);
-        const SliceMap m = slice_map(f, g, k);
-        build_taps(m.offset_a, m.scale, stack.na, g.width, taps_a[n]);
-        build_taps(m.offset_b, m.scale, stack.nb, g.height, taps_b[n]);
-        segment[n] = static_cast<float>(slice_segment(f, k, s.near_depth, n == 0));
-    }
+    SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
+    const std::vector<Taps>& taps_a = weights.a;
+    const std::vector<Taps>& taps_b = weights.b;
     // A ray's length (in alpha_length units) per index unit along c: its
     // slopes fix it, so it is the same in every slice.
     const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
@@ -91,6 +106,16 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
     constexpr float unit = 1.0f / 65535.0f;
 
     static const PerRayCorrection correct;
+    // The eye inside the volume: every ray starts at the eye's own sample, which
+    // stands for the stretch from the eye to the front slice's cell.
+    float eye_rgba[4] = {0, 0, 0, 0};
+    const float eye_segment = static_cast<float>(slice_depth(f, slices.first) - 0.5 - s.near_depth);
+    const bool eye_sample = eye_segment > 0 &&
+                            stack_sample(stack.rgba, stack.na, stack.nb, stack.nc, 4, f.eye, eye_rgba) &&
+                            eye_rgba[3] > 0.5f;
+    if (eye_sample)  // the front slice keeps its own cell only
+        weights.segment[0] = static_cast<float>(slice_segment(f, slices.first, s.near_depth, false));
+    const std::vector<float>& segment = weights.segment;
     std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
     constexpr int rows_per_task = 4;
     const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
@@ -106,6 +131,15 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                 const double p = g.p0 + u * g.pitch;
                 sc.length[u] = static_cast<float>(
                     std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / stack.alpha_length);
+            }
+            if (eye_sample) {
+                const float a = std::min(eye_rgba[3] * unit, 1.0f);
+                for (int u = 0; u < g.width; ++u) {
+                    const float corrected = correct(a, sc.length[u] * eye_segment);
+                    const float scale = corrected / a * unit;
+                    composite_under(im + 4 * u, scale * eye_rgba[0], scale * eye_rgba[1],
+                                    scale * eye_rgba[2], corrected);
+                }
             }
             int open_lo = 0, open_hi = g.width - 1;  // pixels not yet opaque
             for (int n = 0; n < slices.count && open_lo <= open_hi; ++n) {

@@ -6,11 +6,13 @@
 // (shearwarp_common.h's warp, which both shear-warps share).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
 
 #include "persp_geometry.h"
+#include "persp_resample.h"
 #include "shearwarp_common.h"
 #include "volio/render.h"
 
@@ -41,6 +43,64 @@ struct CompositeSettings {
 void composite_slices(const StackView& stack, const Factorization& f, const SliceRange& slices,
                       const IntermediateGrid& g, const CompositeSettings& s, Intermediate& out,
                       ThreadPool& pool);
+
+// One principal axis' scalars in permuted order (shearwarp_common.h's
+// ScalarStack): t in [0, 1] per voxel at (c * nb + b) * na + a.
+struct ScalarView {
+    const float* t = nullptr;
+    int na = 0, nb = 0, nc = 0;
+    double d0 = 1.0;  // the transfer function's unit length (mm)
+};
+
+// Pre-integrated perspective shear-warp: slabs between consecutive drawn
+// slices along each intermediate ray, the back slice's scalars kept per pixel
+// (the buffer slice), each slab looked up in `table` (bilinear or nearest) for
+// the ray's own slab length; the stretch from the near plane to the front
+// slice counts as a slab of constant scalar.
+void composite_preintegrated(const ScalarView& stack, const PreintTable& table, bool bilinear,
+                             const Factorization& f, const SliceRange& slices,
+                             const IntermediateGrid& g, const CompositeSettings& s,
+                             Intermediate& out, ThreadPool& pool);
+
+// Per drawn slice (in drawing order): the resampling weights along a and b
+// and the segment it stands for (index units along c).
+struct SliceWeights {
+    std::vector<Taps> a, b;
+    std::vector<float> segment;
+};
+SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
+                           const IntermediateGrid& g, int na, int nb, double near_depth);
+
+// Trilinear sample of `channels` interleaved values per voxel of a permuted
+// stack at index coordinates (a, b, c); false when the point is outside it.
+template <class T>
+bool stack_sample(const T* data, int na, int nb, int nc, int channels, const Vec3& at, float* out) {
+    const int n[3] = {na, nb, nc};
+    int i0[3];
+    float fr[3];
+    for (int x = 0; x < 3; ++x) {
+        if (!(at[x] >= 0 && at[x] <= n[x] - 1)) return false;
+        i0[x] = std::min(static_cast<int>(at[x]), std::max(n[x] - 2, 0));
+        fr[x] = n[x] > 1 ? static_cast<float>(at[x] - i0[x]) : 0.0f;
+    }
+    for (int ch = 0; ch < channels; ++ch) out[ch] = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+        float w = 1;
+        std::size_t idx[3];
+        for (int x = 0; x < 3; ++x) {
+            const int up = (corner >> x) & 1;
+            w *= up ? fr[x] : 1 - fr[x];
+            idx[x] = static_cast<std::size_t>(std::min(i0[x] + up, n[x] - 1));
+        }
+        if (w == 0) continue;
+        const T* v = data + ((idx[2] * nb + idx[1]) * na + idx[0]) * channels;
+        for (int ch = 0; ch < channels; ++ch) out[ch] += w * static_cast<float>(v[ch]);
+    }
+    return true;
+}
+
+// 2^x for x <= 0 (relative error below 1e-7; 0 below -126).
+float exp2_negative(float x);
 
 // The warp for shearwarp_common.h's warp(): output pixel -> intermediate pixel.
 std::array<double, 9> warp_coefficients(const Mat3& warp);

@@ -5,7 +5,8 @@
 namespace volio::render::persp {
 
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
-                                 ThreadPool& pool, Intermediate& intermediate) {
+                                 ThreadPool& pool, Intermediate& intermediate,
+                                 const PreintSource* preint) {
     const Camera& cam = options.camera;
     // A negative distance puts the eye beyond the origin, still looking along
     // -d: the volume is then (partly) behind it.
@@ -27,17 +28,27 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     const IntermediateGrid grid =
         intermediate_grid(f, slices, ps, options.width, options.height, options.quality);
     if (grid.empty()) return img;  // behind the eye or out of view: black
-    const StackView stack = stacks(f.principal);
-    if (stack.na != static_cast<int>(f.dims[0]) || stack.nb != static_cast<int>(f.dims[1]) ||
-        stack.nc != static_cast<int>(f.dims[2]))
-        return make_error(Errc::internal, "", std::nullopt,
-                          "perspective shear-warp: slice stack does not match the volume");
     CompositeSettings settings;
     settings.near_depth = near_plane_depth;
     settings.ert_threshold = options.ert_threshold >= 1 || !(options.ert_threshold > 0)
                                  ? 2.0f
                                  : static_cast<float>(options.ert_threshold);
-    composite_slices(stack, f, slices, grid, settings, intermediate, pool);
+    const auto matches = [&](int na, int nb, int nc) {
+        return na == static_cast<int>(f.dims[0]) && nb == static_cast<int>(f.dims[1]) &&
+               nc == static_cast<int>(f.dims[2]);
+    };
+    const Error mismatch = make_error(Errc::internal, "", std::nullopt,
+                                      "perspective shear-warp: slice stack does not match the volume");
+    if (preint) {
+        const ScalarView stack = preint->scalars(f.principal);
+        if (!matches(stack.na, stack.nb, stack.nc) || !preint->table) return mismatch;
+        composite_preintegrated(stack, *preint->table, preint->bilinear, f, slices, grid, settings,
+                                intermediate, pool);
+    } else {
+        const StackView stack = stacks(f.principal);
+        if (!matches(stack.na, stack.nb, stack.nc)) return mismatch;
+        composite_slices(stack, f, slices, grid, settings, intermediate, pool);
+    }
     warp(intermediate, warp_coefficients(warp_matrix(ps, grid)), img, pool);
     return img;
 }

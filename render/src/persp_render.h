@@ -14,6 +14,12 @@ namespace volio::render::persp {
 
 // The stack for principal axis c (0 x, 1 y, 2 z), in persp_geometry's permutation.
 using StackSource = std::function<StackView(int principal)>;
+// Pre-integration: the scalar stack for principal axis c and the table.
+struct PreintSource {
+    std::function<ScalarView(int principal)> scalars;
+    const PreintTable* table = nullptr;
+    bool bilinear = true;
+};
 
 // Depth of the near plane in index units along the principal axis: the eye
 // itself; slices at the eye or behind it are not drawn.
@@ -21,7 +27,9 @@ inline constexpr double near_plane_depth = 0.0;
 
 // `spec` gives the dims and spacing; `options` the camera (distance set), size,
 // quality and early ray termination.
+// With `preint` set, the pre-integrated mode (its stacks and table); else `stacks`.
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
-                                 ThreadPool& pool, Intermediate& intermediate);
+                                 ThreadPool& pool, Intermediate& intermediate,
+                                 const PreintSource* preint = nullptr);
 
 }  // namespace volio::render::persp

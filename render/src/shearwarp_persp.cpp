@@ -5,9 +5,10 @@
 namespace volio::render {
 
 Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks) {
-    if (o.mode == Mode::preintegrated)
+    if (o.clip || o.probe)
         return make_error(Errc::unsupported, "", std::nullopt,
-                          "pre-integrated shear-warp is orthographic only (perspective: mode shearwarp)");
+                          "the clip plane and the probe are orthographic only in the shear-warps "
+                          "(perspective: mode reference)");
     const double d0 = stacks.field().d0;
     const auto source = [&](int principal) {
         const ClassifiedStack& s = stacks.classified(principal);
@@ -21,6 +22,22 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
         view.alpha_length = d0;
         return view;
     };
+    if (o.mode == Mode::preintegrated) {
+        persp::PreintSource pre;
+        pre.scalars = [&](int principal) {
+            const ScalarStack& s = stacks.scalars(principal);
+            persp::ScalarView view;
+            view.t = s.t.data();
+            view.na = s.na;
+            view.nb = s.nb;
+            view.nc = s.nc;
+            view.d0 = d0;
+            return view;
+        };
+        pre.table = &stacks.preint(o.preint_table_size);
+        pre.bilinear = o.preint_bilinear;
+        return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), &pre);
+    }
     return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate());
 }
 

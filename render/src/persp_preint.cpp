@@ -1,0 +1,158 @@
+// Pre-integrated perspective shear-warp (see persp_composite.h).
+#include <algorithm>
+#include <cmath>
+
+#include "persp_composite.h"
+
+namespace volio::render::persp {
+
+namespace {
+
+constexpr float none = -1.0f;        // no scalar from the previous slice
+constexpr float log2e = 1.44269504f;
+
+struct Scratch {
+    std::vector<float> row;     // one slice row of scalars filtered along b
+    std::vector<float> front;   // the buffer slice: the previous slice's scalar per pixel
+    std::vector<float> length;  // per pixel: ray length per index unit of c, in d0
+};
+
+// The slab from scalar sf to sb, k unit lengths long, from the table's mean
+// extinction and colour of each half (as PreintTable::for_length, per ray).
+inline void slab(const PreintTable& t, bool bilinear, float sf, float sb, float k, float out[4]) {
+    const int n1 = t.n - 1;
+    float tau[2], col[6];
+    const float fi = sf * n1, fj = sb * n1;
+    if (bilinear) {
+        const int i0 = std::min(static_cast<int>(fi), n1 - 1), j0 = std::min(static_cast<int>(fj), n1 - 1);
+        const float u = fi - i0, w = fj - j0;
+        const std::size_t e00 = static_cast<std::size_t>(i0) * t.n + j0, e01 = e00 + 1,
+                          e10 = e00 + t.n, e11 = e10 + 1;
+        const float w00 = (1 - u) * (1 - w), w01 = (1 - u) * w, w10 = u * (1 - w), w11 = u * w;
+        for (int h = 0; h < 2; ++h)
+            tau[h] = w00 * t.tau[2 * e00 + h] + w01 * t.tau[2 * e01 + h] + w10 * t.tau[2 * e10 + h] +
+                     w11 * t.tau[2 * e11 + h];
+        for (int c = 0; c < 6; ++c)
+            col[c] = w00 * t.colour[6 * e00 + c] + w01 * t.colour[6 * e01 + c] +
+                     w10 * t.colour[6 * e10 + c] + w11 * t.colour[6 * e11 + c];
+    } else {
+        const std::size_t e = static_cast<std::size_t>(fi + 0.5f) * t.n + static_cast<std::size_t>(fj + 0.5f);
+        tau[0] = t.tau[2 * e];
+        tau[1] = t.tau[2 * e + 1];
+        std::copy(&t.colour[6 * e], &t.colour[6 * e] + 6, col);
+    }
+    const float a1 = 1.0f - exp2_negative(-0.5f * k * tau[0] * log2e);
+    const float a2 = 1.0f - exp2_negative(-0.5f * k * tau[1] * log2e);
+    for (int c = 0; c < 3; ++c) out[c] = col[c] * a1 + (1 - a1) * col[3 + c] * a2;
+    out[3] = 1 - (1 - a1) * (1 - a2);
+}
+
+}  // namespace
+
+void composite_preintegrated(const ScalarView& stack, const PreintTable& table, bool bilinear,
+                             const Factorization& f, const SliceRange& slices,
+                             const IntermediateGrid& g, const CompositeSettings& s,
+                             Intermediate& out, ThreadPool& pool) {
+    out.reset(std::max(g.width, 0), std::max(g.height, 0));
+    if (g.empty() || slices.count <= 0 || !stack.t || table.n < 2) return;
+    const SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
+    // The stretch from the near plane (or the front face) to the front slice.
+    const double front_depth = slice_depth(f, slices.first);
+    const double face = std::min(slice_depth(f, 0), slice_depth(f, static_cast<int>(f.dims[2]) - 1));
+    const float lead = static_cast<float>(std::max(0.0, front_depth - std::max(face, s.near_depth)));
+    // The eye inside the volume: the lead slab runs from the eye's own scalar.
+    float eye_scalar = none;
+    if (!stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, f.eye, &eye_scalar)) eye_scalar = none;
+    const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
+    const float ert = s.ert_threshold;
+    const std::size_t na = static_cast<std::size_t>(stack.na);
+
+    std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
+    constexpr int rows_per_task = 4;
+    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
+    pool.run(tasks, [&](int task, int worker) {
+        Scratch& sc = scratch[static_cast<std::size_t>(worker)];
+        sc.row.resize(na);
+        sc.front.resize(static_cast<std::size_t>(g.width));
+        sc.length.resize(static_cast<std::size_t>(g.width));
+        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
+        for (int v = task * rows_per_task; v < v_end; ++v) {
+            float* im = out.row(v);
+            const double q = g.q0 + v * g.pitch;
+            for (int u = 0; u < g.width; ++u) {
+                const double p = g.p0 + u * g.pitch;
+                sc.length[u] = static_cast<float>(std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / stack.d0);
+            }
+            std::fill(sc.front.begin(), sc.front.end(), none);
+            int prev_lo = 0, prev_hi = -1;  // pixels the previous slice covered
+            for (int n = 0; n < slices.count; ++n) {
+                const Taps& tb = weights.b[n];
+                const Taps& ta = weights.a[n];
+                int u_lo = 0, u_hi = -1, rows = 0, j0 = 0;
+                const float* wv = nullptr;
+                if (v >= tb.first && v <= tb.last && !ta.empty()) {
+                    const std::size_t pv = static_cast<std::size_t>(v - tb.first);
+                    rows = tb.count[pv];
+                    j0 = tb.start[pv];
+                    wv = tb.weight.data() + pv * tb.stride;
+                    if (rows > 0) {
+                        u_lo = ta.first;
+                        u_hi = ta.last;
+                    }
+                }
+                // Rays that leave the volume end their slab.
+                for (int u = prev_lo; u <= prev_hi; ++u)
+                    if (u < u_lo || u > u_hi) sc.front[u] = none;
+                prev_lo = u_lo;
+                prev_hi = u_hi;
+                if (u_lo > u_hi) continue;
+                // Resample the scalars along b over the columns the pixels read.
+                const int lo = ta.start[0];
+                const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
+                const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
+                const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+                float coverage_b = 0;
+                std::fill(sc.row.begin() + lo, sc.row.begin() + hi + 1, 0.0f);
+                for (int t = 0; t < rows; ++t) {
+                    const float w = wv[t];
+                    coverage_b += w;
+                    const float* src = stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na;
+                    for (int m = lo; m <= hi; ++m) sc.row[m] += w * src[m];
+                }
+                for (int u = u_lo; u <= u_hi; ++u) {
+                    const std::size_t pu = static_cast<std::size_t>(u - ta.first);
+                    const int cnt = ta.count[pu];
+                    float value = 0, coverage = 0;
+                    const float* wu = ta.weight.data() + pu * ta.stride;
+                    for (int t = 0; t < cnt; ++t) {
+                        value += wu[t] * sc.row[ta.start[pu] + t];
+                        coverage += wu[t];
+                    }
+                    coverage *= coverage_b;
+                    // A footprint mostly outside the volume: the ray is outside.
+                    if (!(coverage >= 0.5f)) {
+                        sc.front[u] = none;
+                        continue;
+                    }
+                    const float back = std::clamp(value / coverage, 0.0f, 1.0f);
+                    const float prev = sc.front[u];
+                    sc.front[u] = back;
+                    float* px = im + static_cast<std::size_t>(u) * 4;
+                    if (px[3] >= ert) continue;
+                    float c[4];
+                    if (prev >= 0) {
+                        slab(table, bilinear, prev, back, sc.length[u], c);
+                    } else if (n == 0 && lead > 0) {
+                        slab(table, bilinear, eye_scalar >= 0 ? eye_scalar : back, back,
+                             sc.length[u] * lead, c);
+                    } else {
+                        continue;
+                    }
+                    if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
+                }
+            }
+        }
+    });
+}
+
+}  // namespace volio::render::persp

@@ -69,6 +69,9 @@ struct PreintTable {
     // Is any opacity possible for front and back scalars both in [lo, hi]?
     bool any_visible(float lo, float hi) const;
     std::vector<std::uint32_t> visible_prefix;  // (n+1)*(n+1) summed-area table of `visible`
+    // Scalars whose slabs may hold opacity, widened by one table cell: a slab
+    // with both ends below `visible_lo` or both above `visible_hi` looks up zeros.
+    float visible_lo = 2, visible_hi = -1;
 };
 PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n);
 
@@ -97,6 +100,14 @@ inline void composite_under(float* px, float r, float g, float b, float a) {
     px[2] += t * b;
     px[3] += t * a;
 }
+
+// Composites one resampled slice row into intermediate row `I`, front to back:
+// pixel x in [x0, x1] samples slice k of `s` at (a0 + x * da, b), bilinear over the
+// premultiplied voxels (positions clamped to the slice), opacity-corrected by
+// `corr`; pixels at `ert` opacity or above take nothing. For the perspective
+// shear-warp's magnified slices (da < 1); minified slices need footprints.
+void composite_slice_row(const ClassifiedStack& s, int k, double b, double a0, double da, int x0, int x1,
+                         const OpacityCorrection& corr, float ert, float* I);
 
 // The intermediate image: premultiplied float RGBA, pixel centres on integers.
 struct Intermediate {

@@ -34,9 +34,6 @@ if(VOLIO_CLI_TEST_SOURCES)
   gtest_discover_tests(volio_cli_tests DISCOVERY_MODE PRE_TEST)
 endif()
 
-# The renderer's unit tests check its internal pieces (render/src/*.h) too.
-target_include_directories(volio_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
-
 # The installed package (CMake config + pkg-config) works for a consumer project.
 # (Not in the sanitizer build: the consumer is built without the sanitizer runtime.)
 if(NOT VOLIO_SANITIZE)

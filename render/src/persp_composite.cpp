@@ -48,8 +48,8 @@ SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
     for (std::size_t i = 0; i < n; ++i) {
         const int k = slices.at(static_cast<int>(i));
         const SliceMap m = slice_map(f, g, k);
-        build_taps(m.offset_a, m.scale, na, g.width, w.a[i]);
-        build_taps(m.offset_b, m.scale, nb, g.height, w.b[i]);
+        build_taps(m.offset_a, m.scale, na, g.width, w.a[i], f.lo[0], f.hi[0]);
+        build_taps(m.offset_b, m.scale, nb, g.height, w.b[i], f.lo[1], f.hi[1]);
         w.segment[i] = static_cast<float>(slice_segment(f, k, near_depth, i == 0));
     }
     return w;
@@ -111,6 +111,7 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
     float eye_rgba[4] = {0, 0, 0, 0};
     const float eye_segment = static_cast<float>(slice_depth(f, slices.first) - 0.5 - s.near_depth);
     const bool eye_sample = eye_segment > 0 &&
+                            in_box(f, f.eye) &&
                             stack_sample(stack.rgba, stack.na, stack.nb, stack.nc, 4, f.eye, eye_rgba) &&
                             eye_rgba[3] > 0.5f;
     if (eye_sample)  // the front slice keeps its own cell only

@@ -99,6 +99,13 @@ bool stack_sample(const T* data, int na, int nb, int nc, int channels, const Vec
     return true;
 }
 
+// Is index point `at` (permuted) inside the drawn box?
+inline bool in_box(const Factorization& f, const Vec3& at) {
+    for (int x = 0; x < 3; ++x)
+        if (!(at[x] >= f.lo[x] && at[x] <= f.hi[x])) return false;
+    return true;
+}
+
 // 2^x for x <= 0 (relative error below 1e-7; 0 below -126).
 float exp2_negative(float x);
 

@@ -59,7 +59,7 @@ int principal_axis(const Vec3& dir_world, const std::array<double, 3>& spacing) 
     return best;
 }
 
-Factorization factorize(const Spec& spec, const Camera& camera) {
+Factorization factorize(const Spec& spec, const Camera& camera, const std::optional<Probe>& probe) {
     const CameraFrame cam = camera_frame(camera);
     // The eye looks at the origin, the volume's centre: the eye-to-volume
     // direction is -d whatever the distance, so the axis switches where the
@@ -75,37 +75,47 @@ Factorization factorize(const Spec& spec, const Camera& camera) {
         f.spacing[i] = spec.spacing[f.perm[i]];
     }
     f.sigma = view[f.principal] > 0 ? 1 : -1;
+    for (int i = 0; i < 3; ++i) {
+        const int axis = f.perm[i];
+        f.lo[i] = 0;
+        f.hi[i] = f.dims[i] - 1;
+        if (probe) {
+            const double u = world_to_index(spec, probe->min)[axis], w = world_to_index(spec, probe->max)[axis];
+            f.lo[i] = std::max(f.lo[i], std::min(u, w));
+            f.hi[i] = std::min(f.hi[i], std::max(u, w));
+        }
+    }
     return f;
 }
 
 double slice_depth(const Factorization& f, int k) { return f.sigma * (k - f.eye[2]); }
 
 SliceRange visible_slices(const Factorization& f, double near_depth) {
-    const double n = f.dims[2];
     SliceRange r;
     r.step = f.sigma;
-    if (n < 1) return r;
+    if (f.dims[2] < 1 || f.empty_box()) return r;
+    const double k_lo = std::ceil(f.lo[2]), k_hi = std::floor(f.hi[2]);
     // Depth > near  <=>  sigma * (k - e_c) > near; done in double so that a
     // far eye cannot overflow an int.
     if (f.sigma > 0) {
         const double lo = std::floor(f.eye[2] + near_depth) + 1.0;  // first k strictly beyond
-        const double first = std::max(0.0, lo);
-        if (first > n - 1) return r;
+        const double first = std::max(k_lo, lo);
+        if (first > k_hi) return r;
         r.first = static_cast<int>(first);
-        r.count = static_cast<int>(n - first);
+        r.count = static_cast<int>(k_hi - first + 1);
     } else {
         const double hi = std::ceil(f.eye[2] - near_depth) - 1.0;
-        const double first = std::min(n - 1, hi);
-        if (first < 0) return r;
+        const double first = std::min(k_hi, hi);
+        if (first < k_lo) return r;
         r.first = static_cast<int>(first);
-        r.count = r.first + 1;
+        r.count = static_cast<int>(first - k_lo + 1);
     }
     return r;
 }
 
 double slice_segment(const Factorization& f, int k, double near_depth, bool front) {
     const double depth = slice_depth(f, k);
-    const double d0 = slice_depth(f, 0), d1 = slice_depth(f, static_cast<int>(f.dims[2]) - 1);
+    const double d0 = f.sigma * (f.lo[2] - f.eye[2]), d1 = f.sigma * (f.hi[2] - f.eye[2]);
     const double lo = std::max({front ? -std::numeric_limits<double>::infinity() : depth - 0.5,
                                 std::min(d0, d1), near_depth});
     const double hi = std::min(depth + 0.5, std::max(d0, d1));
@@ -186,7 +196,7 @@ IntermediateGrid intermediate_grid(const Factorization& f, const SliceRange& sli
     double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
     double hi[2] = {-lo[0], -lo[1]};
     for (int axis = 0; axis < 2; ++axis)
-        for (double idx : {0.0, f.dims[axis] - 1.0})
+        for (double idx : {f.lo[axis], f.hi[axis]})
             for (double depth : {front, back}) {
                 const double s = (idx - f.eye[axis]) / depth;
                 lo[axis] = std::min(lo[axis], s);

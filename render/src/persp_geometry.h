@@ -55,12 +55,18 @@ struct Factorization {
     int sigma = -1;                // rays advance along +c (1) or -c (-1)
     std::array<double, 3> dims{};  // permuted sizes (n_a, n_b, n_c)
     std::array<double, 3> spacing{};  // permuted spacings (mm)
+    // The drawn box (permuted index coordinates): the volume's domain
+    // [0, n - 1], cut to the detail probe when there is one.
+    std::array<double, 3> lo{}, hi{};
+    bool empty_box() const { return !(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]); }
 };
-Factorization factorize(const Spec& spec, const Camera& camera);
+Factorization factorize(const Spec& spec, const Camera& camera,
+                        const std::optional<Probe>& probe = std::nullopt);
 
 // The slices in front of the eye, front to back: k = first, first + step, ...
-// (count slices). A slice is drawn when its depth exceeds `near_depth` (index
-// units along c); count == 0 when the whole volume is behind the near plane.
+// (count slices). A slice is drawn when it lies in the drawn box and its depth
+// exceeds `near_depth` (index units along c); count == 0 when the whole
+// volume is behind the near plane.
 struct SliceRange {
     int first = 0, step = 1, count = 0;
     int at(int n) const { return first + n * step; }
@@ -69,7 +75,7 @@ SliceRange visible_slices(const Factorization& f, double near_depth);
 double slice_depth(const Factorization& f, int k);
 
 // The length along c (index units) of the ray segment a slice stands for: the
-// unit cell around it, cut to the volume's domain [0, n_c - 1] and to depths
+// unit cell around it, cut to the drawn box [lo_c, hi_c] and to depths
 // beyond the near plane (the trapezoid rule's half cells at the faces). The
 // front visible slice also stands for the stretch from the near plane (or the
 // front face) to its cell, so that nothing between the eye and it is lost.

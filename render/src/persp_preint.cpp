@@ -58,11 +58,11 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
     const SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
     // The stretch from the near plane (or the front face) to the front slice.
     const double front_depth = slice_depth(f, slices.first);
-    const double face = std::min(slice_depth(f, 0), slice_depth(f, static_cast<int>(f.dims[2]) - 1));
+    const double face = std::min(f.sigma * (f.lo[2] - f.eye[2]), f.sigma * (f.hi[2] - f.eye[2]));
     const float lead = static_cast<float>(std::max(0.0, front_depth - std::max(face, s.near_depth)));
     // The eye inside the volume: the lead slab runs from the eye's own scalar.
     float eye_scalar = none;
-    if (!stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, f.eye, &eye_scalar)) eye_scalar = none;
+    if (!in_box(f, f.eye) || !stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, f.eye, &eye_scalar)) eye_scalar = none;
     const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
     const float ert = s.ert_threshold;
     const std::size_t na = static_cast<std::size_t>(stack.na);

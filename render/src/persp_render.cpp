@@ -22,7 +22,7 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     img.width = options.width;
     img.height = options.height;
     img.rgba.assign(static_cast<std::size_t>(options.width) * options.height * 4, 0.0f);
-    const Factorization f = factorize(spec, cam);
+    const Factorization f = factorize(spec, cam, options.probe);
     const SliceRange slices = visible_slices(f, near_plane_depth);
     const Mat3 ps = pixel_to_slopes(f, spec, cam, options.width, options.height);
     const IntermediateGrid grid =

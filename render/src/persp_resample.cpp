@@ -19,14 +19,18 @@ double tent_integral(double y) {
 
 double footprint_width(double scale) { return std::clamp(2.0 * (scale - 1.0), 0.0, scale); }
 
-void build_taps(double offset, double scale, int voxels, int pixels, Taps& out) {
+void build_taps(double offset, double scale, int voxels, int pixels, Taps& out, double lo,
+                double hi) {
     out.first = 0;
     out.last = -1;
     if (voxels <= 0 || pixels <= 0 || !(scale > 0)) return;
     const double width = footprint_width(scale);
-    const double top = voxels - 1.0;
+    const double last_voxel = voxels - 1.0;
+    const double bottom = std::max(lo, 0.0);
+    const double top = hi < lo ? last_voxel : std::min(hi, last_voxel);
+    if (!(bottom <= top)) return;
     // Pixels whose sample point (or footprint) meets the domain.
-    const double u_lo = std::ceil((-width / 2 - offset) / scale);
+    const double u_lo = std::ceil((bottom - width / 2 - offset) / scale);
     const double u_hi = std::floor((top + width / 2 - offset) / scale);
     const double first = std::max(0.0, u_lo), last = std::min(pixels - 1.0, u_hi);
     if (!(first <= last)) return;
@@ -41,13 +45,13 @@ void build_taps(double offset, double scale, int voxels, int pixels, Taps& out) 
         const double x = offset + scale * (out.first + static_cast<double>(p));
         float* w = out.weight.data() + p * static_cast<std::size_t>(out.stride);
         if (width == 0) {
-            if (x < 0 || x > top) continue;
-            const double base = std::min(std::floor(x), top);
+            if (x < bottom || x > top) continue;
+            const double base = std::min(std::floor(x), last_voxel);
             const double frac = x - base;
             out.start[p] = static_cast<int>(base);
             w[0] = static_cast<float>(1.0 - frac);
             out.count[p] = 1;
-            if (base < top && frac > 0) {
+            if (base < last_voxel && frac > 0) {
                 w[1] = static_cast<float>(frac);
                 out.count[p] = 2;
             }
@@ -55,7 +59,7 @@ void build_taps(double offset, double scale, int voxels, int pixels, Taps& out) 
         }
         // The box [x - width/2, x + width/2] cut to the domain; the average
         // divides by the whole width (outside the domain is empty).
-        const double a = std::max(x - width / 2, 0.0), b = std::min(x + width / 2, top);
+        const double a = std::max(x - width / 2, bottom), b = std::min(x + width / 2, top);
         if (!(a < b)) continue;
         const int m0 = static_cast<int>(std::floor(a));
         const int m1 = std::min(static_cast<int>(std::ceil(b)), voxels - 1);

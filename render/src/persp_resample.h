@@ -29,8 +29,10 @@ struct Taps {
 };
 
 // Pixel u samples voxel coordinate x = offset + scale * u of an axis of
-// `voxels` samples (domain [0, voxels - 1], nothing outside); pixels are
-// 0 .. pixels - 1. Reuses `out`'s storage.
-void build_taps(double offset, double scale, int voxels, int pixels, Taps& out);
+// `voxels` samples; the drawn domain is [lo, hi] within [0, voxels - 1]
+// (default: all of it), nothing outside; pixels are 0 .. pixels - 1. Reuses
+// `out`'s storage.
+void build_taps(double offset, double scale, int voxels, int pixels, Taps& out, double lo = 0,
+                double hi = -1);
 
 }  // namespace volio::render::persp

@@ -5,10 +5,9 @@
 namespace volio::render {
 
 Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks) {
-    if (o.clip || o.probe)
+    if (o.clip)
         return make_error(Errc::unsupported, "", std::nullopt,
-                          "the clip plane and the probe are orthographic only in the shear-warps "
-                          "(perspective: mode reference)");
+                          "the clip plane is orthographic only in the shear-warps (perspective: mode reference)");
     const double d0 = stacks.field().d0;
     const auto source = [&](int principal) {
         const ClassifiedStack& s = stacks.classified(principal);

@@ -625,7 +625,7 @@ TEST(PerspPreintegrated, ContinuousAcrossThe45DegreeSwitchAndBlackBehindTheEye) 
     for (float v : behind.shearwarp.rgba) ASSERT_EQ(v, 0.0f);
 }
 
-TEST(PerspShearWarp, ClipPlaneAndProbeAreOrthographicOnly) {
+TEST(PerspShearWarp, ClipPlaneIsOrthographicOnly) {
     const Volume ml = marschner_lobb(41);
     Renderer r(ml);
     Options o;
@@ -633,15 +633,48 @@ TEST(PerspShearWarp, ClipPlaneAndProbeAreOrthographicOnly) {
     o.width = o.height = 16;
     o.tf = marschner_lobb_tf();
     o.clip = ClipPlane{};
-    auto clipped = r.render(o);
-    ASSERT_FALSE(clipped.ok());
-    EXPECT_EQ(clipped.error().code, Errc::unsupported);
-    o.clip.reset();
-    o.probe = Probe{{-5, -5, -5}, {5, 5, 5}};
-    o.mode = Mode::preintegrated;
-    auto probed = r.render(o);
-    ASSERT_FALSE(probed.ok());
-    EXPECT_EQ(probed.error().code, Errc::unsupported);
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated}) {
+        o.mode = m;
+        auto clipped = r.render(o);
+        ASSERT_FALSE(clipped.ok());
+        EXPECT_EQ(clipped.error().code, Errc::unsupported);
+    }
+}
+
+// The detail probe: only the box is drawn, in both modes, as the reference does.
+TEST(PerspShearWarp, DetailProbe) {
+    const Volume ml = marschner_lobb(41);
+    Renderer r(ml);
+    Options o;
+    o.width = o.height = 64;
+    o.tf = marschner_lobb_tf();
+    o.ert_threshold = 1.0;
+    o.reference_step = 1.0 / 8;
+    // RMSE limits for shearwarp and preintegrated: measured plus about 15%.
+    struct View { double distance; double limit[2]; } views[] = {
+        {105, {0.034, 0.028}},    // measured 0.0302, 0.0246 (mean opacity 0.085; unprobed 0.25)
+        {10, {0.0068, 0.0021}},   // the eye inside the probe: 0.0059, 0.0017
+        {3, {0.0085, 0.0055}},    // near its centre: 0.0073, 0.0047
+    };
+    o.camera = persp_camera(30, 20, 105);
+    auto whole = r.render(o);  // without the probe
+    ASSERT_TRUE(whole.ok());
+    EXPECT_GT(mean_alpha(*whole), 0.2);
+    o.probe = Probe{{-12.5, -20, -6}, {8, 7.5, 20}};
+    for (const View& v : views) {
+        o.camera = persp_camera(30, 20, v.distance);
+        o.mode = Mode::reference;
+        auto ref = r.render(o);
+        ASSERT_TRUE(ref.ok());
+        for (int i = 0; i < 2; ++i) {
+            o.mode = i ? Mode::preintegrated : Mode::shearwarp;
+            auto img = r.render(o);
+            ASSERT_TRUE(img.ok()) << img.error().to_string();
+            EXPECT_LT(rmse(*img, *ref), v.limit[i]) << v.distance << " mode " << i;
+            EXPECT_NEAR(mean_alpha(*img), mean_alpha(*ref), 0.005) << v.distance << " mode " << i;
+            EXPECT_TRUE(all_finite(*img));
+        }
+    }
 }
 
 }  // namespace

@@ -139,15 +139,18 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                     sc.front[u] = back;
                     float* px = im + static_cast<std::size_t>(u) * 4;
                     if (px[3] >= ert) continue;
-                    float c[4];
-                    if (prev >= 0) {
-                        slab(table, bilinear, prev, back, sc.length[u], c);
-                    } else if (n == 0 && lead > 0) {
-                        slab(table, bilinear, eye_scalar >= 0 ? eye_scalar : back, back,
-                             sc.length[u] * lead, c);
-                    } else {
-                        continue;
+                    float sf = prev, k = sc.length[u];
+                    if (prev < 0) {
+                        if (n != 0 || !(lead > 0)) continue;
+                        sf = eye_scalar >= 0 ? eye_scalar : back;
+                        k *= lead;
                     }
+                    // Both ends where the table holds no opacity: nothing to add.
+                    if ((sf < table.visible_lo && back < table.visible_lo) ||
+                        (sf > table.visible_hi && back > table.visible_hi))
+                        continue;
+                    float c[4];
+                    slab(table, bilinear, sf, back, k, c);
                     if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
                 }
             }

@@ -9,3 +9,8 @@ foreach(src ${VOLIO_BENCH_SOURCES})
 endforeach()
 target_compile_definitions(io_bench PRIVATE VOLIO_CLI="$<TARGET_FILE:volio-cli>")
 add_dependencies(io_bench volio-cli)
+
+# The renderer against its reference, VolPack and the floor (bench/RESULTS.md).
+target_sources(render_bench PRIVATE ${PROJECT_SOURCE_DIR}/converters/bitmap_font.cpp)
+target_include_directories(render_bench PRIVATE ${PROJECT_SOURCE_DIR}/converters)
+target_link_libraries(render_bench PRIVATE volio_render volpack PkgConfig::OIIO)

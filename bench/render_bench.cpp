@@ -1,0 +1,488 @@
+// Render benchmark: every mode's time per frame over a 90-view turntable
+// (az 0, 2, ..., 178, el 0) against its error to the reference integrator on
+// the views (0,0) (30,0) (44,0) (30,30), next to VolPack (Lacroute's
+// shear-warp, aligned to our conventions as shared/reference/render-anchors.md
+// describes) and the floor (one streaming pass over the voxels plus one RGBA
+// composite of the image). Prints a markdown table; --plot FILE.png draws
+// time against PSNR per mode.
+//
+// usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+#include <volpack.h>
+
+#include "bitmap_font.h"
+#include "volio/render.h"
+#include "volio/test_volumes.h"
+
+namespace {
+
+using namespace volio;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+// RGB only, all pixels, as the anchors measure (premultiplied over black).
+double rgb_rmse(const render::Image& a, const render::Image& b) {
+    double s = 0;
+    const std::size_t n = a.rgba.size() / 4;
+    for (std::size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c) {
+            const double e = static_cast<double>(a.rgba[i * 4 + c]) - b.rgba[i * 4 + c];
+            s += e * e;
+        }
+    return std::sqrt(s / static_cast<double>(n * 3));
+}
+
+double psnr_of(double rmse) { return rmse > 0 ? 20 * std::log10(1 / rmse) : INFINITY; }
+
+struct Dataset {
+    std::string name;
+    Volume volume;
+    TransferFunction tf;
+    int size = 256;
+    std::vector<std::pair<double, double>> error_views;
+};
+
+// VolPack's .den: 62-byte header (a version short, 27 shorts of extents, the
+// warp count, an int voxel count; byte-swapped when the version reads 0x0100).
+bool read_den(const std::string& path, Volume& out) {
+    std::ifstream f(path, std::ios::binary);
+    unsigned char h[62];
+    if (!f.read(reinterpret_cast<char*>(h), sizeof h)) return false;
+    const bool swap = h[0] == 0 && h[1] == 1;
+    auto s16 = [&](int i) { return swap ? (h[2 * i] << 8 | h[2 * i + 1]) : (h[2 * i + 1] << 8 | h[2 * i]); };
+    if (s16(0) != 1) return false;
+    const int nx = s16(25), ny = s16(26), nz = s16(27);  // map_len
+    if (nx <= 0 || ny <= 0 || nz <= 0 || nx > 4096 || ny > 4096 || nz > 4096) return false;
+    Spec s;
+    s.dims = {std::uint64_t(nx), std::uint64_t(ny), std::uint64_t(nz)};
+    out = Volume::allocate(s);
+    return static_cast<bool>(f.read(reinterpret_cast<char*>(out.frames[0].data()),
+                                    static_cast<std::streamsize>(out.frames[0].size())));
+}
+
+TransferFunction brain_tf() {  // grey, soft tissue faint, bright structures denser
+    TransferFunction tf;
+    tf.name = "brain";
+    tf.widgets.push_back({"ramp", Ramp{.pos = 0.35f, .width = 0.5f, .ascending = true, .opacity = 0.08f}});
+    return tf;
+}
+
+// --- VolPack ------------------------------------------------------------------
+
+struct VpVoxel {
+    std::uint16_t index;  // colour lookup field: VolPack wants 2 bytes
+    std::uint8_t scalar;
+    std::uint8_t pad;
+};
+
+class VolPack {
+public:
+    VolPack(const Volume& v, const TransferFunction& tf, double max_ray_opacity) {
+        const auto& d = v.spec.dims;
+        nx_ = int(d[0]);
+        ny_ = int(d[1]);
+        nz_ = int(d[2]);
+        L_ = std::max({nx_, ny_, nz_});
+        vox_.resize(v.spec.voxels_per_frame());
+        const auto* s = reinterpret_cast<const std::uint8_t*>(v.frames[0].data());
+        for (std::size_t i = 0; i < vox_.size(); ++i) vox_[i] = {s[i], s[i], 0};
+        for (int i = 0; i < 256; ++i) {  // the TF at the 256 stored values, colours on 0..255
+            const Rgba c = evaluate(tf, i / 255.0);
+            opacity_[i] = c.a;
+            colors_[3 * i] = 255 * c.r;
+            colors_[3 * i + 1] = 255 * c.g;
+            colors_[3 * i + 2] = 255 * c.b;
+        }
+        vpc_ = vpCreateContext();
+        vpSetVolumeSize(vpc_, nx_, ny_, nz_);
+        vpSetVoxelSize(vpc_, sizeof(VpVoxel), 2, 1, 1);
+        vpSetVoxelField(vpc_, 0, 2, offsetof(VpVoxel, index), 255);
+        vpSetVoxelField(vpc_, 1, 1, offsetof(VpVoxel, scalar), 255);
+        vpSetRawVoxels(vpc_, vox_.data(), int(vox_.size() * sizeof(VpVoxel)), sizeof(VpVoxel),
+                       nx_ * int(sizeof(VpVoxel)), nx_ * ny_ * int(sizeof(VpVoxel)));
+        vpSetClassifierTable(vpc_, 0, 1, opacity_, sizeof opacity_);
+        vpSetLookupShader(vpc_, 3, 1, 0, colors_, sizeof colors_, 0, nullptr, 0);
+        vpSetd(vpc_, VP_MAX_RAY_OPACITY, max_ray_opacity);
+    }
+    ~VolPack() { vpDestroyContext(vpc_); }
+
+    // Classification (run-length encoded, three axis copies): VolPack's preprocessing.
+    bool classify() { return check(vpClassifyVolume(vpc_)); }
+
+    bool render(double az_deg, double el_deg, int W, render::Image& out) {
+        const double az = az_deg * M_PI / 180, el = el_deg * M_PI / 180;
+        const double d[3] = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
+        const double r[3] = {std::cos(az), 0, -std::sin(az)};
+        const double u[3] = {-std::sin(el) * std::sin(az), std::cos(el), -std::sin(el) * std::cos(az)};
+        // Model: voxel i at (i - (n-1)/2)/L (VolPack puts it at (i - n/2)/L).
+        vpCurrentMatrix(vpc_, VP_MODEL);
+        vpIdentityMatrix(vpc_);
+        vpTranslate(vpc_, 0.5 / L_, 0.5 / L_, 0.5 / L_);
+        // View: rows (r, -u, -d), VolPack's identity view looks from -z with y down.
+        vpMatrix4 m = {{r[0], r[1], r[2], 0}, {-u[0], -u[1], -u[2], 0}, {-d[0], -d[1], -d[2], 0}, {0, 0, 0, 1}};
+        vpCurrentMatrix(vpc_, VP_VIEW);
+        vpSetMatrix(vpc_, m);
+        // Window: S = half the voxel-centre box diagonal, shifted by half a pixel.
+        const double S = 0.5 * std::sqrt(double(nx_ - 1) * (nx_ - 1) + double(ny_ - 1) * (ny_ - 1) +
+                                         double(nz_ - 1) * (nz_ - 1));
+        const double w = S / L_, h = w / W;
+        vpCurrentMatrix(vpc_, VP_PROJECT);
+        vpIdentityMatrix(vpc_);
+        vpWindow(vpc_, VP_PARALLEL, -w + h, w + h, -w + h, w + h, -2, 2);
+        img_.resize(std::size_t(W) * W * 4);
+        vpSetImage(vpc_, img_.data(), W, W, W * 4, VP_RGBA);
+        if (!check(vpRenderClassifiedVolume(vpc_))) return false;
+        out.width = out.height = W;
+        out.rgba.resize(img_.size());
+        for (std::size_t i = 0; i < img_.size(); ++i) out.rgba[i] = img_[i] / 255.0f;
+        return true;
+    }
+
+private:
+    bool check(vpResult r) {
+        if (r == VP_OK) return true;
+        std::fprintf(stderr, "VolPack: %s\n", vpGetErrorString(vpGetError(vpc_)));
+        return false;
+    }
+    vpContext* vpc_ = nullptr;
+    int nx_ = 0, ny_ = 0, nz_ = 0, L_ = 1;
+    std::vector<VpVoxel> vox_;
+    float opacity_[256];
+    float colors_[256 * 3];
+    std::vector<unsigned char> img_;
+};
+
+// --- the floor ------------------------------------------------------------------
+
+double floor_ms(const Volume& v, int W) {
+    const auto* p = reinterpret_cast<const std::uint64_t*>(v.frames[0].data());
+    const std::size_t n = v.frames[0].size() / 8;
+    std::vector<float> dst(std::size_t(W) * W * 4, 0.25f), src(dst.size(), 0.5f);
+    std::vector<double> t;
+    volatile std::uint64_t sink = 0;
+    for (int rep = 0; rep < 15; ++rep) {
+        const auto t0 = Clock::now();
+        std::uint64_t acc = 0;
+        for (std::size_t i = 0; i < n; ++i) acc += p[i];
+        for (std::size_t i = 0; i < dst.size(); i += 4) {
+            const float k = 1 - dst[i + 3];
+            for (int c = 0; c < 4; ++c) dst[i + c] += k * src[i + c];
+        }
+        sink = sink + acc + static_cast<std::uint64_t>(dst[0]);
+        t.push_back(ms_since(t0));
+    }
+    return median(t);
+}
+
+// --- measurement ---------------------------------------------------------------
+
+struct Row {
+    std::string dataset, config;
+    int size = 0;
+    double ms = 0;     // median per frame
+    int frames = 0;
+    double preproc_ms = 0;
+    double rmse = 0, psnr = 0, max_abs = 0;
+    bool has_error = false;
+};
+
+double max_abs_rgb(const render::Image& a, const render::Image& b) {
+    double m = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i)
+        if (i % 4 != 3) m = std::max(m, std::fabs(double(a.rgba[i]) - b.rgba[i]));
+    return m;
+}
+
+void print_row(const Row& r) {
+    std::printf("| %s | %s | %d^2 | %.2f (%d) | %.1f |", r.config.c_str(), r.dataset.c_str(), r.size, r.ms,
+                r.frames, r.preproc_ms);
+    if (r.has_error) std::printf(" %.4f | %.2f | %.3f |\n", r.rmse, r.psnr, r.max_abs);
+    else std::printf(" - | - | - |\n");
+    std::fflush(stdout);
+}
+
+// RGB RMSE of `a` shifted by (dx, dy) pixels against `b`, over the pixels both cover.
+double shifted_rmse(const render::Image& a, const render::Image& b, int dx, int dy) {
+    double s = 0;
+    std::size_t n = 0;
+    for (int r = 1; r < a.height - 1; ++r)
+        for (int c = 1; c < a.width - 1; ++c)
+            for (int k = 0; k < 3; ++k) {
+                const double e = double(a.pixel(c + dx, r + dy)[k]) - b.pixel(c, r)[k];
+                s += e * e;
+                ++n;
+            }
+    return std::sqrt(s / double(n));
+}
+
+// Error over the views: RMS of the per-view RMSE values (the anchors' "RMS over the saved views").
+// A best integer shift other than (0,0) means the mapping is off: said on stderr.
+void add_error(Row& row, const std::vector<render::Image>& imgs, const std::vector<render::Image>& refs) {
+    double s = 0, mx = 0;
+    for (std::size_t i = 0; i < imgs.size(); ++i) {
+        int bx = 0, by = 0;
+        double best = shifted_rmse(imgs[i], refs[i], 0, 0);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+                if (double e = shifted_rmse(imgs[i], refs[i], dx, dy); e < best * 0.99) {
+                    best = e;
+                    bx = dx;
+                    by = dy;
+                }
+        if (bx || by)
+            std::fprintf(stderr, "%s %s view %zu: best shift (%d,%d)\n", row.config.c_str(), row.dataset.c_str(), i,
+                         bx, by);
+        const double e = rgb_rmse(imgs[i], refs[i]);
+        s += e * e;
+        mx = std::max(mx, max_abs_rgb(imgs[i], refs[i]));
+    }
+    row.rmse = std::sqrt(s / double(imgs.size()));
+    row.psnr = psnr_of(row.rmse);
+    row.max_abs = mx;
+    row.has_error = true;
+}
+
+void draw_plot(const std::vector<Row>& rows, const std::string& path);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    bool quick = false;
+    std::string plot, den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den", only;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--quick") quick = true;
+        else if (a == "--plot" && i + 1 < argc) plot = argv[++i];
+        else if (a == "--den" && i + 1 < argc) den = argv[++i];
+        else if (a == "--only" && i + 1 < argc) only = argv[++i];
+        else {
+            std::fprintf(stderr, "usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME]\n");
+            return 2;
+        }
+    }
+    const std::vector<std::pair<double, double>> views4 = {{0, 0}, {30, 0}, {44, 0}, {30, 30}};
+    std::vector<Dataset> sets;
+    {
+        Volume brain;
+        if (read_den(den, brain)) sets.push_back({"brain128", std::move(brain), brain_tf(), 256, views4});
+        else std::fprintf(stderr, "no %s: brain skipped\n", den.c_str());
+    }
+    sets.push_back({"ml41", render::marschner_lobb(41), render::marschner_lobb_tf(), 256, views4});
+    sets.push_back({"ml128", render::marschner_lobb(128), render::marschner_lobb_tf(), 256, views4});
+    sets.push_back({"ml128", render::marschner_lobb(128), render::marschner_lobb_tf(), 512, {{30, 0}}});
+    sets.push_back({"ml256", render::marschner_lobb(256), render::marschner_lobb_tf(), 512, {{30, 0}, {30, 30}}});
+    const int turntable = quick ? 10 : 90;
+
+    std::printf("| config | dataset | image | ms/frame median (n) | preproc ms | RMSE | PSNR dB | max abs |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    std::vector<Row> all;
+    for (Dataset& ds : sets) {
+        if (!only.empty() && ds.name != only) continue;
+        const auto& d = ds.volume.spec.dims;
+        const std::string dname = ds.name + " " + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
+                                  std::to_string(d[2]);
+        // The yardstick: the reference integrator at the error views.
+        render::Options ro;
+        ro.mode = render::Mode::reference;
+        ro.tf = ds.tf;
+        ro.width = ro.height = ds.size;
+        ro.ert_threshold = 1.0;
+        render::Renderer ref_renderer(ds.volume);
+        std::vector<render::Image> refs;
+        std::vector<double> ref_ms;
+        for (auto [az, el] : ds.error_views) {
+            ro.camera.azimuth_deg = az;
+            ro.camera.elevation_deg = el;
+            const auto t0 = Clock::now();
+            auto img = ref_renderer.render(ro);
+            ref_ms.push_back(ms_since(t0));
+            if (!img) {
+                std::fprintf(stderr, "reference: %s\n", img.error().to_string().c_str());
+                return 1;
+            }
+            refs.push_back(std::move(*img));
+        }
+        Row rr{dname, "volio_reference", ds.size, median(ref_ms), int(ref_ms.size())};
+        print_row(rr);
+        all.push_back(rr);
+
+        struct Config {
+            std::string name;
+            render::Mode mode;
+            double ert;
+        };
+        const std::vector<Config> configs = {{"volio_shearwarp_ert0.99", render::Mode::shearwarp, 0.99},
+                                             {"volio_shearwarp_ert1", render::Mode::shearwarp, 1.0},
+                                             {"volio_preint_ert0.99", render::Mode::preintegrated, 0.99}};
+        for (const Config& c : configs) {
+            render::Renderer renderer(ds.volume);  // a fresh cache: the first frame is preprocessing
+            render::Options o = ro;
+            o.mode = c.mode;
+            o.ert_threshold = c.ert;
+            Row row{dname, c.name, ds.size};
+            std::vector<double> ms;
+            for (int i = 0; i <= turntable; ++i) {
+                o.camera.azimuth_deg = i == 0 ? 0 : 2.0 * (i - 1);
+                o.camera.elevation_deg = 0;
+                const auto t0 = Clock::now();
+                auto img = renderer.render(o);
+                const double t = ms_since(t0);
+                if (!img) {
+                    std::fprintf(stderr, "%s: %s\n", c.name.c_str(), img.error().to_string().c_str());
+                    return 1;
+                }
+                if (i == 0) row.preproc_ms = t;  // first frame: builds the slice stacks and tables
+                else ms.push_back(t);
+            }
+            row.ms = median(ms);
+            row.frames = int(ms.size());
+            std::vector<render::Image> imgs;
+            for (auto [az, el] : ds.error_views) {
+                o.camera.azimuth_deg = az;
+                o.camera.elevation_deg = el;
+                imgs.push_back(*renderer.render(o));
+            }
+            add_error(row, imgs, refs);
+            print_row(row);
+            all.push_back(row);
+        }
+        if (ds.volume.spec.type == SampleType::u8) {
+            for (double op : {1.0, 0.95}) {
+                VolPack vp(ds.volume, ds.tf, op);
+                Row row{dname, op == 1.0 ? "volpack_classified_op1.0" : "volpack_classified_op0.95", ds.size};
+                const auto t0 = Clock::now();
+                if (!vp.classify()) return 1;
+                row.preproc_ms = ms_since(t0);
+                std::vector<double> ms;
+                render::Image img;
+                for (int i = 0; i < turntable; ++i) {
+                    const auto t1 = Clock::now();
+                    if (!vp.render(2.0 * i, 0, ds.size, img)) return 1;
+                    ms.push_back(ms_since(t1));
+                }
+                row.ms = median(ms);
+                row.frames = int(ms.size());
+                std::vector<render::Image> imgs;
+                for (auto [az, el] : ds.error_views) {
+                    if (!vp.render(az, el, ds.size, img)) return 1;
+                    imgs.push_back(img);
+                }
+                add_error(row, imgs, refs);
+                print_row(row);
+                all.push_back(row);
+            }
+        }
+        Row fl{dname, "floor", ds.size, floor_ms(ds.volume, ds.size), 15};
+        print_row(fl);
+        all.push_back(fl);
+    }
+    if (!plot.empty()) draw_plot(all, plot);
+    return 0;
+}
+
+namespace {
+
+std::string panel_key(const Row& r) {
+    return r.dataset.substr(0, r.dataset.find(' ')) + " AT " + std::to_string(r.size) + "PX";
+}
+
+// Time (log scale) against PSNR, one panel per dataset and image size; a colour per config.
+void draw_plot(const std::vector<Row>& rows, const std::string& path) {
+    struct Style {
+        const char* prefix;
+        std::uint8_t r, g, b;
+    };
+    const Style styles[] = {{"volio_shearwarp_ert0.99", 60, 160, 255}, {"volio_shearwarp_ert1", 0, 90, 200},
+                            {"volio_preint", 80, 220, 80},          {"volpack_classified_op1.0", 255, 80, 60},
+                            {"volpack_classified_op0.95", 255, 170, 40}};
+    std::vector<std::string> panels;
+    for (const Row& r : rows)
+        if (r.has_error) {
+            const std::string key = panel_key(r);
+            if (std::find(panels.begin(), panels.end(), key) == panels.end()) panels.push_back(key);
+        }
+    const int pw = 300, ph = 220, margin = 34;
+    volio::cli::Rgb8 img;
+    img.width = pw * std::max<int>(1, int(panels.size())) ;
+    img.height = ph + 30 + 12 * 5 + 8;
+    img.rgb.assign(std::size_t(img.width) * img.height * 3, 16);
+    auto dot = [&](int x, int y, const Style& s) {
+        for (int dy = -3; dy <= 3; ++dy)
+            for (int dx = -3; dx <= 3; ++dx) {
+                const int px = x + dx, py = y + dy;
+                if (px < 0 || py < 0 || px >= img.width || py >= img.height) continue;
+                std::uint8_t* p = img.rgb.data() + (std::size_t(py) * img.width + px) * 3;
+                p[0] = s.r;
+                p[1] = s.g;
+                p[2] = s.b;
+            }
+    };
+    auto line = [&](int x0, int y0, int x1, int y1, std::uint8_t g) {
+        for (int y = std::min(y0, y1); y <= std::max(y0, y1); ++y)
+            for (int x = std::min(x0, x1); x <= std::max(x0, x1); ++x)
+                if (x >= 0 && y >= 0 && x < img.width && y < img.height) {
+                    std::uint8_t* p = img.rgb.data() + (std::size_t(y) * img.width + x) * 3;
+                    p[0] = p[1] = p[2] = g;
+                }
+    };
+    // Axes: log10(ms) from -1 (0.1 ms) to 3 (1 s); PSNR 15 .. 65 dB.
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+        const int x0 = int(k) * pw + margin, x1 = int(k + 1) * pw - 8, y0 = 12, y1 = ph - 10;
+        volio::cli::draw_text(img, x0, 2, panels[k], 230);
+        line(x0, y1, x1, y1, 120);
+        line(x0, y0, x0, y1, 120);
+        for (int e = -1; e <= 3; ++e) {
+            const int x = x0 + (x1 - x0) * (e + 1) / 4;
+            line(x, y1, x, y1 + 3, 160);
+            const std::string t = e < 0 ? "0.1" : e == 0 ? "1" : e == 1 ? "10" : e == 2 ? "100" : "1000";
+            volio::cli::draw_text(img, x - volio::cli::text_width(t) / 2, y1 + 5, t, 180);
+        }
+        for (int db = 20; db <= 60; db += 10) {
+            const int y = y1 - (y1 - y0) * (db - 15) / 50;
+            line(x0 - 3, y, x0, y, 160);
+            volio::cli::draw_text(img, x0 - 16, y - 3, std::to_string(db), 180);
+        }
+        for (const Row& r : rows) {
+            if (!r.has_error || panel_key(r) != panels[k]) continue;
+            for (const Style& s : styles)
+                if (r.config.rfind(s.prefix, 0) == 0) {
+                    const double lx = std::clamp(std::log10(std::max(r.ms, 1e-3)), -1.0, 3.0);
+                    const double db = std::clamp(r.psnr, 15.0, 65.0);
+                    dot(x0 + int((x1 - x0) * (lx + 1) / 4), y1 - int((y1 - y0) * (db - 15) / 50), s);
+                    break;
+                }
+        }
+    }
+    volio::cli::draw_text(img, margin, ph + 12, "X: MS/FRAME (LOG)  Y: PSNR DB", 230);
+    int ly = ph + 30;
+    for (const Style& s : styles) {
+        dot(margin + 3, ly + 3, s);
+        volio::cli::draw_text(img, margin + 10, ly, s.prefix, 230);
+        ly += 12;
+    }
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out || !out->open(path, OIIO::ImageSpec(img.width, img.height, 3, OIIO::TypeDesc::UINT8)) ||
+        !out->write_image(OIIO::TypeDesc::UINT8, img.rgb.data()) || !out->close())
+        std::fprintf(stderr, "cannot write %s\n", path.c_str());
+}
+
+}  // namespace

@@ -14,7 +14,7 @@ endif()
 # PNG, TIFF and EXR output (thumb, render) through OpenImageIO, in a plugin the
 # CLI loads only when it writes an image (OIIO brings ~260 shared libraries).
 # OIIO's CMake config is broken on Debian 12 (shared/reference/toolchain.md);
-# pkg-config works. GLOBAL: the CLI tests read the images back with it.
+# pkg-config works. GLOBAL: bench/render_bench draws its plot with it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET GLOBAL OpenImageIO)
 add_library(volio-oiio MODULE oiio/oiio_writer.cpp)

@@ -31,7 +31,10 @@ if(VOLIO_CLI_TEST_SOURCES)
   add_executable(volio_cli_tests ${VOLIO_CLI_TEST_SOURCES})
   add_dependencies(volio_cli_tests volio-cli)
   target_link_libraries(volio_cli_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
-  target_link_libraries(volio_cli_tests PRIVATE PkgConfig::OIIO)  # reads the images back
+  # The image tests read PNG/TIFF/EXR back through the CLI's OIIO plugin (dlopen).
+  add_dependencies(volio_cli_tests volio-oiio)
+  target_link_libraries(volio_cli_tests PRIVATE ${CMAKE_DL_LIBS})
+  target_compile_definitions(volio_cli_tests PRIVATE VOLIO_OIIO_PLUGIN_PATH="$<TARGET_FILE:volio-oiio>")
   gtest_discover_tests(volio_cli_tests DISCOVERY_MODE PRE_TEST)
 endif()
 

@@ -1,5 +1,5 @@
 // The one place the CLI touches OpenImageIO: a plugin the CLI loads with
-// dlopen() only when it writes an image. Linking OIIO into `volio` itself would
+// dlopen() only when it writes an image (the CLI tests load it to read them back). Linking OIIO into `volio` itself would
 // load its ~260 shared libraries on every run (`volio info` went from about a
 // millisecond to seconds of start-up); a plain C entry point keeps the two C++
 // runtimes (static in the CLI, shared here) apart.
@@ -41,6 +41,33 @@ extern "C" int volio_oiio_write(const char* path, int width, int height, int cha
             set_error(err, err_len, "cannot write: " + out->geterror());
             return 1;
         }
+        return 0;
+    } catch (const std::exception& e) {
+        set_error(err, err_len, std::string("OpenImageIO: ") + e.what());
+        return 1;
+    }
+}
+
+extern "C" int volio_oiio_read(const char* path, float* pixels, std::size_t capacity, int* width, int* height,
+                               int* channels, int* is_float, char* err, std::size_t err_len) {
+    try {
+        auto in = OIIO::ImageInput::open(path);
+        if (!in) {
+            set_error(err, err_len, "cannot open: " + OIIO::geterror());
+            return 1;
+        }
+        const OIIO::ImageSpec& spec = in->spec();
+        *width = spec.width;
+        *height = spec.height;
+        *channels = spec.nchannels;
+        *is_float = spec.format == OIIO::TypeDesc::FLOAT ? 1 : 0;
+        const std::size_t need = static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels;
+        if (!pixels || capacity < need) return 2;
+        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels)) {
+            set_error(err, err_len, "cannot read: " + in->geterror());
+            return 1;
+        }
+        in->close();
         return 0;
     } catch (const std::exception& e) {
         set_error(err, err_len, std::string("OpenImageIO: ") + e.what());

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
 
 #include "cli_util.h"
 
@@ -33,26 +33,35 @@ Volume ball(std::uint64_t n = 24) {
 
 struct Picture {
     int width = 0, height = 0, channels = 0;
-    OIIO::TypeDesc format;
+    bool is_float = false;
     std::vector<float> px;  // as float, whatever the file holds (uint8 scaled to 0..1)
     float at(int c, int r, int ch) const {
         return px[(static_cast<std::size_t>(r) * width + c) * channels + ch];
     }
 };
 
+// Through the CLI's own OpenImageIO plugin, loaded here only when a test reads an
+// image: linking OIIO into this binary would load ~260 libraries at start and
+// slow ctest's test discovery past its timeout.
 Picture read_picture(const std::string& path) {
+    using ReadFn = int (*)(const char*, float*, std::size_t, int*, int*, int*, int*, char*, std::size_t);
+    static ReadFn read = [] {
+        void* h = ::dlopen(VOLIO_OIIO_PLUGIN_PATH, RTLD_LAZY | RTLD_LOCAL);
+        if (!h) throw std::runtime_error(std::string("cannot load the OIIO plugin: ") + ::dlerror());
+        auto fn = reinterpret_cast<ReadFn>(::dlsym(h, "volio_oiio_read"));
+        if (!fn) throw std::runtime_error("the OIIO plugin has no volio_oiio_read");
+        return fn;
+    }();
     Picture p;
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw std::runtime_error("OIIO cannot open " + path + ": " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = in->spec();
-    p.width = spec.width;
-    p.height = spec.height;
-    p.channels = spec.nchannels;
-    p.format = spec.format;
-    p.px.resize(static_cast<std::size_t>(p.width) * p.height * p.channels);
-    if (!in->read_image(0, 0, 0, p.channels, OIIO::TypeDesc::FLOAT, p.px.data()))
-        throw std::runtime_error("OIIO cannot read " + path);
-    in->close();
+    int fl = 0;
+    char err[512] = "";
+    int rc = read(path.c_str(), nullptr, 0, &p.width, &p.height, &p.channels, &fl, err, sizeof err);
+    if (rc == 2) {
+        p.px.resize(static_cast<std::size_t>(p.width) * p.height * p.channels);
+        rc = read(path.c_str(), p.px.data(), p.px.size(), &p.width, &p.height, &p.channels, &fl, err, sizeof err);
+    }
+    if (rc != 0) throw std::runtime_error("cannot read " + path + ": " + err);
+    p.is_float = fl != 0;
     return p;
 }
 
@@ -69,7 +78,7 @@ TEST(ThumbCli, PngOfTheAskedSizeBlackCorners) {
     EXPECT_EQ(p.width, 64);
     EXPECT_EQ(p.height, 64);
     EXPECT_EQ(p.channels, 3);
-    EXPECT_EQ(p.format, OIIO::TypeDesc::UINT8);
+    EXPECT_FALSE(p.is_float);
     EXPECT_GT(brightest(p), 0.2f) << "the ball is drawn";
     // The image spans the box's diagonal: its corners are outside every view of the box.
     for (int ch = 0; ch < 3; ++ch) {
@@ -188,7 +197,7 @@ TEST(RenderCli, FloatImagesArePremultipliedRgba) {
         EXPECT_EQ(p.width, 40) << name;
         EXPECT_EQ(p.height, 30) << name;
         EXPECT_EQ(p.channels, 4) << name;
-        EXPECT_EQ(p.format, OIIO::TypeDesc::FLOAT) << name;
+        EXPECT_TRUE(p.is_float) << name;
         float max_alpha = 0;
         for (int row = 0; row < p.height; ++row)
             for (int c = 0; c < p.width; ++c) {

@@ -6,11 +6,13 @@
 // composite of the image). Prints a markdown table; --plot FILE.png draws
 // time against PSNR per mode.
 //
-// usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME]
+// usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME] [--ref-step H]
+//        render_bench --plot FILE.png --from TABLE.md   (the plot of rows printed before)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -263,21 +265,62 @@ void add_error(Row& row, const std::vector<render::Image>& imgs, const std::vect
 
 void draw_plot(const std::vector<Row>& rows, const std::string& path);
 
+// The rows of tables this program printed ("| config | dataset | N^2 | ms (n) | pre | rmse | psnr | max |").
+std::vector<Row> read_rows(const std::string& path) {
+    std::vector<Row> rows;
+    std::ifstream f(path);
+    std::string line;
+    while (std::getline(f, line)) {
+        if (line.rfind("| ", 0) != 0 || line.rfind("| config", 0) == 0) continue;
+        std::vector<std::string> cells;
+        std::size_t a = 1;
+        for (std::size_t b; (b = line.find('|', a)) != std::string::npos; a = b + 1) {
+            std::string c = line.substr(a, b - a);
+            c.erase(0, c.find_first_not_of(' '));
+            c.erase(c.find_last_not_of(' ') + 1);
+            cells.push_back(c);
+        }
+        if (cells.size() < 8) continue;
+        Row r;
+        r.config = cells[0];
+        r.dataset = cells[1];
+        r.size = std::atoi(cells[2].c_str());
+        r.ms = std::atof(cells[3].c_str());
+        r.has_error = cells[5] != "-";
+        if (r.has_error) {
+            r.rmse = std::atof(cells[5].c_str());
+            r.psnr = std::atof(cells[6].c_str());
+            r.max_abs = std::atof(cells[7].c_str());
+        }
+        rows.push_back(r);
+    }
+    return rows;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     bool quick = false;
-    std::string plot, den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den", only;
+    double ref_step = 0;  // 0: the reference's default (1/32 of the smallest spacing)
+    std::string plot, den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den", only, from;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--quick") quick = true;
         else if (a == "--plot" && i + 1 < argc) plot = argv[++i];
         else if (a == "--den" && i + 1 < argc) den = argv[++i];
         else if (a == "--only" && i + 1 < argc) only = argv[++i];
+        else if (a == "--ref-step" && i + 1 < argc) ref_step = std::atof(argv[++i]);
+        else if (a == "--from" && i + 1 < argc) from = argv[++i];
         else {
-            std::fprintf(stderr, "usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME]\n");
+            std::fprintf(stderr, "usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME] "
+                                 "[--ref-step H] [--from TABLE.md]\n");
             return 2;
         }
+    }
+    if (!from.empty()) {
+        if (plot.empty()) return 2;
+        draw_plot(read_rows(from), plot);
+        return 0;
     }
     const std::vector<std::pair<double, double>> views4 = {{0, 0}, {30, 0}, {44, 0}, {30, 30}};
     std::vector<Dataset> sets;
@@ -306,6 +349,7 @@ int main(int argc, char** argv) {
         ro.tf = ds.tf;
         ro.width = ro.height = ds.size;
         ro.ert_threshold = 1.0;
+        if (ref_step > 0) ro.reference_step = ref_step;
         render::Renderer ref_renderer(ds.volume);
         std::vector<render::Image> refs;
         std::vector<double> ref_ms;

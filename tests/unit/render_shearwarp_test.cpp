@@ -61,7 +61,7 @@ TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
     std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, preintegrated q4 %.4f\n", sw, pre, pre4);
     EXPECT_LT(sw, 0.065);    // measured 0.0576
     EXPECT_LT(pre, 0.050);   // measured 0.0448
-    EXPECT_LT(pre4, 0.012);  // measured 0.0096
+    EXPECT_LT(pre4, 0.006);  // measured 0.0049 (0.0096 without the 2 sub-slabs)
     EXPECT_LT(pre4, pre) << "a finer intermediate image helps";
 }
 
@@ -275,6 +275,22 @@ TEST(RenderShearWarp, ClipPlaneAndProbe) {
         EXPECT_LT(rmse(*ref, *img), 0.04);  // measured 0.0337 and 0.0294
         // The top-left corner of the image is outside the probe (x < -5, y > 5).
         EXPECT_EQ(img->pixel(2, 2)[3], 0.0f);
+    }
+}
+
+TEST(RenderShearWarp, ProbeFarBeyondTheVolume) {
+    const Volume blob = gaussian_blob(16);
+    Renderer r(blob);
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip, Mode::reference}) {
+        Options o = view(m, 30, 20, 16, blob_tf());
+        auto whole = r.render(o);
+        o.probe = Probe{{-1e300, -1e300, -1e300}, {1e300, 1e300, 1e300}};
+        auto img = r.render(o);
+        ASSERT_TRUE(whole.ok() && img.ok());
+        EXPECT_EQ(img->rgba, whole->rgba) << "mode " << int(m);
+        o.probe = Probe{{1e300, 1e300, 1e300}, {2e300, 2e300, 2e300}};
+        img = r.render(o);
+        EXPECT_EQ(mean_alpha(*img), 0.0) << "mode " << int(m);
     }
 }
 

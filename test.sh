@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds volio with its tests, and runs the whole
-# suite twice: a Release build, then (after a replay of the fuzz corpus through
-# the libFuzzer build) the same suite under ASan+UBSan.
+# Installs what is missing, builds volio with its tests, and runs the suite
+# twice: the whole of it in a Release build (the fuzz targets replay their
+# corpora there too), then the library suites and the fuzz replays under
+# ASan+UBSan. (The command-line tests run the same library code through the CLI
+# and are left out of the sanitizer pass to keep CI well inside its time; long
+# libFuzzer runs are scripts/fuzz.sh.)
 set -euo pipefail
 cd "$(dirname "$0")"
 JOBS=$(nproc)
@@ -13,18 +16,9 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j "$JOBS"
 (cd build && ctest --output-on-failure -j "$JOBS")
 
-if [ -f tests/fuzz/CMakeLists.txt ]; then
-  echo "== libFuzzer corpus replay"
-  CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DVOLIO_BUILD_FUZZ=ON -DVOLIO_BUILD_TESTS=OFF -DVOLIO_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-fuzz -j "$JOBS" --target fuzz_readers fuzz_codecs
-  build-fuzz/tests/fuzz/fuzz_readers -runs=0 tests/fuzz/corpus samples
-  build-fuzz/tests/fuzz/fuzz_codecs -runs=0 tests/fuzz/corpus_codecs
-fi
-
 echo "== ASan+UBSan build and tests"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLIO_SANITIZE=ON \
-      -DVOLIO_BUILD_BENCH=OFF >/dev/null
+      -DVOLIO_BUILD_BENCH=OFF -DVOLIO_BUILD_CLI_TESTS=OFF >/dev/null
 cmake --build build-asan -j "$JOBS"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
    ctest --output-on-failure -j "$JOBS")

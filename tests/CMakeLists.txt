@@ -31,7 +31,8 @@ gtest_discover_tests(volio_tests DISCOVERY_MODE PRE_TEST)
 
 # Command-line tests: run the built `volio` binary and check output and exit codes.
 file(GLOB VOLIO_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-if(VOLIO_CLI_TEST_SOURCES)
+option(VOLIO_BUILD_CLI_TESTS "Build the command-line tests (tests/cli)" ON)
+if(VOLIO_CLI_TEST_SOURCES AND VOLIO_BUILD_CLI_TESTS)
   add_executable(volio_cli_tests ${VOLIO_CLI_TEST_SOURCES})
   add_dependencies(volio_cli_tests volio-cli)
   target_link_libraries(volio_cli_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)

@@ -46,7 +46,7 @@ struct Image {
 };
 
 std::string take_oiio_error(const OIIO::ImageInput* in) {
-    std::string e = in ? in->geterror() : std::string();
+    std::string e = in && in->has_error() ? in->geterror() : std::string();
     std::string g = OIIO::geterror();
     if (e.empty()) e = g;
     if (e.empty()) e = "no reason given";

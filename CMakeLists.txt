@@ -33,6 +33,7 @@ if(VOLIO_SANITIZE)
 endif()
 
 add_subdirectory(libvolio)
+add_subdirectory(plugins)
 add_subdirectory(render)
 add_subdirectory(converters)
 

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <system_error>
 #include <vector>
-#include <dlfcn.h>
 #include <unistd.h>
 
-#include "oiio/oiio_writer.h"
+#include "io/plugin.h"
+#include "oiio_plugin.h"
 #include "options.h"
 
 namespace volio::cli {
@@ -25,39 +25,12 @@ std::string lower_extension(const std::string& path) {
     return ext;
 }
 
-using WriteFn = int (*)(const char*, int, int, int, int, const void*, char*, std::size_t);
+using WriteFn = decltype(&volio_oiio_write);
 
-// The OpenImageIO plugin, loaded on first use: beside the binary (the build
-// tree), then in the installed LIBDIR/volio.
+// The OpenImageIO plugin's writer, loaded on first use (libvolio/src/io/plugin.h).
 // (A null function and the reason otherwise; Result<> of a function pointer trips -Wshadow.)
 WriteFn oiio_writer(std::string& why) {
-    static WriteFn fn = nullptr;
-    static std::string failure;
-    if (fn) return fn;
-    if (failure.empty()) {
-        std::error_code ec;
-        const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-        std::vector<fs::path> candidates;
-        if (!ec) {
-            candidates.push_back(exe.parent_path() / VOLIO_OIIO_PLUGIN);
-            candidates.push_back(exe.parent_path().parent_path() / VOLIO_PLUGIN_LIBDIR / "volio" / VOLIO_OIIO_PLUGIN);
-        }
-        for (const fs::path& p : candidates) {
-            if (!fs::exists(p, ec)) continue;
-            void* h = ::dlopen(p.c_str(), RTLD_LAZY | RTLD_LOCAL);
-            if (!h) {
-                failure = cat("cannot load ", p.string(), ": ", ::dlerror());
-                break;
-            }
-            fn = reinterpret_cast<WriteFn>(::dlsym(h, "volio_oiio_write"));
-            if (fn) return fn;
-            failure = cat(p.string(), " has no volio_oiio_write");
-            break;
-        }
-        if (failure.empty()) failure = cat("the image writer " VOLIO_OIIO_PLUGIN " is not installed beside volio");
-    }
-    why = failure;
-    return nullptr;
+    return reinterpret_cast<WriteFn>(plugin::oiio_symbol("volio_oiio_write", why));
 }
 
 // OIIO picks the file type by extension, so the temporary keeps it.
@@ -74,7 +47,8 @@ Status write_with_oiio(const std::string& path, int width, int height, int chann
                          cat(".", dest.stem().string(), ".tmp", std::to_string(::getpid()),
                              dest.extension().string());
     char err[512] = "";
-    if (write(tmp.c_str(), width, height, channels, is_float ? 1 : 0, pixels, err, sizeof err) != 0) {
+    if (write(tmp.c_str(), width, height, channels, is_float ? VOLIO_OIIO_F32 : VOLIO_OIIO_U8, pixels, err,
+              sizeof err) != 0) {
         fs::remove(tmp, ec);
         return make_error(Errc::output_failed, path, std::nullopt, err);
     }

@@ -9,10 +9,11 @@ target_include_directories(volio
 find_package(BZip2 REQUIRED)  # Nrrd bzip2 encoding
 target_link_libraries(volio PRIVATE ZLIB::ZLIB BZip2::BZip2 $<BUILD_INTERFACE:volio_warnings>)
 target_link_libraries(volio PRIVATE TIFF::TIFF)
-# 2-D image stacks (formats/imagestack). GLOBAL: the fuzz build links it too.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET GLOBAL OpenImageIO)
-target_link_libraries(volio PRIVATE PkgConfig::OIIO)
+# OpenImageIO (image stacks) is a plugin loaded on first use (io/plugin.h).
+target_link_libraries(volio PRIVATE ${CMAKE_DL_LIBS})
+target_include_directories(volio PRIVATE ${PROJECT_SOURCE_DIR}/plugins/oiio)
+set_source_files_properties(src/io/plugin.cpp PROPERTIES COMPILE_DEFINITIONS
+  "VOLIO_PLUGIN_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";VOLIO_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/volio\"")
 # DICOM: DCMTK (RLE, JPEG, JPEG-LS decoders) and OpenJPEG for JPEG 2000.
 find_package(DCMTK CONFIG REQUIRED)
 # (OpenJPEG by path: Debian's OpenJPEG CMake configs name files that are not installed.)

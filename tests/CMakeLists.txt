@@ -23,7 +23,8 @@ file(GLOB VOLIO_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/conformance/*.cpp)
 add_executable(volio_tests ${VOLIO_TEST_SOURCES})
 target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
-target_link_libraries(volio_tests PRIVATE PkgConfig::OIIO)  # imagestack tests make their images with OIIO
+add_dependencies(volio_tests volio-oiio)  # the imagestack tests make their images through the plugin
+target_include_directories(volio_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/oiio)
 # The DICOM tests write their own series with DCMTK.
 find_package(DCMTK CONFIG REQUIRED)
 target_link_libraries(volio_tests PRIVATE DCMTK::dcmdata)

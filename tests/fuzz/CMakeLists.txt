@@ -17,10 +17,10 @@ file(GLOB_RECURSE VOLIO_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}
 add_library(volio_fuzz_lib STATIC ${VOLIO_FUZZ_LIB_SOURCES})
 target_include_directories(volio_fuzz_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/libvolio/include
-  PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
+  PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src ${PROJECT_SOURCE_DIR}/plugins/oiio)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 find_package(BZip2 REQUIRED)  # the Nrrd bzip2 encoding
-target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 PkgConfig::OIIO PRIVATE volio_warnings)
+target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 ${CMAKE_DL_LIBS} PRIVATE volio_warnings)
 find_package(TIFF REQUIRED)
 target_link_libraries(volio_fuzz_lib PUBLIC TIFF::TIFF)
 find_package(DCMTK CONFIG REQUIRED)

@@ -30,3 +30,12 @@ target_link_libraries(fuzz_dicom_replay PRIVATE volio volio_warnings)
 add_test(NAME fuzz_dicom_replay_corpus
          COMMAND fuzz_dicom_replay ${CMAKE_CURRENT_LIST_DIR}/corpus/dicom)
 set_tests_properties(fuzz_dicom_replay_corpus PROPERTIES TIMEOUT 300)
+
+# The image-stack reader loads OpenImageIO from the build tree's plugin folder.
+get_property(VOLIO_REPLAY_TESTS DIRECTORY PROPERTY TESTS)
+foreach(t ${VOLIO_REPLAY_TESTS})
+  if(t MATCHES "^fuzz_")
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
+                 "VOLIO_PLUGIN_DIR=${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/volio")
+  endif()
+endforeach()

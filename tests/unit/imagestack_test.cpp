@@ -3,12 +3,12 @@
 // refused by name; memory sources by magic number.
 #include <gtest/gtest.h>
 
-#include <OpenImageIO/imageio.h>
-
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "io/plugin.h"
+#include "oiio_plugin.h"
 #include "test_support.h"
 #include "volio/io.h"
 
@@ -30,16 +30,16 @@ std::vector<T> slice_values(int w, int h, int ch, int z) {
     return v;
 }
 
+// Through the plugin the reader uses too (OIIO is not linked into the tests).
 template <class T>
 void write_image(const std::string& path, int w, int h, int ch, int z) {
-    auto out = OIIO::ImageOutput::create(path);
-    ASSERT_TRUE(out) << OIIO::geterror();
-    OIIO::ImageSpec spec(w, h, ch, sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
-    spec.attribute("oiio:UnassociatedAlpha", 1);  // the values as given, alpha not premultiplied
-    ASSERT_TRUE(out->open(path, spec)) << out->geterror();
+    std::string why;
+    auto write = reinterpret_cast<decltype(&volio_oiio_write)>(volio::plugin::oiio_symbol("volio_oiio_write", why));
+    ASSERT_TRUE(write) << why;
     auto v = slice_values<T>(w, h, ch, z);
-    ASSERT_TRUE(out->write_image(spec.format, v.data())) << out->geterror();
-    ASSERT_TRUE(out->close());
+    char err[512] = "";
+    const int type = (sizeof(T) == 1 ? VOLIO_OIIO_U8 : VOLIO_OIIO_U16) | VOLIO_OIIO_UNASSOCIATED;
+    ASSERT_EQ(write(path.c_str(), w, h, ch, type, v.data(), err, sizeof err), 0) << err;
 }
 
 template <class T>

@@ -1,14 +1,14 @@
 // Image-stack reader: each slice is one image opened with the OIIO reader of
 // its extension (or, from memory, of its magic number) and nothing else: OIIO
-// would otherwise try every reader it has on a file that fails its own.
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
+// would otherwise try every reader it has on a file that fails its own. OIIO
+// itself is reached through its plugin (io/plugin.h).
 #include <optional>
 #include <vector>
 
 #include "formats/imagestack/imagestack.h"
 #include "io/numbered_series.h"
+#include "io/plugin.h"
+#include "oiio_plugin.h"
 
 namespace volio::imagestack {
 
@@ -37,77 +37,76 @@ struct Layout {
     }
 };
 
-// One image, open: the OIIO input and, for memory, the proxy it reads from.
+// The OpenImageIO plugin's entry points (plugins/oiio/oiio_plugin.h), loaded
+// on first use: OIIO is never linked into volio.
+using OiioInfo = volio_oiio_info;
+using OpenFn = decltype(&volio_oiio_open);
+using ReadFn = decltype(&volio_oiio_read_native);
+using CloseFn = decltype(&volio_oiio_close);
+constexpr int kU8 = VOLIO_OIIO_U8, kU16 = VOLIO_OIIO_U16;
+
+struct Oiio {
+    OpenFn open = nullptr;
+    ReadFn read = nullptr;
+    CloseFn close = nullptr;
+};
+
+Result<Oiio> oiio(const std::string& name) {
+    Oiio f;
+    std::string why;
+    f.open = reinterpret_cast<OpenFn>(plugin::oiio_symbol("volio_oiio_open", why));
+    if (f.open) f.read = reinterpret_cast<ReadFn>(plugin::oiio_symbol("volio_oiio_read_native", why));
+    if (f.read) f.close = reinterpret_cast<CloseFn>(plugin::oiio_symbol("volio_oiio_close", why));
+    if (!f.close) return make_error(Errc::unsupported, name, std::nullopt, "image stacks need OpenImageIO: " + why);
+    return f;
+}
+
+// One image, open in the plugin (closed with the Image).
 struct Image {
-    std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
-    std::unique_ptr<OIIO::ImageInput> in;
+    std::unique_ptr<void, CloseFn> handle{nullptr, nullptr};
+    ReadFn read = nullptr;
     Layout layout;
     bool more_subimages = false;
 };
 
-std::string take_oiio_error(const OIIO::ImageInput* in) {
-    std::string e = in && in->has_error() ? in->geterror() : std::string();
-    std::string g = OIIO::geterror();
-    if (e.empty()) e = g;
-    if (e.empty()) e = "no reason given";
-    while (!e.empty() && (e.back() == '\n' || e.back() == '.')) e.pop_back();
-    return e;
-}
-
 // `file` non-empty: read it from disk; else from `mem`, named `name`.
 Result<Image> open_image(const std::string& file, std::span<const std::byte> mem, std::string_view format,
                          const std::string& name, const Limits& limits) {
+    auto f = oiio(name);
+    if (!f) return f.take_error();
+    const std::string fmt(format);
+    OiioInfo info{};
+    int unsupported = 0;
+    char err[512] = "";
+    void* h = f->open(fmt.c_str(), file.empty() ? nullptr : file.c_str(), mem.data(), mem.size(), &info,
+                      &unsupported, err, sizeof err);
+    if (!h) return make_error(unsupported ? Errc::unsupported : Errc::corrupt, name, std::nullopt, err);
     Image img;
-    img.in = OIIO::ImageInput::create(std::string(format));
-    if (!img.in)
+    img.handle = std::unique_ptr<void, CloseFn>(h, f->close);
+    img.read = f->read;
+    if (info.depth != 1)
         return make_error(Errc::unsupported, name, std::nullopt,
-                          "this OpenImageIO has no " + std::string(format) + " reader (" + take_oiio_error(nullptr) + ")");
-    std::string open_name = file;
-    if (file.empty()) {
-        if (!img.in->supports("ioproxy"))
-            return make_error(Errc::unsupported, name, std::nullopt,
-                              "OpenImageIO reads " + std::string(format) + " from files only");
-        img.proxy = std::make_unique<OIIO::Filesystem::IOMemReader>(mem.data(), mem.size());
-        img.in->set_ioproxy(img.proxy.get());
-        open_name = "memory." + std::string(format);
-    }
-    // Stored values as they are: no premultiplied alpha (TGA, PNG would associate it).
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    OIIO::ImageSpec spec;
-    if (!img.in->open(open_name, spec, config))
-        return make_error(Errc::corrupt, name, std::nullopt,
-                          "not a readable " + std::string(format) + " image: " + take_oiio_error(img.in.get()));
-    if (spec.depth != 1)
-        return make_error(Errc::unsupported, name, std::nullopt,
-                          "a 3-D image (depth " + std::to_string(spec.depth) + "); image stacks take 2-D slices");
-    if (spec.width <= 0 || spec.height <= 0 || static_cast<std::uint64_t>(spec.width) > limits.max_axis ||
-        static_cast<std::uint64_t>(spec.height) > limits.max_axis)
+                          "a 3-D image (depth " + std::to_string(info.depth) + "); image stacks take 2-D slices");
+    if (info.width <= 0 || info.height <= 0 || static_cast<std::uint64_t>(info.width) > limits.max_axis ||
+        static_cast<std::uint64_t>(info.height) > limits.max_axis)
         return make_error(Errc::limit_exceeded, name, std::nullopt,
-                          "image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                          "image of " + std::to_string(info.width) + "x" + std::to_string(info.height) +
                               " pixels, outside 1.." + std::to_string(limits.max_axis) + " per axis");
-    if (spec.nchannels < 1 || spec.nchannels > 4)
+    if (info.channels < 1 || info.channels > 4)
         return make_error(Errc::unsupported, name, std::nullopt,
-                          std::to_string(spec.nchannels) + " channels; image stacks take 1 to 4");
+                          std::to_string(info.channels) + " channels; image stacks take 1 to 4");
     Layout& l = img.layout;
-    l.width = static_cast<std::uint64_t>(spec.width);
-    l.height = static_cast<std::uint64_t>(spec.height);
-    l.channels = static_cast<std::uint32_t>(spec.nchannels);
-    l.format = std::string(format);
-    if (spec.format == OIIO::TypeDesc::UINT8) l.type = SampleType::u8;
-    else if (spec.format == OIIO::TypeDesc::UINT16) l.type = SampleType::u16;
+    l.width = static_cast<std::uint64_t>(info.width);
+    l.height = static_cast<std::uint64_t>(info.height);
+    l.channels = static_cast<std::uint32_t>(info.channels);
+    l.format = fmt;
+    if (info.type == kU8) l.type = SampleType::u8;
+    else if (info.type == kU16) l.type = SampleType::u16;
     else
         return make_error(Errc::unsupported, name, std::nullopt,
-                          std::string("samples of type ") + spec.format.c_str() +
+                          std::string("samples of type ") + info.type_name +
                               "; image stacks take 8- or 16-bit unsigned integer images");
-    img.more_subimages = img.in->seek_subimage(1, 0);
-    if (img.more_subimages) {
-        if (!img.in->seek_subimage(0, 0))
-            return make_error(Errc::corrupt, name, std::nullopt, "cannot return to the first image: " +
-                                                                      take_oiio_error(img.in.get()));
-    } else {
-        (void)take_oiio_error(img.in.get());  // seeking past the last image set an error: clear it
-    }
+    img.more_subimages = info.more_subimages != 0;
     return img;
 }
 
@@ -207,10 +206,9 @@ public:
                                   "changed since it was opened: now " + img->layout.describe() + ", was " +
                                       layout_.describe());
             std::byte* dst = out.data() + (z - z0) * slice;
-            const OIIO::TypeDesc t = layout_.type == SampleType::u8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
-            if (!img->in->read_image(0, 0, 0, static_cast<int>(layout_.channels), t, dst))
-                return make_error(Errc::corrupt, name, std::nullopt,
-                                  "cannot decode the image: " + take_oiio_error(img->in.get()));
+            char err[512] = "";
+            if (img->read(img->handle.get(), layout_.type == SampleType::u8 ? kU8 : kU16, dst, err, sizeof err) != 0)
+                return make_error(Errc::corrupt, name, std::nullopt, err);
         }
         return Status::success();
     }

@@ -1,15 +1,12 @@
-// The one place the CLI touches OpenImageIO: a plugin the CLI loads with
-// dlopen() only when it writes an image (the CLI tests load it to read them back). Linking OIIO into `volio` itself would
-// load its ~260 shared libraries on every run (`volio info` went from about a
-// millisecond to seconds of start-up); a plain C entry point keeps the two C++
-// runtimes (static in the CLI, shared here) apart.
+// Writing and reading whole images (the CLI's thumbnails and float images, and
+// its tests reading them back). See oiio_plugin.h for why this is a plugin.
 #include <cstddef>
 #include <cstdio>
 #include <string>
 
 #include <OpenImageIO/imageio.h>
 
-#include "oiio_writer.h"
+#include "oiio_plugin.h"
 
 namespace {
 
@@ -19,7 +16,7 @@ void set_error(char* err, std::size_t len, const std::string& what) {
 
 }  // namespace
 
-extern "C" int volio_oiio_write(const char* path, int width, int height, int channels, int is_float,
+extern "C" int volio_oiio_write(const char* path, int width, int height, int channels, int type_code,
                                 const void* pixels, char* err, std::size_t err_len) {
     try {
         auto out = OIIO::ImageOutput::create(path);
@@ -27,9 +24,15 @@ extern "C" int volio_oiio_write(const char* path, int width, int height, int cha
             set_error(err, err_len, "cannot write this image type: " + OIIO::geterror());
             return 1;
         }
-        const OIIO::TypeDesc type = is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
+        const bool unassociated = (type_code & VOLIO_OIIO_UNASSOCIATED) != 0;
+        type_code &= ~VOLIO_OIIO_UNASSOCIATED;
+        const bool is_float = type_code == VOLIO_OIIO_F32;
+        const OIIO::TypeDesc type = is_float                        ? OIIO::TypeDesc::FLOAT
+                                    : type_code == VOLIO_OIIO_U16 ? OIIO::TypeDesc::UINT16
+                                                                  : OIIO::TypeDesc::UINT8;
         OIIO::ImageSpec spec(width, height, channels, type);
         if (channels == 4) spec.alpha_channel = 3;  // premultiplied ("associated"), OIIO's meaning
+        if (unassociated) spec.attribute("oiio:UnassociatedAlpha", 1);
         if (is_float) spec.attribute("compression", "zip");  // TIFF and EXR both know it
         if (!out->open(path, spec)) {
             set_error(err, err_len, "cannot create: " + out->geterror());

@@ -36,7 +36,8 @@ void build_taps(double offset, double scale, int voxels, int pixels, Taps& out, 
     if (!(first <= last)) return;
     out.first = static_cast<int>(first);
     out.last = static_cast<int>(last);
-    out.stride = width > 0 ? static_cast<int>(std::ceil(width)) + 3 : 2;
+    // A footprint reads at most every voxel of the axis (a far eye makes it huge).
+    out.stride = width > 0 ? static_cast<int>(std::min(std::ceil(width), static_cast<double>(voxels))) + 3 : 2;
     const std::size_t n = static_cast<std::size_t>(out.last - out.first + 1);
     out.start.assign(n, 0);
     out.count.assign(n, 0);

@@ -391,6 +391,19 @@ TEST(PerspComposite, VolumeBehindTheEyeIsBlack) {
     auto w = render_stack(s, wide, stack);
     ASSERT_TRUE(w.ok());
     for (float v : w->rgba) ASSERT_TRUE(std::isfinite(v) && v >= 0 && v <= 1);
+    // Extreme but finite eyes: nothing overflows.
+    for (double d : {1e300, -1e300, 1e-300}) {
+        auto e = render_stack(s, persp_options(persp_camera(30, 20, d, 179.9), 16), stack);
+        ASSERT_TRUE(e.ok());
+        for (float v : e->rgba) ASSERT_TRUE(std::isfinite(v) && v >= 0 && v <= 1);
+    }
+    // A far volume is a sub-pixel speck: every slice footprint covers the
+    // whole volume, which averages to its pixel coverage.
+    auto speck = render_stack(s, persp_options(persp_camera(0, 0, 1e6), 16), stack);
+    ASSERT_TRUE(speck.ok());
+    double total = 0;
+    for (std::size_t i = 3; i < speck->rgba.size(); i += 4) total += speck->rgba[i];
+    EXPECT_LT(total, 0.01);
 }
 
 // --- The whole mode through the Renderer, against the reference integrator ---

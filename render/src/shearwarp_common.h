@@ -31,12 +31,13 @@ Permutation permutation_for(int principal_axis);
 struct ClassifiedStack {
     Permutation p;
     int na = 0, nb = 0, nc = 0;
-    std::vector<std::uint16_t> rgba;       // [k][b][a][4]
+    // [k][b][a][4]; not zero-filled first: classification writes every voxel.
+    std::unique_ptr<std::uint16_t[]> rgba;
     std::vector<std::uint32_t> run_start;  // per row k * nb + b: index of its first run; nc * nb + 1 entries
     std::vector<std::uint32_t> runs;       // [begin, end) voxel index pairs
 
     const std::uint16_t* row(int k, int b) const {
-        return rgba.data() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
+        return rgba.get() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
     }
     std::size_t row_id(int k, int b) const { return static_cast<std::size_t>(k) * nb + b; }
 };
@@ -117,12 +118,26 @@ struct Intermediate {
     float* row(int y) { return rgba.data() + static_cast<std::size_t>(y) * w * 4; }
 };
 
+// Where the rays of an orthographic intermediate image cross the box: pixel
+// (x, y) sees slice k at a = x / q + a0 + k sa, b = y / q + b0 + k sb.
+struct Footprint {
+    double q = 1, a0 = 0, b0 = 0, sa = 0, sb = 0;
+    int na = 1, nb = 1, nc = 1;
+    bool inside(double x, double y) const;  // the ray crosses the box for a positive length
+    // The pixels x of row y whose rays cross the box: [xlo, xhi] (empty when xlo > xhi).
+    void row_span(int y, int& xlo, int& xhi) const;
+};
+
 // out(c, r) = bilinear sample of `im` at (x, y) = (m0 c + m1 r + m2, m3 c + m4 r + m5) / (m6 c + m7 r + m8);
-// outside the intermediate image counts as transparent black. All cores over output rows.
-void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool);
+// outside the intermediate image counts as transparent black. With a footprint,
+// pixels whose ray misses the box stay black and the others interpolate only
+// the neighbours whose rays cross it (silhouettes stay sharp). All cores over output rows.
+void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool,
+          const Footprint* footprint = nullptr);
 
 // Everything the shear-warps build once per volume, frame, channel and transfer
-// function, kept by the Renderer between frames.
+// function, kept by the Renderer between frames. The builders use the pool
+// themselves: call them before pool().run(), never from inside a task.
 class SliceStacks {
 public:
     explicit SliceStacks(const Volume& v) : volume_(v) {}

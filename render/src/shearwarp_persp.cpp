@@ -12,7 +12,7 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
     const auto source = [&](int principal) {
         const ClassifiedStack& s = stacks.classified(principal);
         persp::StackView view;
-        view.rgba = s.rgba.data();
+        view.rgba = s.rgba.get();
         view.na = s.na;
         view.nb = s.nb;
         view.nc = s.nc;

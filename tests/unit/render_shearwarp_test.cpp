@@ -59,9 +59,9 @@ TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
     const double pre = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 1);
     const double pre4 = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 4);
     std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, preintegrated q4 %.4f\n", sw, pre, pre4);
-    EXPECT_LT(sw, 0.065);    // measured 0.0576
-    EXPECT_LT(pre, 0.050);   // measured 0.0448
-    EXPECT_LT(pre4, 0.012);  // measured 0.0096
+    EXPECT_LT(sw, 0.045);    // measured 0.0398
+    EXPECT_LT(pre, 0.020);   // measured 0.0170
+    EXPECT_LT(pre4, 0.006);  // measured 0.0050 (0.0096 without the 2 sub-slabs)
     EXPECT_LT(pre4, pre) << "a finer intermediate image helps";
 }
 
@@ -92,7 +92,7 @@ TEST(RenderShearWarp, ContinuousAcrossThePrincipalAxisSwitch) {
         auto b = r.render(view(m, 45.1, 0, 64, marschner_lobb_tf()));
         ASSERT_TRUE(a.ok() && b.ok());
         std::printf("az 44.9 vs 45.1 RMSE: mode %d %.4f (reference %.4f)\n", int(m), rmse(*a, *b), ref_step);
-        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0019, 0.0045, 0.0076
+        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0018, 0.0044, 0.0076
     }
 }
 
@@ -275,6 +275,22 @@ TEST(RenderShearWarp, ClipPlaneAndProbe) {
         EXPECT_LT(rmse(*ref, *img), 0.04);  // measured 0.0337 and 0.0294
         // The top-left corner of the image is outside the probe (x < -5, y > 5).
         EXPECT_EQ(img->pixel(2, 2)[3], 0.0f);
+    }
+}
+
+TEST(RenderShearWarp, ProbeFarBeyondTheVolume) {
+    const Volume blob = gaussian_blob(16);
+    Renderer r(blob);
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip, Mode::reference}) {
+        Options o = view(m, 30, 20, 16, blob_tf());
+        auto whole = r.render(o);
+        o.probe = Probe{{-1e300, -1e300, -1e300}, {1e300, 1e300, 1e300}};
+        auto img = r.render(o);
+        ASSERT_TRUE(whole.ok() && img.ok());
+        EXPECT_EQ(img->rgba, whole->rgba) << "mode " << int(m);
+        o.probe = Probe{{1e300, 1e300, 1e300}, {2e300, 2e300, 2e300}};
+        img = r.render(o);
+        EXPECT_EQ(mean_alpha(*img), 0.0) << "mode " << int(m);
     }
 }
 

@@ -4,11 +4,6 @@ set_target_properties(volio-cli PROPERTIES OUTPUT_NAME volio)
 target_link_libraries(volio-cli PRIVATE volio volio_render ${CMAKE_DL_LIBS} volio_warnings)
 install(TARGETS volio-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_compile_definitions(volio-cli PRIVATE VOLIO_VERSION="${PROJECT_VERSION}")
-# Start-up time is most of `volio info`: linking the C++ runtime statically
-# saves the dynamic loader about a millisecond per run (bench/RESULTS.md).
-if(NOT VOLIO_SANITIZE)
-  target_link_options(volio-cli PRIVATE -static-libstdc++ -static-libgcc)
-endif()
 
 # PNG, TIFF and EXR output (thumb, render) goes through the OpenImageIO plugin
 # (plugins/), loaded only when an image is written.

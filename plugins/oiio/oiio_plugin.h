@@ -13,10 +13,9 @@
 
 extern "C" {
 
-// Sample types of the interface.
-enum { VOLIO_OIIO_U8 = 0, VOLIO_OIIO_F32 = 1, VOLIO_OIIO_U16 = 2, VOLIO_OIIO_OTHER = 3 };
-// Or'ed into volio_oiio_write's type: write the values as given (alpha not premultiplied).
-enum { VOLIO_OIIO_UNASSOCIATED = 0x100 };
+// Sample types of the interface, and (or'ed into volio_oiio_write's type) the
+// flag to write the values as given (alpha not premultiplied).
+enum { VOLIO_OIIO_U8 = 0, VOLIO_OIIO_F32 = 1, VOLIO_OIIO_U16 = 2, VOLIO_OIIO_OTHER = 3, VOLIO_OIIO_UNASSOCIATED = 0x100 };
 
 // Writes an image, channels interleaved, row 0 at the top (OIIO picks the file
 // type by the extension). 4 channels: premultiplied alpha unless VOLIO_OIIO_UNASSOCIATED.

@@ -24,9 +24,9 @@ const FormatInfo* const kFormats[] = {
     &avf_format,
     &xvf_format,
     &raw_format,
+    &dicom_format,  // before TIFF: a DICOM preamble may itself be a TIFF header ("DICM" at 128 decides)
     &tiff_format,
     &nrrd_format,
-    &dicom_format,
     &pnm_format,
     &imagestack_format,
 };

@@ -278,4 +278,14 @@ bool folder_has(const std::string& folder, const ExtensionFilter& accept) {
     return false;
 }
 
+Status single_file_option(const FormatOptions& options, bool& single) {
+    for (const auto& [k, v] : options) {
+        if (k != "single-file") continue;
+        if (v == "yes" || v == "1" || v == "true") single = true;
+        else if (v == "no" || v == "0" || v == "false") single = false;
+        else return make_error(Errc::usage, "", std::nullopt, "single-file takes yes or no, not '" + v + "'");
+    }
+    return Status::success();
+}
+
 }  // namespace volio::series

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "volio/error.h"
+#include "volio/format.h"
 
 namespace volio::series {
 
@@ -52,5 +53,9 @@ std::string extension_of(std::string_view file_name);
 bool is_pattern(std::string_view path);
 // Does `folder` hold at least one file `accept` takes (a cheap look, for sniff_path)?
 bool folder_has(const std::string& folder, const ExtensionFilter& accept);
+
+// The readers' `single-file` option (yes/no/1/0/true/false): read only the named
+// member, not its series. Sets `single` when the option is there.
+Status single_file_option(const FormatOptions& options, bool& single);
 
 }  // namespace volio::series

@@ -113,13 +113,7 @@ Result<Image> open_image(const std::string& file, std::span<const std::byte> mem
 class ImageStackReader final : public Reader {
 public:
     Status configure(const FormatOptions& options) override {
-        for (const auto& [k, v] : options) {
-            if (k != "single-file") continue;
-            if (v == "yes" || v == "1" || v == "true") single_file_ = true;
-            else if (v == "no" || v == "0" || v == "false") single_file_ = false;
-            else return make_error(Errc::usage, "", std::nullopt, "single-file takes yes or no, not '" + v + "'");
-        }
-        return Status::success();
+        return series::single_file_option(options, single_file_);
     }
 
     Result<Spec> open(const Source& src, const Limits& limits) override {

@@ -22,7 +22,8 @@ Volume u8_cube(std::uint64_t n, const std::vector<std::uint8_t>& values) {
     return v;
 }
 
-const Ramp& only_ramp(const TransferFunction& tf) {
+// A copy: callers pass temporaries.
+Ramp only_ramp(const TransferFunction& tf) {
     EXPECT_EQ(tf.widgets.size(), 1u);
     return std::get<Ramp>(tf.widgets.at(0).widget);
 }
@@ -35,7 +36,7 @@ TEST(TfAuto, BackgroundSkippedMedianTo99thPercentile) {
     const TransferFunction tf = default_transfer_function(u8_cube(16, vals));
     EXPECT_EQ(tf.name, "auto");
     EXPECT_TRUE(tf.colors.empty());  // white
-    const Ramp& r = only_ramp(tf);
+    const Ramp r = only_ramp(tf);
     // 100/255 is in bin 100 (of 256 over [0, 1]); 200/255 in bin 200: the ramp
     // spans bins 100 .. 200 inclusive, [100/256, 201/256].
     EXPECT_EQ(r.pos, (100.0f / 256 + 201.0f / 256) / 2);
@@ -50,7 +51,7 @@ TEST(TfAuto, NoBackgroundWhenBinZeroIsRare) {
     for (std::size_t i = 0; i < vals.size(); ++i) vals[i] = static_cast<std::uint8_t>(i / 16);
     Volume v = u8_cube(16, vals);
     v.spec.spacing = {1, 1, 4};  // longest side 64 smallest spacings
-    const Ramp& r = only_ramp(default_transfer_function(v));
+    const Ramp r = only_ramp(default_transfer_function(v));
     // Median: the 2048th sample is value 127 (bin 127); 99 %: the 4056th is 253 (bin 253).
     EXPECT_EQ(r.pos, (127.0f / 256 + 254.0f / 256) / 2);
     EXPECT_EQ(r.width, 127.0f / 256);
@@ -66,7 +67,7 @@ TEST(TfAuto, FloatDataUsesTheValueRangeAndSkipsNaN) {
     auto f = v.samples<float>(0);
     for (std::size_t i = 0; i < f.size(); ++i) f[i] = i < 32 ? std::numeric_limits<float>::quiet_NaN() : 4.0f;
     const TransferFunction tf = default_transfer_function(v);
-    const Ramp& r = only_ramp(tf);
+    const Ramp r = only_ramp(tf);
     // 4.0 on [0, 8] is bin 128; the 32 finite samples all sit there.
     EXPECT_EQ(r.pos - r.width / 2, 4.0f);
     EXPECT_EQ(r.pos + r.width / 2, 129.0f / 32);
@@ -81,7 +82,7 @@ TEST(TfAuto, NoFiniteSampleRampsOverTheDomain) {
     s.channels[0].range = {-1.0, 1.0};
     Volume v = Volume::allocate(s);
     for (double& x : v.samples<double>(0)) x = std::numeric_limits<double>::infinity();
-    const Ramp& r = only_ramp(default_transfer_function(v));
+    const Ramp r = only_ramp(default_transfer_function(v));
     EXPECT_EQ(r.pos, 0.0f);
     EXPECT_EQ(r.width, 2.0f);
     EXPECT_EQ(r.opacity, 0.02f);  // 4 / 200 is below the floor
@@ -96,7 +97,7 @@ TEST(TfAuto, Presets) {
         EXPECT_EQ(evaluate(*tf, 10.0, 10.0, 20.0).a, 0.0f) << name << ": transparent at the bottom";
         EXPECT_GT(evaluate(*tf, 20.0, 10.0, 20.0).a, 0.0f) << name;
     }
-    const Ramp& grey = only_ramp(*tf_preset("grey", {10.0, 20.0}));
+    const Ramp grey = only_ramp(*tf_preset("grey", {10.0, 20.0}));
     EXPECT_EQ(grey.pos, 15.0f);
     EXPECT_EQ(grey.width, 10.0f);
     EXPECT_EQ(grey.opacity, 0.1f);

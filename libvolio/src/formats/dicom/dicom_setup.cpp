@@ -2,6 +2,7 @@
 // dictionary is checked (a wrong DCMDICTPATH gives an empty one silently).
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -25,6 +26,14 @@ namespace {
 // opening a file or scanning a folder allocates no pixel memory.
 constexpr Uint32 kLazyBytes = 4096;
 
+// The registrations live until exit; undone there so that leak checkers see
+// a clean process.
+void teardown() {
+    DJLSDecoderRegistration::cleanup();
+    DJDecoderRegistration::cleanup();
+    DcmRLEDecoderRegistration::cleanup();
+}
+
 bool setup() {
     // The library never prints: DCMTK's own warnings would go to stderr.
     OFLog::configure(OFLogger::FATAL_LOG_LEVEL);
@@ -33,6 +42,7 @@ bool setup() {
     DcmRLEDecoderRegistration::registerCodecs();
     DJDecoderRegistration::registerCodecs();
     DJLSDecoderRegistration::registerCodecs();
+    std::atexit(teardown);
     return dcmDataDict.isDictionaryLoaded();
 }
 }  // namespace

@@ -278,6 +278,11 @@ bool folder_has(const std::string& folder, const ExtensionFilter& accept) {
     return false;
 }
 
+Result<Series> from_pattern_or_folder(const std::string& path, const ExtensionFilter& accept,
+                                      std::uint64_t max_files) {
+    return is_pattern(path) ? from_pattern(path, max_files) : from_folder(path, accept, max_files);
+}
+
 Status single_file_option(const FormatOptions& options, bool& single) {
     for (const auto& [k, v] : options) {
         if (k != "single-file") continue;

@@ -54,6 +54,10 @@ bool is_pattern(std::string_view path);
 // Does `folder` hold at least one file `accept` takes (a cheap look, for sniff_path)?
 bool folder_has(const std::string& folder, const ExtensionFilter& accept);
 
+// A path that is not one file: a printf pattern, else a folder.
+Result<Series> from_pattern_or_folder(const std::string& path, const ExtensionFilter& accept,
+                                      std::uint64_t max_files);
+
 // The readers' `single-file` option (yes/no/1/0/true/false): read only the named
 // member, not its series. Sets `single` when the option is there.
 Status single_file_option(const FormatOptions& options, bool& single);

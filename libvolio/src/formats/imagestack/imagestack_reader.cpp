@@ -174,8 +174,7 @@ public:
         src_ = nullptr;
         files_.clear();
         limits_ = limits;
-        auto s = series::is_pattern(path) ? series::from_pattern(path, limits.max_axis)
-                                          : series::from_folder(path, takes_extension, limits.max_axis);
+        auto s = series::from_pattern_or_folder(path, takes_extension, limits.max_axis);
         if (!s) return s.take_error();
         return open_series(*s, limits);
     }

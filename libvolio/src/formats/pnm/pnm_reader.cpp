@@ -50,8 +50,7 @@ public:
     Result<Spec> open_path(const std::string& path, const Limits& limits) override {
         src_ = nullptr;
         slices_.clear();
-        auto s = series::is_pattern(path) ? series::from_pattern(path, limits.max_axis)
-                                          : series::from_folder(path, takes_extension, limits.max_axis);
+        auto s = series::from_pattern_or_folder(path, takes_extension, limits.max_axis);
         if (!s) return s.take_error();
         return open_series(*s, limits);
     }

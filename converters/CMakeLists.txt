@@ -7,6 +7,6 @@ target_compile_definitions(volio-cli PRIVATE VOLIO_VERSION="${PROJECT_VERSION}")
 
 # PNG, TIFF and EXR output (thumb, render) goes through the OpenImageIO plugin
 # (plugins/), loaded only when an image is written.
-add_dependencies(volio-cli volio-oiio)
+add_dependencies(volio-cli volio_plugins)
 target_link_libraries(volio-cli PRIVATE volio_internal)
 target_include_directories(volio-cli PRIVATE ${PROJECT_SOURCE_DIR}/plugins/oiio)

@@ -11,3 +11,38 @@ set_target_properties(volio-oiio PROPERTIES PREFIX "lib" OUTPUT_NAME volio-oiio
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/volio)
 target_link_libraries(volio-oiio PRIVATE PkgConfig::OIIO volio_warnings)
 install(TARGETS volio-oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/volio)
+
+# The format plugins (libvolio/src/io/plugin.h): DICOM and TIFF, built from
+# libvolio/src/formats/{dicom,tiff}. Each links the static library for the
+# parts of volio it uses, kept private (--exclude-libs), and exports only its
+# factories and build id (plugin_entry.h).
+function(volio_format_plugin name)
+  add_library(volio-${name} MODULE ${ARGN})
+  set_target_properties(volio-${name} PROPERTIES PREFIX "lib" OUTPUT_NAME volio-${name}
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/volio
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_include_directories(volio-${name} PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
+  target_compile_definitions(volio-${name} PRIVATE VOLIO_PLUGIN_BUILD_ID="${VOLIO_PLUGIN_BUILD_ID}")
+  target_link_libraries(volio-${name} PRIVATE volio volio_warnings)
+  target_link_options(volio-${name} PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+  install(TARGETS volio-${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/volio)
+endfunction()
+
+# DICOM: DCMTK (RLE, JPEG, JPEG-LS decoders) and OpenJPEG for JPEG 2000.
+find_package(DCMTK CONFIG REQUIRED)
+# (OpenJPEG by path: Debian's OpenJPEG CMake configs name files that are not installed.)
+find_path(VOLIO_OPENJPEG_INCLUDE_DIR openjpeg.h PATH_SUFFIXES openjpeg-2.5 REQUIRED)
+find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)
+volio_format_plugin(dicom ${VOLIO_DICOM_SOURCES})
+target_include_directories(volio-dicom SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUDE_DIR})
+target_link_libraries(volio-dicom PRIVATE DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg
+                      DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY})
+
+find_package(TIFF REQUIRED)
+volio_format_plugin(tiff ${VOLIO_TIFF_SOURCES})
+target_link_libraries(volio-tiff PRIVATE TIFF::TIFF)
+
+# Programs that read or write through the plugins depend on this target, so
+# that the build tree has them before the programs run.
+add_custom_target(volio_plugins)
+add_dependencies(volio_plugins volio-oiio volio-dicom volio-tiff)

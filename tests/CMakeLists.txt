@@ -23,7 +23,7 @@ file(GLOB VOLIO_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/conformance/*.cpp)
 add_executable(volio_tests ${VOLIO_TEST_SOURCES})
 target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
-add_dependencies(volio_tests volio-oiio)  # the imagestack tests make their images through the plugin
+add_dependencies(volio_tests volio_plugins)  # DICOM, TIFF and image stacks are read through plugins
 target_include_directories(volio_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/oiio)
 # The DICOM tests write their own series with DCMTK.
 find_package(DCMTK CONFIG REQUIRED)
@@ -38,9 +38,11 @@ if(VOLIO_CLI_TEST_SOURCES AND VOLIO_BUILD_CLI_TESTS)
   add_dependencies(volio_cli_tests volio-cli)
   target_link_libraries(volio_cli_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
   # The image tests read PNG/TIFF/EXR back through the CLI's OIIO plugin (dlopen).
-  add_dependencies(volio_cli_tests volio-oiio)
+  add_dependencies(volio_cli_tests volio_plugins)
   target_link_libraries(volio_cli_tests PRIVATE ${CMAKE_DL_LIBS})
-  target_compile_definitions(volio_cli_tests PRIVATE VOLIO_OIIO_PLUGIN_PATH="$<TARGET_FILE:volio-oiio>")
+  target_compile_definitions(volio_cli_tests PRIVATE VOLIO_OIIO_PLUGIN_PATH="$<TARGET_FILE:volio-oiio>"
+    VOLIO_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:volio-tiff>" VOLIO_PLUGIN_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
+    VOLIO_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/volio")
   gtest_discover_tests(volio_cli_tests DISCOVERY_MODE PRE_TEST)
 endif()
 

@@ -1,4 +1,5 @@
-// Writes an RVF through the installed library, reads it back, checks a voxel.
+// Writes a volume through the installed library (RVF, or TIFF through the
+// installed plugin, by the extension of argv[1]), reads it back, checks the voxels.
 #include <cstdio>
 #include <cstring>
 

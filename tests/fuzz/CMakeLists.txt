@@ -14,11 +14,14 @@ set(VOLIO_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno
 # The library again, instrumented for coverage and sanitizers (the `volio`
 # target itself stays as configured, since the CLI links it too).
 file(GLOB_RECURSE VOLIO_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/libvolio/src/*.cpp)
+# Every format linked in (not loaded as plugins), so that all of it is instrumented.
+list(FILTER VOLIO_FUZZ_LIB_SOURCES EXCLUDE REGEX "_plugin\\.cpp$")
 add_library(volio_fuzz_lib STATIC ${VOLIO_FUZZ_LIB_SOURCES})
 target_include_directories(volio_fuzz_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/libvolio/include
   PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src ${PROJECT_SOURCE_DIR}/plugins/oiio)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
+target_compile_definitions(volio_fuzz_lib PRIVATE VOLIO_FORMATS_LINKED_IN)
 find_package(BZip2 REQUIRED)  # the Nrrd bzip2 encoding
 target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 ${CMAKE_DL_LIBS} PRIVATE volio_warnings)
 find_package(TIFF REQUIRED)

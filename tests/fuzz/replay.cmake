@@ -5,6 +5,7 @@ add_executable(fuzz_replay
   ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/fuzz_readers.cpp)
 target_link_libraries(fuzz_replay PRIVATE volio volio_warnings)
+add_dependencies(fuzz_replay volio_plugins)
 add_test(NAME fuzz_replay_corpus
          COMMAND fuzz_replay ${CMAKE_CURRENT_LIST_DIR}/corpus ${PROJECT_SOURCE_DIR}/samples)
 set_tests_properties(fuzz_replay_corpus PROPERTIES TIMEOUT 300)
@@ -27,11 +28,12 @@ add_executable(fuzz_dicom_replay
   ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/fuzz_dicom.cpp)
 target_link_libraries(fuzz_dicom_replay PRIVATE volio volio_warnings)
+add_dependencies(fuzz_dicom_replay volio_plugins)
 add_test(NAME fuzz_dicom_replay_corpus
          COMMAND fuzz_dicom_replay ${CMAKE_CURRENT_LIST_DIR}/corpus/dicom)
 set_tests_properties(fuzz_dicom_replay_corpus PROPERTIES TIMEOUT 300)
 
-# The image-stack reader loads OpenImageIO from the build tree's plugin folder.
+# DICOM, TIFF and image stacks are read through the build tree's plugins.
 get_property(VOLIO_REPLAY_TESTS DIRECTORY PROPERTY TESTS)
 foreach(t ${VOLIO_REPLAY_TESTS})
   if(t MATCHES "^fuzz_")

@@ -224,7 +224,10 @@ std::string slurp_fd(int fd) {
 }
 }  // namespace
 
-CommandResult run_cli(const std::vector<std::string>& args) {
+CommandResult run_cli(const std::vector<std::string>& args) { return run_program(VOLIO_CLI, args); }
+
+CommandResult run_program(const std::string& program, const std::vector<std::string>& args,
+                          const std::vector<std::string>& env) {
     TempDir tmp;
     std::string out_path = (tmp / "stdout").string(), err_path = (tmp / "stderr").string();
     posix_spawn_file_actions_t fa;
@@ -232,14 +235,25 @@ CommandResult run_cli(const std::vector<std::string>& args) {
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&fa, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> argv_s{VOLIO_CLI};
+    std::vector<std::string> argv_s{program};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& a : argv_s) argv.push_back(a.data());
     argv.push_back(nullptr);
     pid_t pid;
     CommandResult r;
-    if (posix_spawn(&pid, VOLIO_CLI, &fa, nullptr, argv.data(), environ) != 0) {
+    std::vector<std::string> env_s = env;
+    for (char** e = environ; *e; ++e) {
+        const std::string_view var(*e);
+        const bool replaced = std::any_of(env.begin(), env.end(), [&](const std::string& v) {
+            return v.substr(0, v.find('=') + 1) == var.substr(0, var.find('=') + 1);
+        });
+        if (!replaced) env_s.emplace_back(var);
+    }
+    std::vector<char*> envp;
+    for (auto& e : env_s) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    if (posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), envp.data()) != 0) {
         posix_spawn_file_actions_destroy(&fa);
         return r;
     }

@@ -83,5 +83,8 @@ struct CommandResult {
 };
 // Runs the built `volio` CLI with `args` (no shell), capturing stdout/stderr.
 CommandResult run_cli(const std::vector<std::string>& args);
+// Runs `program` likewise, with `env` ("NAME=value") added to the environment.
+CommandResult run_program(const std::string& program, const std::vector<std::string>& args,
+                          const std::vector<std::string>& env = {});
 
 }  // namespace volio::test

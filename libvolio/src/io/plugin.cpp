@@ -3,10 +3,14 @@
 #include <dlfcn.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <system_error>
 #include <vector>
+
+#include "io/plugin_entry.h"
 
 // Set by libvolio/CMakeLists.txt; other builds of these sources (the fuzzers)
 // find the plugin through $VOLIO_PLUGIN_DIR.
@@ -23,14 +27,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kOiioPlugin = "libvolio-oiio.so";
-
 struct Loaded {
     void* handle = nullptr;
     std::string failure;
 };
 
-Loaded load_oiio() {
+Loaded load(const std::string& name) {
+    const std::string file = "libvolio-" + name + ".so";
     Loaded l;
     std::vector<fs::path> candidates;
     if (const char* dir = std::getenv("VOLIO_PLUGIN_DIR"); dir && *dir) candidates.emplace_back(dir);
@@ -39,31 +42,98 @@ Loaded load_oiio() {
     if (!ec) candidates.push_back(exe.parent_path().parent_path() / VOLIO_PLUGIN_LIBDIR / "volio");
     candidates.emplace_back(VOLIO_PLUGIN_INSTALL_DIR);
     for (const fs::path& dir : candidates) {
-        const fs::path p = dir / kOiioPlugin;
+        const fs::path p = dir / file;
         if (!fs::exists(p, ec)) continue;
         l.handle = ::dlopen(p.c_str(), RTLD_LAZY | RTLD_LOCAL);
         if (!l.handle) l.failure = "cannot load " + p.string() + ": " + ::dlerror();
         return l;
     }
-    l.failure = std::string("the OpenImageIO plugin ") + kOiioPlugin +
-                " is not installed (looked in $VOLIO_PLUGIN_DIR, LIBDIR/volio beside the program, " +
-                VOLIO_PLUGIN_INSTALL_DIR + ")";
+    l.failure = "the plugin " + file + " is not installed (looked in $VOLIO_PLUGIN_DIR, LIBDIR/volio beside " +
+                "the program, " + VOLIO_PLUGIN_INSTALL_DIR + ")";
     return l;
 }
 
-}  // namespace
+const Loaded& loaded(const std::string& name) {
+    static std::mutex mutex;
+    static std::map<std::string, Loaded> plugins;  // never unloaded: their objects live until exit
+    std::lock_guard lock(mutex);
+    auto it = plugins.find(name);
+    if (it == plugins.end()) it = plugins.emplace(name, load(name)).first;
+    return it->second;
+}
 
-void* oiio_symbol(const char* symbol, std::string& why) {
-    static std::once_flag once;
-    static Loaded loaded;
-    std::call_once(once, [] { loaded = load_oiio(); });
-    if (!loaded.handle) {
-        why = loaded.failure;
+// A format plugin (not OpenImageIO's C interface) must come from this build.
+void* format_symbol(const char* name, const std::string& fn, std::string& why) {
+    using IdFn = const char* (*)();
+    auto id = reinterpret_cast<IdFn>(symbol(name, "volio_plugin_build_id", why));
+    if (!id) return nullptr;
+    if (std::strcmp(id(), VOLIO_PLUGIN_BUILD_ID) != 0) {
+        why = std::string("libvolio-") + name + ".so is from another build (" + id() + ", this program is " +
+              VOLIO_PLUGIN_BUILD_ID + ")";
         return nullptr;
     }
-    void* fn = ::dlsym(loaded.handle, symbol);
-    if (!fn) why = std::string(kOiioPlugin) + " has no " + symbol + " (an older plugin?)";
-    return fn;
+    return symbol(name, fn.c_str(), why);
+}
+
+Error unavailable(const char* name, const std::string& why) {
+    return make_error(Errc::unsupported, "", std::nullopt, std::string("the ") + name + " format is unavailable: " + why);
+}
+
+// Stand-ins when a plugin cannot be used: every call says why.
+class UnavailableReader final : public Reader {
+public:
+    explicit UnavailableReader(Error e) : error_(std::move(e)) {}
+    Status configure(const FormatOptions&) override { return Status::success(); }
+    Result<Spec> open(const Source& src, const Limits&) override { return fail(src.name()); }
+    Result<Spec> open_path(const std::string& path, const Limits&) override { return fail(path); }
+    Status read_frame(std::uint64_t, std::span<std::byte>) override { return fail(""); }
+
+private:
+    Error fail(const std::string& file) const {
+        Error e = error_;
+        e.file = file;
+        return e;
+    }
+    Error error_;
+};
+
+class UnavailableWriter final : public Writer {
+public:
+    explicit UnavailableWriter(Error e) : error_(std::move(e)) {}
+    Status accepts(const Spec&) const override { return error_; }
+    Status write(const Volume&, Sink&) override { return error_; }
+
+private:
+    Error error_;
+};
+
+}  // namespace
+
+void* symbol(const char* name, const char* fn, std::string& why) {
+    const Loaded& l = loaded(name);
+    if (!l.handle) {
+        why = l.failure;
+        return nullptr;
+    }
+    void* f = ::dlsym(l.handle, fn);
+    if (!f) why = std::string("libvolio-") + name + ".so has no " + fn + " (an older plugin?)";
+    return f;
+}
+
+std::unique_ptr<Reader> make_reader(const char* name) {
+    std::string why;
+    using Make = Reader* (*)();
+    if (auto make = reinterpret_cast<Make>(format_symbol(name, std::string("volio_") + name + "_make_reader", why)))
+        return std::unique_ptr<Reader>(make());
+    return std::make_unique<UnavailableReader>(unavailable(name, why));
+}
+
+std::unique_ptr<Writer> make_writer(const char* name) {
+    std::string why;
+    using Make = Writer* (*)();
+    if (auto make = reinterpret_cast<Make>(format_symbol(name, std::string("volio_") + name + "_make_writer", why)))
+        return std::unique_ptr<Writer>(make());
+    return std::make_unique<UnavailableWriter>(unavailable(name, why));
 }
 
 }  // namespace volio::plugin

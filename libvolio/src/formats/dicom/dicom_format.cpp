@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "formats/dicom/dicom.h"
+#include "io/plugin.h"
 
 namespace volio {
 
@@ -45,6 +46,17 @@ int sniff_path(const std::string& path) {
     return 0;
 }
 
+// The reader itself is in libvolio-dicom.so (io/plugin.h: DCMTK is loaded only
+// when a DICOM file is read), except in builds that link every format in (the
+// instrumented fuzzers).
+std::unique_ptr<Reader> reader_factory() {
+#ifdef VOLIO_FORMATS_LINKED_IN
+    return make_reader();
+#else
+    return plugin::make_reader("dicom");
+#endif
+}
+
 }  // namespace dicom
 
 extern const FormatInfo dicom_format{
@@ -53,7 +65,7 @@ extern const FormatInfo dicom_format{
     .extensions = {"dcm", "dicom"},
     .sniff = dicom::sniff,
     .sniff_path = dicom::sniff_path,
-    .make_reader = dicom::make_reader,
+    .make_reader = dicom::reader_factory,
     .make_writer = nullptr,
     .holds = "read only: 8/16/32-bit integer, float32/64, 1 or 3 channels, time points; "
              "spacing, position (LPS centre), orientation, rescale, window, metadata",

@@ -1,6 +1,7 @@
 #include <cstring>
 
 #include "formats/tiff/tiff.h"
+#include "io/plugin.h"
 
 namespace volio {
 
@@ -16,6 +17,25 @@ int sniff(std::span<const std::byte> head, std::uint64_t) {
     return 0;
 }
 
+// The reader and writer are in libvolio-tiff.so (io/plugin.h: libtiff and its
+// codecs are loaded only when a TIFF is read or written), except in builds that
+// link every format in (the instrumented fuzzers).
+std::unique_ptr<Reader> reader_factory() {
+#ifdef VOLIO_FORMATS_LINKED_IN
+    return make_reader();
+#else
+    return plugin::make_reader("tiff");
+#endif
+}
+
+std::unique_ptr<Writer> writer_factory() {
+#ifdef VOLIO_FORMATS_LINKED_IN
+    return make_writer();
+#else
+    return plugin::make_writer("tiff");
+#endif
+}
+
 }  // namespace tiff
 
 extern const FormatInfo tiff_format{
@@ -23,8 +43,8 @@ extern const FormatInfo tiff_format{
     .description = "TIFF through libtiff: a page per slice (ImageJ hyperstacks: slices, frames, channels)",
     .extensions = {"tif", "tiff", "btf", "tf8"},
     .sniff = tiff::sniff,
-    .make_reader = tiff::make_reader,
-    .make_writer = tiff::make_writer,
+    .make_reader = tiff::reader_factory,
+    .make_writer = tiff::writer_factory,
     .holds = "every sample type; any channels (8-bit RGB as RGB pages, others as ImageJ channel pages) "
              "and time steps; x/y spacing (resolution), z spacing and time step (ImageJ description); "
              "a palette as a lookup-table transfer function",

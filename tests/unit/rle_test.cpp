@@ -94,6 +94,54 @@ TEST(Rle, DecodeRejectsRepeatWithoutSymbol) {
     EXPECT_TRUE(volio::rle::decode(B({0x81, 1}), 4, out, bad).has_value());
 }
 
+// Big inputs are encoded in parts on several cores; the cuts depend only on the
+// input size, and the parts' codes in order are one stream of the input.
+TEST(Rle, PartsAreOneStreamCutWhereTheSizeSays) {
+    const std::size_t n = (std::size_t{13} << 20) + 2;  // 3 parts of >= 4 MiB, a multiple of 2 and 3
+    std::vector<std::byte> in(n);
+    std::uint32_t state = 99;
+    for (std::size_t i = 0; i < n;) {
+        state = state * 1664525u + 1013904223u;
+        const std::size_t len = 1 + (state >> 8) % 600;  // runs that cross the cuts too
+        const auto v = std::byte(state >> 24);
+        for (std::size_t k = 0; k < len && i < n; ++k, ++i) in[i] = (state & 1) ? v : std::byte(i * 7);
+    }
+    for (std::size_t sym : {1u, 2u, 3u}) {
+        auto code = volio::rle::encode_parts(in, sym, n);
+        ASSERT_TRUE(code.has_value()) << sym;
+        ASSERT_EQ(code->sizes.size(), 3u);
+        std::vector<std::byte> whole;
+        const std::size_t symbols = n / sym;
+        for (std::size_t p = 0; p < 3; ++p) {
+            // Part p is exactly the encoding of symbols [symbols*p/3, symbols*(p+1)/3).
+            const std::size_t b = symbols * p / 3 * sym, e = symbols * (p + 1) / 3 * sym;
+            auto alone = volio::rle::encode(std::span(in).subspan(b, e - b), sym, n);
+            ASSERT_TRUE(alone.has_value());
+            auto piece = code->piece(p);
+            ASSERT_EQ(std::vector<std::byte>(piece.begin(), piece.end()), *alone) << sym << " part " << p;
+            whole.insert(whole.end(), piece.begin(), piece.end());
+        }
+        EXPECT_EQ(whole.size(), code->total);
+        EXPECT_EQ(dec(whole, sym, n), in) << sym;
+    }
+}
+
+TEST(Rle, PartsRefuseSmallOrIncompressibleInput) {
+    std::vector<std::byte> small((std::size_t{8} << 20) - 1, std::byte{5});
+    EXPECT_FALSE(volio::rle::encode_parts(small, 1, small.size()).has_value());  // fewer than two parts
+    std::vector<std::byte> noise(std::size_t{8} << 20);
+    std::uint32_t state = 7;
+    for (auto& b : noise) b = std::byte((state = state * 1664525u + 1013904223u) >> 24);
+    EXPECT_FALSE(volio::rle::encode_parts(noise, 1, noise.size() - 1).has_value());  // store raw
+    std::vector<std::byte> flat(std::size_t{8} << 20, std::byte{1});
+    auto code = volio::rle::encode_parts(flat, 1, flat.size());
+    ASSERT_TRUE(code.has_value());
+    // 4 MiB of one value per part: 32768 full packets of 129 repeats = 2 bytes each, then the rest.
+    const std::size_t part = std::size_t{4} << 20;
+    const std::size_t per_part = part / 129 * 2 + (part % 129 ? 2 : 0);
+    EXPECT_EQ(code->total, 2 * per_part);
+}
+
 }  // namespace
 
 namespace {

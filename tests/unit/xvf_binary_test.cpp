@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "codecs/endian.h"
+#include "codecs/rle.h"
 #include "formats/xvf/xvf.h"
 #include "formats/xvf/xvf_pins.h"
 #include "formats/xvf/xvf_trailer.h"
@@ -252,6 +253,22 @@ INSTANTIATE_TEST_SUITE_P(All, XvfBinaryRoundTrip, ::testing::ValuesIn(all_cases(
                                     std::to_string(i.param.channels) + "_f" + std::to_string(i.param.frames) +
                                     (i.param.rle ? "_rle" : "_raw");
                          });
+
+TEST(XvfBinary, BigFramesAreEncodedInParts) {
+    // 10 MiB frames take the parted encoder (several cores); the file still
+    // holds one RLE stream per frame and reads back bit-exact.
+    Volume v = blob_volume(256, 256, 160, 2, 1, SampleType::u8);
+    Bytes file = write_xvf(v, {{"compression", "rle"}});
+    const std::uint32_t len0 = be32(file, 72);
+    EXPECT_GT(len0, 0u);
+    EXPECT_LT(len0, v.spec.bytes_per_frame());
+    std::size_t bad = 0;
+    std::vector<std::byte> frame(v.spec.bytes_per_frame());
+    ASSERT_FALSE(rle::decode(std::span(file).subspan(76, len0), 1, frame, bad).has_value());
+    EXPECT_TRUE(std::equal(frame.begin(), frame.end(), v.frames[0].bytes().begin()));
+    Volume back = read_xvf(file);
+    EXPECT_TRUE(test::same_voxels(v, back));
+}
 
 TEST(XvfBinary, FloatSpecialsExact) {
     const std::uint32_t bits[] = {0x7fc00001u, 0xffc12345u, 0x7f800001u, 0x7fbfffffu, 0x80000000u,

@@ -1,9 +1,13 @@
 #include "codecs/rle.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <memory>
+#include <system_error>
+#include <thread>
 
 namespace volio::rle {
 
@@ -196,6 +200,58 @@ std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_
         case 4: return encode_impl(in, Sym<4>{4}, out);
         default: return encode_impl(in, Sym<0>{symbol_size}, out);
     }
+}
+
+namespace {
+// Parts of at least 4 MiB (below that a thread costs more than it saves), at most 16.
+constexpr std::size_t kPartBytes = std::size_t{4} << 20;
+constexpr std::size_t kMaxParts = 16;
+}  // namespace
+
+std::optional<PartedCode> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
+                                       std::size_t max_out) {
+    if (symbol_size == 0 || in.size() % symbol_size != 0) return std::nullopt;
+    const std::size_t parts = std::min(kMaxParts, in.size() / kPartBytes);
+    if (parts < 2) return std::nullopt;
+    const std::size_t symbols = in.size() / symbol_size;
+    auto part_of = [&](std::size_t p) {
+        const std::size_t b = symbols * p / parts, e = symbols * (p + 1) / parts;
+        return in.subspan(b * symbol_size, (e - b) * symbol_size);
+    };
+    // Plain new[] buffers as large as a part could need: only the pages the
+    // encoder writes are ever touched.
+    PartedCode code;
+    code.buffers.resize(parts);
+    code.sizes.assign(parts, 0);
+    std::vector<std::size_t> caps(parts);
+    for (std::size_t p = 0; p < parts; ++p) {
+        const std::size_t n = part_of(p).size();
+        caps[p] = std::min(max_out, n + n / symbol_size + 1);
+        code.buffers[p].reset(new std::byte[caps[p]]);
+    }
+    std::vector<std::optional<std::size_t>> sizes(parts);
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+        for (std::size_t p; (p = next.fetch_add(1)) < parts;)
+            sizes[p] = encode_into(part_of(p), symbol_size, {code.buffers[p].get(), caps[p]});
+    };
+    const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    std::vector<std::thread> helpers;
+    for (std::size_t t = 1; t < std::min(parts, cores); ++t) {
+        try {
+            helpers.emplace_back(work);
+        } catch (const std::system_error&) {
+            break;  // no more threads: the ones there are (and this one) do the rest
+        }
+    }
+    work();
+    for (auto& t : helpers) t.join();
+    for (std::size_t p = 0; p < parts; ++p) {
+        if (!sizes[p] || *sizes[p] > max_out - code.total) return std::nullopt;
+        code.sizes[p] = *sizes[p];
+        code.total += *sizes[p];
+    }
+    return code;
 }
 
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,

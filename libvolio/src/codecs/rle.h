@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -15,6 +16,22 @@ namespace volio::rle {
 // encoded size, or nullopt when it would not fit in `out` (store raw then).
 std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_t symbol_size,
                                        std::span<std::byte> out);
+
+// A code made of parts (see encode_parts): the pieces, in order, are one stream.
+struct PartedCode {
+    std::vector<std::unique_ptr<std::byte[]>> buffers;
+    std::vector<std::size_t> sizes;
+    std::size_t total = 0;
+    std::span<const std::byte> piece(std::size_t i) const { return {buffers[i].get(), sizes[i]}; }
+};
+
+// For big inputs: cut into parts of at least 4 MiB encoded at once on several
+// cores. The cuts depend only on the input size, not on the machine, and the
+// concatenation of the parts' codes is one valid stream (a run that spans a cut
+// becomes two packets). nullopt when the parts together exceed `max_out` bytes
+// or the input is smaller than two parts (use encode_into then).
+std::optional<PartedCode> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
+                                       std::size_t max_out);
 
 // The same into a new vector; nullopt when larger than `max_out` bytes.
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,

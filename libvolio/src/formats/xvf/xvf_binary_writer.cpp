@@ -19,6 +19,9 @@ namespace volio::xvf {
 
 namespace {
 
+// Frames from this size are encoded in parts on several cores (rle::encode_parts).
+constexpr std::size_t kPartedFrom = std::size_t{8} << 20;
+
 // double -> float32 as IEEE rounding does it, without the undefined behaviour
 // of a C++ conversion out of range: up to FLT_MAX + half an ulp -> FLT_MAX,
 // beyond -> infinity.
@@ -228,7 +231,15 @@ public:
             }
             if (rle_) {
                 std::array<std::byte, 4> len{};
-                if (auto n = rle::encode_into(data, bpv, rle_out)) {
+                if (data.size() >= kPartedFrom) {
+                    if (auto code = rle::encode_parts(data, bpv, rle_out.size())) {
+                        endian::store_be32(len.data(), static_cast<std::uint32_t>(code->total));
+                        VOLIO_TRY(out.write(len));
+                        for (std::size_t i = 0; i < code->sizes.size(); ++i)
+                            VOLIO_TRY(out.write(code->piece(i)));
+                        continue;
+                    }
+                } else if (auto n = rle::encode_into(data, bpv, rle_out)) {
                     endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
                     VOLIO_TRY(out.write(len));
                     VOLIO_TRY(out.write(rle_out.first(*n)));

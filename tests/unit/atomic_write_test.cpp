@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -88,6 +89,31 @@ void write_all(int fd, const std::string& s) {
         if (n <= 0) return;
         done += static_cast<std::size_t>(n);
     }
+}
+
+TEST(AtomicWrite, OverwriteAndTruncateBeforeCommit) {
+    TempDir tmp;
+    const fs::path p = tmp / "out.bin";
+    auto f = volio::AtomicFile::create(p.string(), false);
+    ASSERT_TRUE(f.ok());
+    auto& file = **f;
+    ASSERT_TRUE(file.seekable());
+    const std::string head = "0123456789";
+    ASSERT_TRUE(file.write(head).ok());
+    std::vector<std::byte> big(std::size_t{3} << 20, std::byte{'x'});  // goes past the write buffer
+    ASSERT_TRUE(file.write(big).ok());
+    const std::string patch = "AB";
+    ASSERT_TRUE(file.overwrite(2, std::as_bytes(std::span(patch))).ok());
+    ASSERT_TRUE(file.truncate(12).ok());  // keeps the head and two x
+    EXPECT_EQ(file.written(), 12u);
+    ASSERT_TRUE(file.write(std::string_view("yz")).ok());
+    auto past = file.overwrite(13, std::as_bytes(std::span(patch)));
+    ASSERT_FALSE(past.ok());
+    EXPECT_EQ(past.error().code, Errc::internal);
+    EXPECT_FALSE(file.truncate(15).ok());
+    ASSERT_TRUE(file.commit().ok());
+    auto bytes = read_file_bytes(p);
+    EXPECT_EQ(std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()), "01AB456789xxyz");
 }
 
 TEST(AtomicWrite, WritesTheExactBytes) {

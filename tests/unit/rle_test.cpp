@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "codecs/rle.h"
@@ -94,10 +96,20 @@ TEST(Rle, DecodeRejectsRepeatWithoutSymbol) {
     EXPECT_TRUE(volio::rle::decode(B({0x81, 1}), 4, out, bad).has_value());
 }
 
-// Big inputs are encoded in parts on several cores; the cuts depend only on the
-// input size, and the parts' codes in order are one stream of the input.
+// Big inputs are encoded in parts on all cores; the cuts depend only on the
+// sizes, and the parts' codes in order are one stream of the input.
+std::vector<std::vector<std::byte>> parts_of(const std::vector<std::byte>& in, std::size_t sym, std::size_t max_out,
+                                             std::optional<std::size_t>& total, std::size_t stop_after = 0) {
+    std::vector<std::vector<std::byte>> pieces;
+    total = volio::rle::encode_parts(in, sym, max_out, [&](std::span<const std::byte> piece) {
+        pieces.emplace_back(piece.begin(), piece.end());
+        return stop_after == 0 || pieces.size() < stop_after;
+    });
+    return pieces;
+}
+
 TEST(Rle, PartsAreOneStreamCutWhereTheSizeSays) {
-    const std::size_t n = (std::size_t{13} << 20) + 2;  // 3 parts of >= 4 MiB, a multiple of 2 and 3
+    const std::size_t n = (std::size_t{13} << 20) + 2;  // a multiple of 2 and 3
     std::vector<std::byte> in(n);
     std::uint32_t state = 99;
     for (std::size_t i = 0; i < n;) {
@@ -107,39 +119,90 @@ TEST(Rle, PartsAreOneStreamCutWhereTheSizeSays) {
         for (std::size_t k = 0; k < len && i < n; ++k, ++i) in[i] = (state & 1) ? v : std::byte(i * 7);
     }
     for (std::size_t sym : {1u, 2u, 3u}) {
-        auto code = volio::rle::encode_parts(in, sym, n);
-        ASSERT_TRUE(code.has_value()) << sym;
-        ASSERT_EQ(code->sizes.size(), 3u);
+        std::optional<std::size_t> total;
+        auto pieces = parts_of(in, sym, n, total);
+        ASSERT_TRUE(total.has_value()) << sym;
+        const std::size_t part = volio::rle::kPartBytes / sym * sym;
+        ASSERT_EQ(pieces.size(), (n + part - 1) / part) << sym;
         std::vector<std::byte> whole;
-        const std::size_t symbols = n / sym;
-        for (std::size_t p = 0; p < 3; ++p) {
-            // Part p is exactly the encoding of symbols [symbols*p/3, symbols*(p+1)/3).
-            const std::size_t b = symbols * p / 3 * sym, e = symbols * (p + 1) / 3 * sym;
+        for (std::size_t p = 0; p < pieces.size(); ++p) {
+            // Part p is exactly the encoding of input bytes [p*part, (p+1)*part).
+            const std::size_t b = p * part, e = std::min(n, b + part);
             auto alone = volio::rle::encode(std::span(in).subspan(b, e - b), sym, n);
             ASSERT_TRUE(alone.has_value());
-            auto piece = code->piece(p);
-            ASSERT_EQ(std::vector<std::byte>(piece.begin(), piece.end()), *alone) << sym << " part " << p;
-            whole.insert(whole.end(), piece.begin(), piece.end());
+            ASSERT_EQ(pieces[p], *alone) << sym << " part " << p;
+            whole.insert(whole.end(), pieces[p].begin(), pieces[p].end());
         }
-        EXPECT_EQ(whole.size(), code->total);
+        EXPECT_EQ(whole.size(), *total);
         EXPECT_EQ(dec(whole, sym, n), in) << sym;
     }
 }
 
-TEST(Rle, PartsRefuseSmallOrIncompressibleInput) {
-    std::vector<std::byte> small((std::size_t{8} << 20) - 1, std::byte{5});
-    EXPECT_FALSE(volio::rle::encode_parts(small, 1, small.size()).has_value());  // fewer than two parts
+TEST(Rle, PartsStopWhenTheCodeGrowsTooLargeOrEmitFails) {
     std::vector<std::byte> noise(std::size_t{8} << 20);
     std::uint32_t state = 7;
     for (auto& b : noise) b = std::byte((state = state * 1664525u + 1013904223u) >> 24);
-    EXPECT_FALSE(volio::rle::encode_parts(noise, 1, noise.size() - 1).has_value());  // store raw
+    std::optional<std::size_t> total;
+    auto pieces = parts_of(noise, 1, noise.size() - 1, total);
+    EXPECT_FALSE(total.has_value());  // store raw
+    EXPECT_LT(pieces.size(), 8u);     // stopped at the part that crossed the limit
     std::vector<std::byte> flat(std::size_t{8} << 20, std::byte{1});
-    auto code = volio::rle::encode_parts(flat, 1, flat.size());
-    ASSERT_TRUE(code.has_value());
-    // 4 MiB of one value per part: 32768 full packets of 129 repeats = 2 bytes each, then the rest.
-    const std::size_t part = std::size_t{4} << 20;
-    const std::size_t per_part = part / 129 * 2 + (part % 129 ? 2 : 0);
-    EXPECT_EQ(code->total, 2 * per_part);
+    parts_of(flat, 1, flat.size(), total, 3);
+    EXPECT_FALSE(total.has_value());  // emit said stop after the third part
+    pieces = parts_of(flat, 1, flat.size(), total);
+    ASSERT_TRUE(total.has_value());
+    ASSERT_EQ(pieces.size(), 8u);
+    // 1 MiB of one value per part: 8128 full packets of 129 repeats (2 bytes each), then 64 repeats.
+    const std::size_t part = volio::rle::kPartBytes;
+    EXPECT_EQ(part / 129, 8128u);
+    EXPECT_EQ(*total, 8 * (8128 * 2 + 2));
+}
+
+// A stream fed in pieces of every size decodes as in one piece, errors at the same offsets.
+TEST(Rle, DecoderTakesTheStreamInPieces) {
+    std::vector<std::byte> in(5000);
+    std::uint32_t state = 3;
+    for (std::size_t i = 0; i < in.size(); ++i) {
+        state = state * 1664525u + 1013904223u;
+        in[i] = (state >> 28) < 9 ? std::byte(i / 97) : std::byte(state >> 24);
+    }
+    for (std::size_t sym : {1u, 2u, 4u}) {
+        auto code = enc(in, sym);
+        for (std::size_t piece : {1u, 2u, 7u, 130u, 600u, 100000u}) {
+            std::vector<std::byte> out(in.size());
+            volio::rle::Decoder d(sym, out);
+            std::vector<std::byte> held;
+            std::size_t pos = 0, bad = 0;
+            bool ok = true;
+            while (ok) {
+                const std::size_t n = std::min(piece, code.size() - pos);
+                held.insert(held.end(), code.begin() + pos, code.begin() + pos + n);
+                pos += n;
+                const bool last = pos == code.size();
+                std::size_t used = 0;
+                auto err = d.feed(held, last, used, bad);
+                ASSERT_FALSE(err.has_value()) << *err << " sym " << sym << " piece " << piece;
+                ASSERT_LE(held.size() - used, d.max_packet());
+                held.erase(held.begin(), held.begin() + used);
+                if (last) ok = false;
+            }
+            EXPECT_EQ(out, in) << sym << " " << piece;
+        }
+    }
+    // Truncated: the error names the offset of the cut packet in the whole stream.
+    auto code = enc(in, 1);
+    code.resize(code.size() - 1);
+    std::vector<std::byte> out(in.size());
+    std::size_t whole_bad = 0;
+    auto whole_err = volio::rle::decode(code, 1, out, whole_bad);
+    ASSERT_TRUE(whole_err.has_value());
+    volio::rle::Decoder d(1, out);
+    std::size_t used = 0, bad = 0;
+    ASSERT_FALSE(d.feed(std::span(code).first(1000), false, used, bad).has_value());
+    auto err = d.feed(std::span(code).subspan(used), true, used, bad);
+    ASSERT_TRUE(err.has_value());
+    EXPECT_EQ(*err, *whole_err);
+    EXPECT_EQ(bad, whole_bad);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "test_support.h"
 #include "volio/format.h"
 #include "volio/icon.h"
+#include "volio/io.h"
 #include "volio/source.h"
 
 namespace {
@@ -268,6 +269,61 @@ TEST(XvfBinary, BigFramesAreEncodedInParts) {
     EXPECT_TRUE(std::equal(frame.begin(), frame.end(), v.frames[0].bytes().begin()));
     Volume back = read_xvf(file);
     EXPECT_TRUE(test::same_voxels(v, back));
+
+    // From a file the code is read and decoded a chunk (1 MiB) at a time.
+    ASSERT_GT(len0, 2u << 20);
+    test::TempDir tmp;
+    const std::string path = (tmp / "big.xvf").string();
+    {
+        std::ofstream f(path, std::ios::binary);
+        f.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size()));
+    }
+    auto from_file = volio::read(path);
+    ASSERT_TRUE(from_file.ok()) << from_file.error().to_string();
+    EXPECT_TRUE(test::same_voxels(v, *from_file));
+    // A control byte 2.5 MiB into the code turned into a long literal: the
+    // same error at the same offset from a file (chunks) as from memory.
+    Bytes broken = file;
+    std::size_t at = 76;
+    while (at < 76 + (5u << 19)) {
+        const unsigned ctl = std::to_integer<unsigned>(broken[at]);
+        at += ctl < 128 ? 2 + ctl : 2;
+    }
+    broken[at] = std::byte{0x7f};
+    {
+        std::ofstream f(path, std::ios::binary | std::ios::trunc);
+        f.write(reinterpret_cast<const char*>(broken.data()), static_cast<std::streamsize>(broken.size()));
+    }
+    auto mem = open_xvf(broken);
+    ASSERT_TRUE(mem.spec.ok());
+    std::vector<std::byte> frame_back(v.spec.bytes_per_frame());
+    Status mem_st = mem.reader->read_frame(0, frame_back);
+    ASSERT_FALSE(mem_st.ok());
+    auto bad_file = volio::read(path);
+    ASSERT_FALSE(bad_file.ok());
+    EXPECT_EQ(bad_file.error().code, Errc::corrupt);
+    EXPECT_EQ(bad_file.error().offset, mem_st.error().offset);
+    EXPECT_EQ(bad_file.error().message, mem_st.error().message);
+}
+
+TEST(XvfBinary, BigIncompressibleFrameFallsBackToRawInAFile) {
+    // Streamed parts grow past the frame's size: the file is cut back and the
+    // frame stored raw (length prefix 0), in a real file (AtomicFile).
+    test::TempDir tmp;
+    Volume v = test::pattern_volume(256, 128, 96, 1, 1, SampleType::u8, 5);
+    std::uint32_t state = 11;
+    for (auto& b : v.frames[0].bytes()) b = std::byte((state = state * 1664525u + 1013904223u) >> 24);
+    const std::string path = (tmp / "noise.xvf").string();
+    WriteOptions wo;
+    wo.options = {{"compression", "rle"}};
+    ASSERT_TRUE(volio::write(v, path, wo).ok());
+    Bytes file = test::read_file_bytes(path);
+    EXPECT_EQ(be32(file, 72), 0u);
+    ASSERT_GE(file.size(), 76 + v.spec.bytes_per_frame());
+    EXPECT_TRUE(std::equal(v.frames[0].bytes().begin(), v.frames[0].bytes().end(), file.begin() + 76));
+    auto back = volio::read(path);
+    ASSERT_TRUE(back.ok());
+    EXPECT_TRUE(test::same_voxels(v, *back));
 }
 
 TEST(XvfBinary, FloatSpecialsExact) {

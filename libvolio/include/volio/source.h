@@ -52,6 +52,14 @@ public:
     }
     Status write(std::string_view s) { return write(s.data(), s.size()); }
     virtual std::uint64_t written() const = 0;
+    // Seekable sinks (a file, memory) can replace bytes already written and cut
+    // the output back: an encoder can then stream data whose length prefix it
+    // knows only at the end, without holding it all. The defaults cannot.
+    virtual bool seekable() const { return false; }
+    // Replaces bytes [offset, offset + bytes.size()), all already written.
+    virtual Status overwrite(std::uint64_t offset, std::span<const std::byte> bytes);
+    // Cuts the output back to its first `size` bytes (size <= written()).
+    virtual Status truncate(std::uint64_t size);
 };
 
 // Collects the output in memory (tests, fuzzing, the network path).
@@ -62,6 +70,9 @@ public:
     Status write(std::span<const std::byte> bytes) override;
     using Sink::write;
     std::uint64_t written() const override { return data_.size(); }
+    bool seekable() const override { return true; }
+    Status overwrite(std::uint64_t offset, std::span<const std::byte> bytes) override;
+    Status truncate(std::uint64_t size) override;
     const std::vector<std::byte>& data() const { return data_; }
 
 private:

@@ -1,11 +1,12 @@
 #include "codecs/rle.h"
 
 #include <algorithm>
-#include <atomic>
+#include <condition_variable>
 #include <bit>
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <system_error>
 #include <thread>
 
@@ -139,19 +140,25 @@ std::optional<std::size_t> encode_bytes(std::span<const std::byte> in, std::span
     return out.n;
 }
 
+// Decodes packets of `in` into `out`. With `last`, the input must fill `out`
+// exactly; without, a packet cut by the end of `in` is left for the next call.
+// `ip` and `op` say how much was used and written (also on error).
 template <std::size_t S>
-std::optional<std::string> decode_impl(std::span<const std::byte> in, Sym<S> sym,
-                                       std::span<std::byte> out, std::size_t& bad) {
+std::optional<std::string> decode_impl(std::span<const std::byte> in, Sym<S> sym, std::span<std::byte> out,
+                                       bool last, std::size_t& ip, std::size_t& op, std::size_t& bad,
+                                       std::size_t op_base) {
     const std::size_t s = sym.size();
     const std::byte* src = in.data();
     std::byte* dst = out.data();
-    std::size_t ip = 0, op = 0;
+    ip = 0;
+    op = 0;
     const std::size_t in_n = in.size(), out_n = out.size();
     while (ip < in_n) {
         const std::size_t ctl = std::to_integer<std::size_t>(src[ip]);
         if (ctl < 128) {
             std::size_t bytes = (ctl + 1) * s;
             if (bytes > in_n - ip - 1) {
+                if (!last) break;
                 bad = ip;
                 return "literal run of " + std::to_string(ctl + 1) + " voxels reads past the end of the data";
             }
@@ -165,6 +172,7 @@ std::optional<std::string> decode_impl(std::span<const std::byte> in, Sym<S> sym
         } else {
             std::size_t count = ctl - 126;
             if (s > in_n - ip - 1) {
+                if (!last) break;
                 bad = ip;
                 return "repeat run reads past the end of the data";
             }
@@ -182,9 +190,10 @@ std::optional<std::string> decode_impl(std::span<const std::byte> in, Sym<S> sym
             op += count * s;
         }
     }
-    if (op != out_n) {
+    if (last && op != out_n) {
         bad = ip;
-        return "data decodes to " + std::to_string(op) + " bytes, the frame needs " + std::to_string(out_n);
+        return "data decodes to " + std::to_string(op_base + op) + " bytes, the frame needs " +
+               std::to_string(op_base + out_n);
     }
     return std::nullopt;
 }
@@ -202,56 +211,89 @@ std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_
     }
 }
 
-namespace {
-// Parts of at least 4 MiB (below that a thread costs more than it saves), at most 16.
-constexpr std::size_t kPartBytes = std::size_t{4} << 20;
-constexpr std::size_t kMaxParts = 16;
-}  // namespace
-
-std::optional<PartedCode> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
-                                       std::size_t max_out) {
+std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
+                                        std::size_t max_out,
+                                        const std::function<bool(std::span<const std::byte>)>& emit) {
     if (symbol_size == 0 || in.size() % symbol_size != 0) return std::nullopt;
-    const std::size_t parts = std::min(kMaxParts, in.size() / kPartBytes);
-    if (parts < 2) return std::nullopt;
-    const std::size_t symbols = in.size() / symbol_size;
-    auto part_of = [&](std::size_t p) {
-        const std::size_t b = symbols * p / parts, e = symbols * (p + 1) / parts;
-        return in.subspan(b * symbol_size, (e - b) * symbol_size);
-    };
-    // Plain new[] buffers as large as a part could need: only the pages the
-    // encoder writes are ever touched.
-    PartedCode code;
-    code.buffers.resize(parts);
-    code.sizes.assign(parts, 0);
-    std::vector<std::size_t> caps(parts);
-    for (std::size_t p = 0; p < parts; ++p) {
-        const std::size_t n = part_of(p).size();
-        caps[p] = std::min(max_out, n + n / symbol_size + 1);
-        code.buffers[p].reset(new std::byte[caps[p]]);
-    }
-    std::vector<std::optional<std::size_t>> sizes(parts);
-    std::atomic<std::size_t> next{0};
-    auto work = [&] {
-        for (std::size_t p; (p = next.fetch_add(1)) < parts;)
-            sizes[p] = encode_into(part_of(p), symbol_size, {code.buffers[p].get(), caps[p]});
-    };
+    const std::size_t part_bytes = std::max<std::size_t>(kPartBytes / symbol_size, 1) * symbol_size;
+    const std::size_t parts = (in.size() + part_bytes - 1) / part_bytes;
+    auto part_of = [&](std::size_t p) { return in.subspan(p * part_bytes, std::min(part_bytes, in.size() - p * part_bytes)); };
     const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t threads = std::max<std::size_t>(1, std::min(parts, cores));
+    // Buffers that encoders fill and the calling thread empties: as many as
+    // there are threads and two more, so encoding runs ahead of the writes a
+    // little. Plain new[] of the worst-case size: only the pages the code
+    // takes are ever touched.
+    const std::size_t cap = part_bytes + part_bytes / symbol_size + 1;
+    std::vector<std::unique_ptr<std::byte[]>> buffers(threads + 2);
+    std::vector<std::size_t> free_buffers;
+    for (std::size_t b = 0; b < buffers.size(); ++b) {
+        buffers[b].reset(new std::byte[cap]);
+        free_buffers.push_back(b);
+    }
+    struct Done {
+        std::size_t buffer = 0;
+        std::optional<std::size_t> size;
+        bool ready = false;
+    };
+    std::vector<Done> done(parts);
+    std::mutex m;
+    std::condition_variable cv;
+    std::size_t next_take = 0, next_emit = 0, total = 0;
+    bool stop = false, failed = false;
+
+    // Takes the next part if a buffer is free (lock held); false when none is to be had now.
+    auto encode_next = [&](std::unique_lock<std::mutex>& lock) {
+        if (stop || next_take == parts || free_buffers.empty()) return false;
+        const std::size_t p = next_take++, b = free_buffers.back();
+        free_buffers.pop_back();
+        lock.unlock();
+        auto n = encode_into(part_of(p), symbol_size, {buffers[b].get(), cap});
+        lock.lock();
+        done[p] = {b, n, true};
+        cv.notify_all();
+        return true;
+    };
+    auto helper = [&] {
+        std::unique_lock lock(m);
+        while (!stop && next_take < parts)
+            if (!encode_next(lock)) cv.wait(lock);
+    };
     std::vector<std::thread> helpers;
-    for (std::size_t t = 1; t < std::min(parts, cores); ++t) {
+    for (std::size_t t = 1; t < threads; ++t) {
         try {
-            helpers.emplace_back(work);
+            helpers.emplace_back(helper);
         } catch (const std::system_error&) {
             break;  // no more threads: the ones there are (and this one) do the rest
         }
     }
-    work();
-    for (auto& t : helpers) t.join();
-    for (std::size_t p = 0; p < parts; ++p) {
-        if (!sizes[p] || *sizes[p] > max_out - code.total) return std::nullopt;
-        code.sizes[p] = *sizes[p];
-        code.total += *sizes[p];
+    {
+        std::unique_lock lock(m);
+        while (next_emit < parts && !stop) {
+            if (done[next_emit].ready) {
+                Done d = done[next_emit];
+                if (!d.size || *d.size > max_out - total) {
+                    stop = failed = true;
+                    break;
+                }
+                lock.unlock();
+                const bool ok = emit({buffers[d.buffer].get(), *d.size});
+                lock.lock();
+                total += *d.size;
+                free_buffers.push_back(d.buffer);
+                ++next_emit;
+                if (!ok) stop = failed = true;
+                cv.notify_all();
+            } else if (!encode_next(lock)) {
+                cv.wait(lock);
+            }
+        }
+        stop = true;
+        cv.notify_all();
     }
-    return code;
+    for (auto& t : helpers) t.join();
+    if (failed || next_emit != parts) return std::nullopt;
+    return total;
 }
 
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
@@ -264,16 +306,36 @@ std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std:
     return out;
 }
 
-std::optional<std::string> decode(std::span<const std::byte> in, std::size_t symbol_size,
-                                  std::span<std::byte> out, std::size_t& bad_offset) {
-    bad_offset = 0;
+namespace {
+std::optional<std::string> decode_any(std::span<const std::byte> in, std::size_t symbol_size,
+                                      std::span<std::byte> out, bool last, std::size_t& ip, std::size_t& op,
+                                      std::size_t& bad, std::size_t op_base = 0) {
+    bad = 0;
+    ip = op = 0;
     if (symbol_size == 0) return "symbol size 0";
     switch (symbol_size) {
-        case 1: return decode_impl(in, Sym<1>{1}, out, bad_offset);
-        case 2: return decode_impl(in, Sym<2>{2}, out, bad_offset);
-        case 4: return decode_impl(in, Sym<4>{4}, out, bad_offset);
-        default: return decode_impl(in, Sym<0>{symbol_size}, out, bad_offset);
+        case 1: return decode_impl(in, Sym<1>{1}, out, last, ip, op, bad, op_base);
+        case 2: return decode_impl(in, Sym<2>{2}, out, last, ip, op, bad, op_base);
+        case 4: return decode_impl(in, Sym<4>{4}, out, last, ip, op, bad, op_base);
+        default: return decode_impl(in, Sym<0>{symbol_size}, out, last, ip, op, bad, op_base);
     }
+}
+}  // namespace
+
+std::optional<std::string> decode(std::span<const std::byte> in, std::size_t symbol_size,
+                                  std::span<std::byte> out, std::size_t& bad_offset) {
+    std::size_t ip = 0, op = 0;
+    return decode_any(in, symbol_size, out, true, ip, op, bad_offset);
+}
+
+std::optional<std::string> Decoder::feed(std::span<const std::byte> in, bool last, std::size_t& used,
+                                         std::size_t& bad_offset) {
+    std::size_t op = 0, bad = 0;
+    auto err = decode_any(in, symbol_size_, out_.subspan(out_pos_), last, used, op, bad, out_pos_);
+    bad_offset = in_pos_ + bad;
+    in_pos_ += used;
+    out_pos_ += op;
+    return err;
 }
 
 }  // namespace volio::rle

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -17,21 +18,18 @@ namespace volio::rle {
 std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_t symbol_size,
                                        std::span<std::byte> out);
 
-// A code made of parts (see encode_parts): the pieces, in order, are one stream.
-struct PartedCode {
-    std::vector<std::unique_ptr<std::byte[]>> buffers;
-    std::vector<std::size_t> sizes;
-    std::size_t total = 0;
-    std::span<const std::byte> piece(std::size_t i) const { return {buffers[i].get(), sizes[i]}; }
-};
-
-// For big inputs: cut into parts of at least 4 MiB encoded at once on several
-// cores. The cuts depend only on the input size, not on the machine, and the
-// concatenation of the parts' codes is one valid stream (a run that spans a cut
-// becomes two packets). nullopt when the parts together exceed `max_out` bytes
-// or the input is smaller than two parts (use encode_into then).
-std::optional<PartedCode> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
-                                       std::size_t max_out);
+// For big inputs: the code in parts, encoded on all cores and handed to `emit`
+// part by part, in order, on the calling thread, while later parts are still
+// being encoded; only a few parts' code is held at a time. Parts are
+// kPartBytes of input (rounded down to whole symbols), so the cuts depend only
+// on the sizes; the parts' codes in order are one stream of `in` (a run across
+// a cut becomes two packets). Returns the total code size; nullopt when the
+// code grows past `max_out` bytes (store raw then) or when `emit` returns
+// false, after which nothing more is emitted.
+constexpr std::size_t kPartBytes = std::size_t{1} << 20;
+std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
+                                        std::size_t max_out,
+                                        const std::function<bool(std::span<const std::byte>)>& emit);
 
 // The same into a new vector; nullopt when larger than `max_out` bytes.
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
@@ -42,5 +40,25 @@ std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std:
 // input offset of the offending control byte.
 std::optional<std::string> decode(std::span<const std::byte> in, std::size_t symbol_size,
                                   std::span<std::byte> out, std::size_t& bad_offset);
+
+// One stream fed in pieces (a file read a chunk at a time, so that the code of a
+// frame never has to be in memory whole). feed() decodes the whole packets at
+// the start of `in` and says how many bytes it used: the caller passes the rest
+// again, followed by more input. `last` marks the end of the stream, where the
+// output must be full. Errors as for decode(); offsets are from the start of
+// the stream.
+class Decoder {
+public:
+    Decoder(std::size_t symbol_size, std::span<std::byte> out) : symbol_size_(symbol_size), out_(out) {}
+    std::optional<std::string> feed(std::span<const std::byte> in, bool last, std::size_t& used,
+                                    std::size_t& bad_offset);
+    // Longest packet: what a caller must be able to hold between two pieces.
+    std::size_t max_packet() const { return 1 + 128 * symbol_size_; }
+
+private:
+    std::size_t symbol_size_;
+    std::span<std::byte> out_;
+    std::size_t in_pos_ = 0, out_pos_ = 0;
+};
 
 }  // namespace volio::rle

@@ -108,6 +108,32 @@ Status AtomicFile::write(std::span<const std::byte> bytes) {
     return write_all(bytes.data(), bytes.size());
 }
 
+Status AtomicFile::overwrite(std::uint64_t offset, std::span<const std::byte> bytes) {
+    if (committed_ || fd_ < 0) return make_error(Errc::internal, path_, std::nullopt, "write after commit");
+    if (offset > written_ || bytes.size() > written_ - offset)
+        return make_error(Errc::internal, path_, offset, "overwrite past the end of the output");
+    VOLIO_TRY(flush());
+    for (std::size_t done = 0; done < bytes.size();) {
+        ssize_t w = ::pwrite(fd_, bytes.data() + done, bytes.size() - done, static_cast<off_t>(offset + done));
+        if (w < 0) {
+            if (errno == EINTR) continue;
+            return fail("write failed", errno);
+        }
+        done += static_cast<std::size_t>(w);
+    }
+    return Status::success();
+}
+
+Status AtomicFile::truncate(std::uint64_t size) {
+    if (committed_ || fd_ < 0) return make_error(Errc::internal, path_, std::nullopt, "write after commit");
+    if (size > written_) return make_error(Errc::internal, path_, size, "truncate past the end of the output");
+    VOLIO_TRY(flush());
+    if (::ftruncate(fd_, static_cast<off_t>(size)) != 0) return fail("cannot truncate", errno);
+    if (::lseek(fd_, static_cast<off_t>(size), SEEK_SET) < 0) return fail("cannot seek", errno);
+    written_ = size;
+    return Status::success();
+}
+
 Status AtomicFile::commit() {
     VOLIO_TRY(flush());
     // Keep the permissions of the file being replaced; a new file gets 0666 & ~umask.

@@ -22,6 +22,9 @@ public:
     Status write(std::span<const std::byte> bytes) override;
     using Sink::write;
     std::uint64_t written() const override { return written_; }
+    bool seekable() const override { return true; }
+    Status overwrite(std::uint64_t offset, std::span<const std::byte> bytes) override;
+    Status truncate(std::uint64_t size) override;
     const std::string& temp_path() const { return temp_; }
 
     // Flush, fsync, give the file the destination's permissions, rename, fsync the folder.

@@ -2,6 +2,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -116,6 +117,27 @@ Result<std::unique_ptr<Source>> open_file(const std::string& path) {
 
 std::unique_ptr<Source> memory_source(std::span<const std::byte> bytes, std::string name) {
     return std::make_unique<MemorySource>(bytes, std::move(name));
+}
+
+Status Sink::overwrite(std::uint64_t, std::span<const std::byte>) {
+    return make_error(Errc::internal, name(), std::nullopt, "this output cannot be rewritten");
+}
+
+Status Sink::truncate(std::uint64_t) {
+    return make_error(Errc::internal, name(), std::nullopt, "this output cannot be cut back");
+}
+
+Status MemorySink::overwrite(std::uint64_t offset, std::span<const std::byte> bytes) {
+    if (offset > data_.size() || bytes.size() > data_.size() - offset)
+        return make_error(Errc::internal, name_, offset, "overwrite past the end of the output");
+    std::copy(bytes.begin(), bytes.end(), data_.begin() + static_cast<std::ptrdiff_t>(offset));
+    return Status::success();
+}
+
+Status MemorySink::truncate(std::uint64_t size) {
+    if (size > data_.size()) return make_error(Errc::internal, name_, size, "truncate past the end of the output");
+    data_.resize(static_cast<std::size_t>(size));
+    return Status::success();
 }
 
 Status MemorySink::write(std::span<const std::byte> bytes) {

@@ -18,6 +18,9 @@ namespace volio::xvf {
 
 namespace {
 
+// RLE frames are read and decoded this much at a time.
+constexpr std::size_t kReadChunk = std::size_t{1} << 20;
+
 // Sequential, bounds-checked reads through a Source with a small window
 // (the whole content when the source is in memory).
 class Cursor {
@@ -255,19 +258,32 @@ public:
         if (loc.rle == 0) {
             VOLIO_TRY(src_->read_exact(loc.offset, out, what.c_str()));
         } else {
-            std::span<const std::byte> in;
-            if (!src_->memory().empty()) {
-                in = src_->memory().subspan(loc.offset, loc.rle);
-            } else {
-                // Grown, never zero-filled: the read is the first touch.
-                if (buf_.size() < loc.rle) buf_ = FrameBuffer(static_cast<std::size_t>(loc.rle));
-                auto b = buf_.bytes().first(static_cast<std::size_t>(loc.rle));
-                VOLIO_TRY(src_->read_exact(loc.offset, b, what.c_str()));
-                in = b;
-            }
             std::size_t bad = 0;
-            if (auto e = rle::decode(in, bpv_, out, bad))
-                return src_->error(Errc::corrupt, loc.offset + bad, "frame " + std::to_string(frame) + ": " + *e);
+            if (!src_->memory().empty()) {
+                auto in = src_->memory().subspan(loc.offset, loc.rle);
+                if (auto e = rle::decode(in, bpv_, out, bad))
+                    return src_->error(Errc::corrupt, loc.offset + bad, "frame " + std::to_string(frame) + ": " + *e);
+            } else {
+                // The code a chunk at a time, so that it is never in memory whole
+                // (peak memory stays near the volume's). Grown, never zero-filled.
+                rle::Decoder dec(bpv_, out);
+                const std::size_t chunk = static_cast<std::size_t>(std::min<std::uint64_t>(loc.rle, kReadChunk));
+                if (buf_.size() < chunk + dec.max_packet()) buf_ = FrameBuffer(chunk + dec.max_packet());
+                std::uint64_t at = loc.offset, left = loc.rle;
+                std::size_t held = 0;  // bytes of a packet cut by the last chunk, at the buffer's start
+                for (bool last = false; !last;) {
+                    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(left, chunk));
+                    VOLIO_TRY(src_->read_exact(at, buf_.bytes().subspan(held, n), what.c_str()));
+                    at += n;
+                    left -= n;
+                    last = left == 0;
+                    std::size_t used = 0;
+                    if (auto e = dec.feed(buf_.bytes().first(held + n), last, used, bad))
+                        return src_->error(Errc::corrupt, loc.offset + bad, "frame " + std::to_string(frame) + ": " + *e);
+                    held = held + n - used;
+                    std::memmove(buf_.data(), buf_.data() + used, held);
+                }
+            }
         }
         to_host(out);
         return Status::success();

@@ -19,8 +19,9 @@ namespace volio::xvf {
 
 namespace {
 
-// Frames from this size are encoded in parts on several cores (rle::encode_parts).
-constexpr std::size_t kPartedFrom = std::size_t{8} << 20;
+// Frames of two parts and more are encoded on all cores and streamed to a
+// seekable output (rle::encode_parts), the length prefix written last.
+constexpr std::size_t kPartedFrom = 2 * rle::kPartBytes;
 
 // double -> float32 as IEEE rounding does it, without the undefined behaviour
 // of a C++ conversion out of range: up to FLT_MAX + half an ulp -> FLT_MAX,
@@ -231,14 +232,24 @@ public:
             }
             if (rle_) {
                 std::array<std::byte, 4> len{};
-                if (data.size() >= kPartedFrom) {
-                    if (auto code = rle::encode_parts(data, bpv, rle_out.size())) {
-                        endian::store_be32(len.data(), static_cast<std::uint32_t>(code->total));
-                        VOLIO_TRY(out.write(len));
-                        for (std::size_t i = 0; i < code->sizes.size(); ++i)
-                            VOLIO_TRY(out.write(code->piece(i)));
+                if (data.size() >= kPartedFrom && out.seekable()) {
+                    const std::uint64_t len_at = out.written();
+                    VOLIO_TRY(out.write(len));  // 0 for now: a raw frame if the code is not smaller
+                    Status wrote;
+                    auto n = rle::encode_parts(data, bpv, static_cast<std::size_t>(max_rle),
+                                               [&](std::span<const std::byte> piece) {
+                                                   wrote = out.write(piece);
+                                                   return wrote.ok();
+                                               });
+                    if (!wrote) return wrote;
+                    if (n) {
+                        endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
+                        VOLIO_TRY(out.overwrite(len_at, len));
                         continue;
                     }
+                    VOLIO_TRY(out.truncate(len_at + len.size()));  // the prefix stays 0
+                    VOLIO_TRY(out.write(data));
+                    continue;
                 } else if (auto n = rle::encode_into(data, bpv, rle_out)) {
                     endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
                     VOLIO_TRY(out.write(len));

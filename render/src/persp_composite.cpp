@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 
 #include "persp_resample.h"
 
@@ -45,14 +46,28 @@ SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
     w.a.resize(n);
     w.b.resize(n);
     w.segment.resize(n);
+    w.cell.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const int k = slices.at(static_cast<int>(i));
         const SliceMap m = slice_map(f, g, k);
         build_taps(m.offset_a, m.scale, na, g.width, w.a[i], f.lo[0], f.hi[0]);
         build_taps(m.offset_b, m.scale, nb, g.height, w.b[i], f.lo[1], f.hi[1]);
-        w.segment[i] = static_cast<float>(slice_segment(f, k, near_depth, i == 0));
+        w.cell[i] = slice_cell(f, k, near_depth, i == 0);
+        w.segment[i] = static_cast<float>(w.cell[i].hi - w.cell[i].lo);
     }
     return w;
+}
+
+void RowClip::compute(const ClipIndex& clip, const IntermediateGrid& g, int v) {
+    const std::size_t w = static_cast<std::size_t>(std::max(g.width, 0));
+    lo.resize(w);
+    hi.resize(w);
+    const double q = g.q0 + v * g.pitch;
+    for (std::size_t u = 0; u < w; ++u) {
+        const DepthRange k = clip.kept(g.p0 + static_cast<double>(u) * g.pitch, q);
+        lo[u] = k.lo;
+        hi[u] = k.hi;
+    }
 }
 
 namespace {
@@ -84,6 +99,7 @@ private:
 struct Scratch {
     std::vector<float> row;     // one slice row filtered along b, 4 per column
     std::vector<float> length;  // per intermediate pixel of the row: ray length per unit of c
+    RowClip clip;
 };
 
 }  // namespace
@@ -109,14 +125,19 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
     // The eye inside the volume: every ray starts at the eye's own sample, which
     // stands for the stretch from the eye to the front slice's cell.
     float eye_rgba[4] = {0, 0, 0, 0};
-    const float eye_segment = static_cast<float>(slice_depth(f, slices.first) - 0.5 - s.near_depth);
+    const double eye_end = slice_depth(f, slices.first) - 0.5;
+    const float eye_segment = static_cast<float>(eye_end - s.near_depth);
     const bool eye_sample = eye_segment > 0 &&
                             in_box(f, f.eye) &&
                             stack_sample(stack.rgba, stack.na, stack.nb, stack.nc, 4, f.eye, eye_rgba) &&
                             eye_rgba[3] > 0.5f;
-    if (eye_sample)  // the front slice keeps its own cell only
-        weights.segment[0] = static_cast<float>(slice_segment(f, slices.first, s.near_depth, false));
+    if (eye_sample) {  // the front slice keeps its own cell only
+        weights.cell[0] = slice_cell(f, slices.first, s.near_depth, false);
+        weights.segment[0] = static_cast<float>(weights.cell[0].hi - weights.cell[0].lo);
+    }
     const std::vector<float>& segment = weights.segment;
+    const std::vector<DepthRange>& cell = weights.cell;
+    const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
     std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
     constexpr int rows_per_task = 4;
     const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
@@ -133,10 +154,17 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                 sc.length[u] = static_cast<float>(
                     std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / stack.alpha_length);
             }
+            if (clip) sc.clip.compute(*clip, g, v);
             if (eye_sample) {
                 const float a = std::min(eye_rgba[3] * unit, 1.0f);
                 for (int u = 0; u < g.width; ++u) {
-                    const float corrected = correct(a, sc.length[u] * eye_segment);
+                    float eseg = eye_segment;
+                    if (clip) {
+                        eseg = static_cast<float>(std::max(
+                            0.0, std::min(eye_end, sc.clip.hi[u]) - std::max(s.near_depth, sc.clip.lo[u])));
+                        if (!(eseg > 0)) continue;
+                    }
+                    const float corrected = correct(a, sc.length[u] * eseg);
                     const float scale = corrected / a * unit;
                     composite_under(im + 4 * u, scale * eye_rgba[0], scale * eye_rgba[1],
                                     scale * eye_rgba[2], corrected);
@@ -199,15 +227,76 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                         for (int ch = 0; ch < 4; ++ch) smp[ch] += wu[t] * src[ch];
                     }
                     if (!(smp[3] > 0.5f)) continue;  // below half a 16-bit step: transparent
+                    float len = seg;
+                    if (clip) {  // the part of the segment on the kept side
+                        const double c0 = std::max(cell[n].lo, sc.clip.lo[u]), c1 = std::min(cell[n].hi, sc.clip.hi[u]);
+                        if (!(c1 > c0)) continue;
+                        len = static_cast<float>(c1 - c0);
+                    }
                     // Opacity and colour correction for this ray's own segment.
                     const float a = std::min(smp[3] * unit, 1.0f);
-                    const float corrected = correct(a, sc.length[u] * seg);
+                    const float corrected = correct(a, sc.length[u] * len);
                     const float scale = corrected / a * unit;
                     composite_under(px, scale * smp[0], scale * smp[1], scale * smp[2], corrected);
                 }
                 while (open_lo <= open_hi && im[4 * open_lo + 3] >= ert) ++open_lo;
                 while (open_hi >= open_lo && im[4 * open_hi + 3] >= ert) --open_hi;
             }
+        }
+    });
+}
+
+void draw_cut_face(const FieldView& field, const TfTable& lut, const Factorization& f,
+                   const ClipIndex& clip, const Mat3& ps, double near_depth, Image& img,
+                   ThreadPool& pool) {
+    if (!field.t || lut.n < 2) return;
+    pool.run(img.height, [&](int row, int) {
+        for (int col = 0; col < img.width; ++col) {
+            const Vec3 h = apply(ps, col, row);
+            if (!(h[2] > 0)) continue;
+            const double p = h[0] / h[2], q = h[1] / h[2];
+            bool enters = false;
+            const double face = clip.kept(p, q, &enters).lo;
+            if (!enters) continue;
+            const DepthRange box = ray_in_box(f, p, q, near_depth);
+            if (!(box.hi > box.lo && face > box.lo && face < box.hi)) continue;
+            // The crossing in the volume's own index order, trilinear as the reference.
+            const double slope[3] = {p, q, static_cast<double>(f.sigma)};
+            double at[3];
+            for (int x = 0; x < 3; ++x)
+                at[f.perm[x]] = std::clamp(f.eye[x] + face * slope[x], f.lo[x], f.hi[x]);
+            std::size_t base = 0, step[3];
+            double w[3];
+            std::size_t stride = 1;
+            for (int a = 0; a < 3; ++a) {
+                const int n = field.n[a];
+                const double x = std::clamp(at[a], 0.0, n - 1.0);
+                const int i = n > 1 ? std::min(static_cast<int>(x), n - 2) : 0;
+                w[a] = n > 1 ? x - i : 0.0;
+                base += static_cast<std::size_t>(i) * stride;
+                step[a] = n > 1 ? stride : 0;
+                stride *= static_cast<std::size_t>(n);
+            }
+            double t = 0, rgb[3] = {0, 0, 0};
+            for (int c = 0; c < 8; ++c) {
+                double wt = 1;
+                std::size_t idx = base;
+                for (int a = 0; a < 3; ++a) {
+                    const bool up = (c >> a) & 1;
+                    wt *= up ? w[a] : 1 - w[a];
+                    if (up) idx += step[a];
+                }
+                if (wt == 0) continue;
+                t += wt * field.t[idx];
+                if (field.rgb)
+                    for (int k = 0; k < 3; ++k) rgb[k] += wt * field.rgb[3 * idx + k];
+            }
+            double e[4];
+            lut.lookup(t, e);
+            if (!(e[3] > 0)) continue;
+            float* px = img.pixel(col, row);
+            for (int k = 0; k < 3; ++k) px[k] = static_cast<float>(field.rgb ? rgb[k] : e[k]);
+            px[3] = 1.0f;
         }
     });
 }

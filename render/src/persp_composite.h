@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "persp_geometry.h"
@@ -36,6 +37,14 @@ struct StackView {
 struct CompositeSettings {
     double near_depth = 0.0;     // index units along the principal axis
     float ert_threshold = 2.0f;  // early ray termination; above 1: off
+    std::optional<ClipIndex> clip;  // the clip plane, when there is one
+};
+
+// The clip plane along one intermediate row: per pixel the depths it keeps.
+// (The opaque cut face is drawn per output pixel after the warp: draw_cut_face.)
+struct RowClip {
+    std::vector<double> lo, hi;
+    void compute(const ClipIndex& clip, const IntermediateGrid& g, int v);
 };
 
 // Composites into `out` (reset to g.width x g.height; row v = slope q0 + v * pitch),
@@ -62,11 +71,38 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                              const IntermediateGrid& g, const CompositeSettings& s,
                              Intermediate& out, ThreadPool& pool);
 
+// Maximum-intensity projection: per intermediate ray the largest resampled
+// scalar over the drawn slices (and the eye's own sample with the eye inside),
+// within the clip plane's kept depths, classified once through `lut` as
+// premultiplied (c * alpha, alpha). Pixels with no sample stay transparent.
+void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorization& f,
+                   const SliceRange& slices, const IntermediateGrid& g, const CompositeSettings& s,
+                   Intermediate& out, ThreadPool& pool);
+
+// The scalar field the reference samples: t per voxel, x fastest, in the
+// volume's own (unpermuted) order, and the data colour of colour volumes.
+struct FieldView {
+    const float* t = nullptr;
+    const float* rgb = nullptr;  // 3 per voxel; null: colour from the transfer function
+    std::array<int, 3> n{};
+};
+
+// The clip plane's opaque cut face, per output pixel as the reference draws it:
+// where the pixel's ray crosses from the removed side into the kept side inside
+// the drawn box (beyond the near plane) and the transfer function's opacity at
+// the crossing's trilinear scalar is > 0, the pixel becomes the colour there
+// with opacity 1. Per output pixel, not through the intermediate image: the
+// face's edge is a discontinuity the warp's interpolation would blur.
+void draw_cut_face(const FieldView& field, const TfTable& lut, const Factorization& f,
+                   const ClipIndex& clip, const Mat3& pixel_to_slope, double near_depth, Image& img,
+                   ThreadPool& pool);
+
 // Per drawn slice (in drawing order): the resampling weights along a and b
 // and the segment it stands for (index units along c).
 struct SliceWeights {
     std::vector<Taps> a, b;
     std::vector<float> segment;
+    std::vector<DepthRange> cell;  // the segment's depths (for the clip plane)
 };
 SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
                            const IntermediateGrid& g, int na, int nb, double near_depth);

@@ -113,13 +113,65 @@ SliceRange visible_slices(const Factorization& f, double near_depth) {
     return r;
 }
 
-double slice_segment(const Factorization& f, int k, double near_depth, bool front) {
+DepthRange slice_cell(const Factorization& f, int k, double near_depth, bool front) {
     const double depth = slice_depth(f, k);
     const double d0 = f.sigma * (f.lo[2] - f.eye[2]), d1 = f.sigma * (f.hi[2] - f.eye[2]);
     const double lo = std::max({front ? -std::numeric_limits<double>::infinity() : depth - 0.5,
                                 std::min(d0, d1), near_depth});
     const double hi = std::min(depth + 0.5, std::max(d0, d1));
-    return std::max(0.0, hi - lo);
+    return {lo, std::max(lo, hi)};
+}
+
+double slice_segment(const Factorization& f, int k, double near_depth, bool front) {
+    const DepthRange r = slice_cell(f, k, near_depth, front);
+    return r.hi - r.lo;
+}
+
+DepthRange ray_in_box(const Factorization& f, double p, double q, double near_depth) {
+    double lo = near_depth, hi = std::numeric_limits<double>::infinity();
+    const double slope[3] = {p, q, static_cast<double>(f.sigma)};
+    for (int x = 0; x < 3; ++x) {
+        // index = eye + depth * slope must lie in [lo_x, hi_x]
+        if (slope[x] == 0) {
+            if (!(f.eye[x] >= f.lo[x] && f.eye[x] <= f.hi[x])) return {0, 0};
+            continue;
+        }
+        double a = (f.lo[x] - f.eye[x]) / slope[x], b = (f.hi[x] - f.eye[x]) / slope[x];
+        if (a > b) std::swap(a, b);
+        lo = std::max(lo, a);
+        hi = std::min(hi, b);
+    }
+    if (!(hi > lo)) return {0, 0};
+    return {lo, hi};
+}
+
+DepthRange ClipIndex::kept(double p, double q, bool* enters) const {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    const double g = ga * p + gb * q + gc;
+    if (enters) *enters = false;
+    if (g == 0 || !std::isfinite(g0 / g)) {  // parallel to the plane (or as good as)
+        if (g0 <= 0) return {-inf, inf};
+        return {inf, -inf};
+    }
+    const double cross = -g0 / g;
+    if (g > 0) return {-inf, cross};
+    if (enters) *enters = true;
+    return {cross, inf};
+}
+
+ClipIndex clip_index(const Factorization& f, const ClipPlane& clip) {
+    // World x = (index - (n - 1) / 2) * spacing per axis, so along the permuted
+    // axes the plane's coefficients are normal * spacing.
+    ClipIndex c;
+    c.opaque = clip.opaque;
+    double m[3];
+    for (int x = 0; x < 3; ++x) m[x] = clip.normal[f.perm[x]] * f.spacing[x];
+    c.g0 = -clip.offset;
+    for (int x = 0; x < 3; ++x) c.g0 += m[x] * (f.eye[x] - (f.dims[x] - 1) / 2);
+    c.ga = m[0];
+    c.gb = m[1];
+    c.gc = f.sigma * m[2];
+    return c;
 }
 
 SliceMap slice_map(const Factorization& f, const IntermediateGrid& g, int k) {

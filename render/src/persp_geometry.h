@@ -80,6 +80,28 @@ double slice_depth(const Factorization& f, int k);
 // front visible slice also stands for the stretch from the near plane (or the
 // front face) to its cell, so that nothing between the eye and it is lost.
 double slice_segment(const Factorization& f, int k, double near_depth, bool front = false);
+// The same segment as depths [lo, hi] (lo >= hi: empty).
+struct DepthRange {
+    double lo = 0, hi = 0;
+};
+DepthRange slice_cell(const Factorization& f, int k, double near_depth, bool front = false);
+
+// The depths [lo, hi] at which the ray of slopes (p, q) lies inside the drawn
+// box and beyond the near plane (lo >= hi: it misses).
+DepthRange ray_in_box(const Factorization& f, double p, double q, double near_depth);
+
+// The clip plane in permuted index coordinates. Along the ray of slopes (p, q)
+// its side function is g(depth) = g0 + depth * (ga p + gb q + gc): linear, so
+// each ray keeps one interval of depths (g <= 0 is kept, as in the reference).
+struct ClipIndex {
+    double g0 = 0, ga = 0, gb = 0, gc = 0;
+    bool opaque = false;
+    // Kept depths of the ray: [lo, hi] (infinite ends when unbounded; lo > hi:
+    // none). `enters` when the ray crosses from the removed side into the kept
+    // side (at lo): where the opaque face is drawn.
+    DepthRange kept(double p, double q, bool* enters = nullptr) const;
+};
+ClipIndex clip_index(const Factorization& f, const ClipPlane& clip);
 
 // Intermediate image: pixel (u, v), integers at the pixel centres, sits at
 // slopes (p0 + u * pitch, q0 + v * pitch).

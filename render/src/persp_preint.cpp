@@ -1,6 +1,7 @@
 // Pre-integrated perspective shear-warp (see persp_composite.h).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "persp_composite.h"
 
@@ -15,6 +16,7 @@ struct Scratch {
     std::vector<float> row;     // one slice row of scalars filtered along b
     std::vector<float> front;   // the buffer slice: the previous slice's scalar per pixel
     std::vector<float> length;  // per pixel: ray length per index unit of c, in d0
+    RowClip clip;
 };
 
 // The slab from scalar sf to sb, k unit lengths long, from the table's mean
@@ -66,6 +68,10 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
     const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
     const float ert = s.ert_threshold;
     const std::size_t na = static_cast<std::size_t>(stack.na);
+    const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
+    // Slab n ends at slice n's depth; slab 0 (the lead) starts `lead` before it.
+    std::vector<double> depth(static_cast<std::size_t>(slices.count));
+    for (int n = 0; n < slices.count; ++n) depth[static_cast<std::size_t>(n)] = slice_depth(f, slices.at(n));
 
     std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
     constexpr int rows_per_task = 4;
@@ -84,6 +90,7 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                 sc.length[u] = static_cast<float>(std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / stack.d0);
             }
             std::fill(sc.front.begin(), sc.front.end(), none);
+            if (clip) sc.clip.compute(*clip, g, v);
             int prev_lo = 0, prev_hi = -1;  // pixels the previous slice covered
             for (int n = 0; n < slices.count; ++n) {
                 const Taps& tb = weights.b[n];
@@ -139,18 +146,33 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                     sc.front[u] = back;
                     float* px = im + static_cast<std::size_t>(u) * 4;
                     if (px[3] >= ert) continue;
-                    float sf = prev, k = sc.length[u];
+                    float sf = prev, k = sc.length[u], s_back = back;
+                    double slab_lo = n > 0 ? depth[static_cast<std::size_t>(n) - 1] : 0.0;
+                    const double slab_hi = depth[static_cast<std::size_t>(n)];
                     if (prev < 0) {
                         if (n != 0 || !(lead > 0)) continue;
                         sf = eye_scalar >= 0 ? eye_scalar : back;
                         k *= lead;
+                        slab_lo = slab_hi - lead;
+                    }
+                    if (clip) {  // the slab's part on the kept side: its scalar and length cut
+                        const double c0 = std::max(slab_lo, sc.clip.lo[u]), c1 = std::min(slab_hi, sc.clip.hi[u]);
+                        if (!(c1 > c0)) continue;
+                        const double len = slab_hi - slab_lo;
+                        if (c1 - c0 < len) {
+                            const float v0 = static_cast<float>((c0 - slab_lo) / len),
+                                        v1 = static_cast<float>((c1 - slab_lo) / len), d = back - sf;
+                            s_back = sf + v1 * d;
+                            sf = sf + v0 * d;
+                            k *= static_cast<float>((c1 - c0) / len);
+                        }
                     }
                     // Both ends where the table holds no opacity: nothing to add.
-                    if ((sf < table.visible_lo && back < table.visible_lo) ||
-                        (sf > table.visible_hi && back > table.visible_hi))
+                    if ((sf < table.visible_lo && s_back < table.visible_lo) ||
+                        (sf > table.visible_hi && s_back > table.visible_hi))
                         continue;
                     float c[4];
-                    slab(table, bilinear, sf, back, k, c);
+                    slab(table, bilinear, sf, s_back, k, c);
                     if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
                 }
             }

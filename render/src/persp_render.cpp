@@ -6,7 +6,7 @@ namespace volio::render::persp {
 
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
                                  ThreadPool& pool, Intermediate& intermediate,
-                                 const PreintSource* preint) {
+                                 const PreintSource* preint, const FaceSource* face) {
     const Camera& cam = options.camera;
     // A negative distance puts the eye beyond the origin, still looking along
     // -d: the volume is then (partly) behind it.
@@ -23,6 +23,14 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     img.height = options.height;
     img.rgba.assign(static_cast<std::size_t>(options.width) * options.height * 4, 0.0f);
     const Factorization f = factorize(spec, cam, options.probe);
+    if (options.clip) {
+        const auto& n = options.clip->normal;
+        if (!(std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2]) &&
+              std::isfinite(options.clip->offset)) ||
+            n[0] * n[0] + n[1] * n[1] + n[2] * n[2] == 0)
+            return make_error(Errc::usage, "", std::nullopt,
+                              "the clip plane needs a finite, non-zero normal and a finite offset");
+    }
     const SliceRange slices = visible_slices(f, near_plane_depth);
     const Mat3 ps = pixel_to_slopes(f, spec, cam, options.width, options.height);
     const IntermediateGrid grid =
@@ -30,6 +38,7 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     if (grid.empty()) return img;  // behind the eye or out of view: black
     CompositeSettings settings;
     settings.near_depth = near_plane_depth;
+    if (options.clip) settings.clip = clip_index(f, *options.clip);
     settings.ert_threshold = options.ert_threshold >= 1 || !(options.ert_threshold > 0)
                                  ? 2.0f
                                  : static_cast<float>(options.ert_threshold);
@@ -41,15 +50,21 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
                                       "perspective shear-warp: slice stack does not match the volume");
     if (preint) {
         const ScalarView stack = preint->scalars(f.principal);
-        if (!matches(stack.na, stack.nb, stack.nc) || !preint->table) return mismatch;
-        composite_preintegrated(stack, *preint->table, preint->bilinear, f, slices, grid, settings,
-                                intermediate, pool);
+        if (!matches(stack.na, stack.nb, stack.nc) || (preint->mip ? !preint->lut : !preint->table))
+            return mismatch;
+        if (preint->mip)
+            composite_mip(stack, *preint->lut, f, slices, grid, settings, intermediate, pool);
+        else
+            composite_preintegrated(stack, *preint->table, preint->bilinear, f, slices, grid,
+                                    settings, intermediate, pool);
     } else {
         const StackView stack = stacks(f.principal);
         if (!matches(stack.na, stack.nb, stack.nc)) return mismatch;
         composite_slices(stack, f, slices, grid, settings, intermediate, pool);
     }
     warp(intermediate, warp_coefficients(warp_matrix(ps, grid)), img, pool);
+    if (settings.clip && settings.clip->opaque && face && face->lut && !(preint && preint->mip))
+        draw_cut_face(face->field, *face->lut, f, *settings.clip, ps, near_plane_depth, img, pool);
     return img;
 }
 

@@ -14,11 +14,21 @@ namespace volio::render::persp {
 
 // The stack for principal axis c (0 x, 1 y, 2 z), in persp_geometry's permutation.
 using StackSource = std::function<StackView(int principal)>;
-// Pre-integration: the scalar stack for principal axis c and the table.
+// The modes over the scalar stack for principal axis c: pre-integration (its
+// table) or, with `mip`, maximum-intensity projection. `lut` classifies the
+// MIP maximum.
 struct PreintSource {
     std::function<ScalarView(int principal)> scalars;
     const PreintTable* table = nullptr;
+    const TfTable* lut = nullptr;
     bool bilinear = true;
+    bool mip = false;
+};
+
+// What the opaque cut face of the clip plane samples (null t: no face drawn).
+struct FaceSource {
+    FieldView field;
+    const TfTable* lut = nullptr;
 };
 
 // Depth of the near plane in index units along the principal axis: the eye
@@ -26,10 +36,12 @@ struct PreintSource {
 inline constexpr double near_plane_depth = 0.0;
 
 // `spec` gives the dims and spacing; `options` the camera (distance set), size,
-// quality and early ray termination.
-// With `preint` set, the pre-integrated mode (its stacks and table); else `stacks`.
+// quality, early ray termination, clip plane and probe.
+// With `preint` set, the pre-integrated or MIP mode (its stacks and tables); else `stacks`.
+// `face` draws the clip plane's opaque cut face (not in MIP, as the reference).
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
                                  ThreadPool& pool, Intermediate& intermediate,
-                                 const PreintSource* preint = nullptr);
+                                 const PreintSource* preint = nullptr,
+                                 const FaceSource* face = nullptr);
 
 }  // namespace volio::render::persp

@@ -53,12 +53,8 @@ Result<Image> Renderer::render(const Options& o) {
             return render_reference(st.field(), st.fine_table(), o, st.pool(), o.mode == Mode::reference_mip);
         case Mode::shearwarp:
         case Mode::preintegrated:
-            if (cam.distance) return render_shearwarp_perspective(volume_, o, st);
-            return render_shearwarp_orthographic(o, st);
         case Mode::mip:
-            if (cam.distance)
-                return make_error(Errc::unsupported, "", std::nullopt,
-                                  "maximum-intensity projection is orthographic (perspective: mode reference_mip)");
+            if (cam.distance) return render_shearwarp_perspective(volume_, o, st);
             return render_shearwarp_orthographic(o, st);
     }
     return usage("unknown render mode");

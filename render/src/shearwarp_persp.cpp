@@ -5,9 +5,6 @@
 namespace volio::render {
 
 Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks) {
-    if (o.clip)
-        return make_error(Errc::unsupported, "", std::nullopt,
-                          "the clip plane is orthographic only in the shear-warps (perspective: mode reference)");
     const double d0 = stacks.field().d0;
     const auto source = [&](int principal) {
         const ClassifiedStack& s = stacks.classified(principal);
@@ -21,7 +18,15 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
         view.alpha_length = d0;
         return view;
     };
-    if (o.mode == Mode::preintegrated) {
+    persp::FaceSource face;
+    if (o.clip && o.clip->opaque && o.mode != Mode::mip) {
+        const Field& field = stacks.field();
+        face.field.t = field.t.data();
+        face.field.rgb = field.data_colour ? field.rgb.data() : nullptr;
+        face.field.n = field.n;
+        face.lut = &stacks.classify_table();
+    }
+    if (o.mode == Mode::preintegrated || o.mode == Mode::mip) {
         persp::PreintSource pre;
         pre.scalars = [&](int principal) {
             const ScalarStack& s = stacks.scalars(principal);
@@ -33,11 +38,13 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
             view.d0 = d0;
             return view;
         };
-        pre.table = &stacks.preint(o.preint_table_size);
+        pre.mip = o.mode == Mode::mip;
+        if (!pre.mip) pre.table = &stacks.preint(o.preint_table_size);
+        pre.lut = &stacks.classify_table();
         pre.bilinear = o.preint_bilinear;
-        return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), &pre);
+        return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), &pre, &face);
     }
-    return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate());
+    return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), nullptr, &face);
 }
 
 }  // namespace volio::render

@@ -1,5 +1,5 @@
-// Perspective shear-warp (issue 4, item 1c): called by the Renderer when
-// Options::camera.distance is set and the mode is shearwarp or preintegrated.
+// Perspective shear-warp (issue 4): called by the Renderer when
+// Options::camera.distance is set and the mode is shearwarp, preintegrated or mip.
 #pragma once
 
 #include "shearwarp_common.h"

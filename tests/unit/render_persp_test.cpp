@@ -638,22 +638,6 @@ TEST(PerspPreintegrated, ContinuousAcrossThe45DegreeSwitchAndBlackBehindTheEye) 
     for (float v : behind.shearwarp.rgba) ASSERT_EQ(v, 0.0f);
 }
 
-TEST(PerspShearWarp, ClipPlaneIsOrthographicOnly) {
-    const Volume ml = marschner_lobb(41);
-    Renderer r(ml);
-    Options o;
-    o.camera = persp_camera(30, 20, 105);
-    o.width = o.height = 16;
-    o.tf = marschner_lobb_tf();
-    o.clip = ClipPlane{};
-    for (Mode m : {Mode::shearwarp, Mode::preintegrated}) {
-        o.mode = m;
-        auto clipped = r.render(o);
-        ASSERT_FALSE(clipped.ok());
-        EXPECT_EQ(clipped.error().code, Errc::unsupported);
-    }
-}
-
 // The detail probe: only the box is drawn, in both modes, as the reference does.
 TEST(PerspShearWarp, DetailProbe) {
     const Volume ml = marschner_lobb(41);

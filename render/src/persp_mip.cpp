@@ -1,0 +1,104 @@
+// Maximum-intensity projection in the perspective shear-warp (see persp_composite.h):
+// the scalar stack resampled with the slices' weights, as the pre-integrated mode
+// does, and the largest value per intermediate ray classified once.
+#include <algorithm>
+#include <cmath>
+
+#include "persp_composite.h"
+
+namespace volio::render::persp {
+
+namespace {
+
+constexpr float none = -1.0f;  // no sample yet
+
+struct Scratch {
+    std::vector<float> row;   // one slice row of scalars filtered along b
+    std::vector<float> best;  // per pixel: the largest scalar so far
+    RowClip clip;
+};
+
+}  // namespace
+
+void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorization& f,
+                   const SliceRange& slices, const IntermediateGrid& g, const CompositeSettings& s,
+                   Intermediate& out, ThreadPool& pool) {
+    out.reset(std::max(g.width, 0), std::max(g.height, 0));
+    if (g.empty() || slices.count <= 0 || !stack.t || lut.n < 2) return;
+    const SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
+    const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
+    // The eye inside the drawn box: its own sample is on every ray (kept when
+    // the eye is on the kept side of the clip plane).
+    float eye_scalar = none;
+    if (!in_box(f, f.eye) || !stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, f.eye, &eye_scalar) ||
+        (clip && clip->g0 > 0))
+        eye_scalar = none;
+    std::vector<double> depth(static_cast<std::size_t>(slices.count));
+    for (int n = 0; n < slices.count; ++n) depth[static_cast<std::size_t>(n)] = slice_depth(f, slices.at(n));
+    const std::size_t na = static_cast<std::size_t>(stack.na);
+
+    std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
+    constexpr int rows_per_task = 4;
+    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
+    pool.run(tasks, [&](int task, int worker) {
+        Scratch& sc = scratch[static_cast<std::size_t>(worker)];
+        sc.row.resize(na);
+        sc.best.resize(static_cast<std::size_t>(g.width));
+        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
+        for (int v = task * rows_per_task; v < v_end; ++v) {
+            std::fill(sc.best.begin(), sc.best.end(), eye_scalar);
+            if (clip) sc.clip.compute(*clip, g, v);
+            for (int n = 0; n < slices.count; ++n) {
+                const Taps& tb = weights.b[static_cast<std::size_t>(n)];
+                const Taps& ta = weights.a[static_cast<std::size_t>(n)];
+                if (v < tb.first || v > tb.last || ta.empty()) continue;
+                const std::size_t pv = static_cast<std::size_t>(v - tb.first);
+                const int rows = tb.count[pv];
+                if (rows == 0) continue;
+                const int j0 = tb.start[pv];
+                const float* wv = tb.weight.data() + pv * tb.stride;
+                const int lo = ta.start[0];
+                const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
+                const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
+                const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+                float coverage_b = 0;
+                std::fill(sc.row.begin() + lo, sc.row.begin() + hi + 1, 0.0f);
+                for (int t = 0; t < rows; ++t) {
+                    const float w = wv[t];
+                    coverage_b += w;
+                    const float* src = stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na;
+                    for (int m = lo; m <= hi; ++m) sc.row[m] += w * src[m];
+                }
+                const double dn = depth[static_cast<std::size_t>(n)];
+                for (int u = ta.first; u <= ta.last; ++u) {
+                    if (clip && !(dn >= sc.clip.lo[u] && dn <= sc.clip.hi[u])) continue;
+                    const std::size_t pu = static_cast<std::size_t>(u - ta.first);
+                    const int cnt = ta.count[pu];
+                    float value = 0, coverage = 0;
+                    const float* wu = ta.weight.data() + pu * ta.stride;
+                    for (int t = 0; t < cnt; ++t) {
+                        value += wu[t] * sc.row[ta.start[pu] + t];
+                        coverage += wu[t];
+                    }
+                    coverage *= coverage_b;
+                    // A footprint mostly outside the volume: no sample (as pre-integration).
+                    if (!(coverage >= 0.5f)) continue;
+                    sc.best[u] = std::max(sc.best[u], std::clamp(value / coverage, 0.0f, 1.0f));
+                }
+            }
+            float* im = out.row(v);
+            for (int u = 0; u < g.width; ++u) {
+                if (sc.best[u] < 0) continue;
+                float e[4];
+                lut.lookup(sc.best[u], e);
+                float* px = im + 4 * u;
+                px[0] = e[0] * e[3];
+                px[1] = e[1] * e[3];
+                px[2] = e[2] * e[3];
+                px[3] = e[3];
+            }
+        }
+    });
+}
+
+}  // namespace volio::render::persp

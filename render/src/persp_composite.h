@@ -72,8 +72,9 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                              Intermediate& out, ThreadPool& pool);
 
 // Maximum-intensity projection: per intermediate ray the largest resampled
-// scalar over the drawn slices (and the eye's own sample with the eye inside),
-// within the clip plane's kept depths, classified once through `lut` as
+// scalar over the drawn slices within the clip plane's kept depths and the
+// trilinear scalars at both ends of the ray's drawn part (the eye's own with
+// the eye inside), classified once through `lut` as
 // premultiplied (c * alpha, alpha). Pixels with no sample stay transparent.
 void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorization& f,
                    const SliceRange& slices, const IntermediateGrid& g, const CompositeSettings& s,

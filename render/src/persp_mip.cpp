@@ -1,6 +1,7 @@
 // Maximum-intensity projection in the perspective shear-warp (see persp_composite.h):
 // the scalar stack resampled with the slices' weights, as the pre-integrated mode
-// does, and the largest value per intermediate ray classified once.
+// does, plus trilinear samples at both ends of each ray's drawn part, and the
+// largest value per intermediate ray classified once.
 #include <algorithm>
 #include <cmath>
 
@@ -27,12 +28,6 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
     if (g.empty() || slices.count <= 0 || !stack.t || lut.n < 2) return;
     const SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
     const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
-    // The eye inside the drawn box: its own sample is on every ray (kept when
-    // the eye is on the kept side of the clip plane).
-    float eye_scalar = none;
-    if (!in_box(f, f.eye) || !stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, f.eye, &eye_scalar) ||
-        (clip && clip->g0 > 0))
-        eye_scalar = none;
     std::vector<double> depth(static_cast<std::size_t>(slices.count));
     for (int n = 0; n < slices.count; ++n) depth[static_cast<std::size_t>(n)] = slice_depth(f, slices.at(n));
     const std::size_t na = static_cast<std::size_t>(stack.na);
@@ -46,8 +41,31 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
         sc.best.resize(static_cast<std::size_t>(g.width));
         const int v_end = std::min(g.height, (task + 1) * rows_per_task);
         for (int v = task * rows_per_task; v < v_end; ++v) {
-            std::fill(sc.best.begin(), sc.best.end(), eye_scalar);
             if (clip) sc.clip.compute(*clip, g, v);
+            // The ends of each ray's drawn part (where it enters and leaves the
+            // box, the probe or the kept side of the clip plane; the eye itself
+            // when inside) are sampled too, as the reference's first and last
+            // steps: the maximum often sits on a cut, between two slices.
+            const double q = g.q0 + v * g.pitch;
+            for (int u = 0; u < g.width; ++u) {
+                float& best = sc.best[static_cast<std::size_t>(u)];
+                best = none;
+                const double p = g.p0 + u * g.pitch;
+                DepthRange r = ray_in_box(f, p, q, s.near_depth);
+                if (clip) {
+                    r.lo = std::max(r.lo, sc.clip.lo[static_cast<std::size_t>(u)]);
+                    r.hi = std::min(r.hi, sc.clip.hi[static_cast<std::size_t>(u)]);
+                }
+                if (!(r.hi > r.lo)) continue;
+                for (double d : {r.lo, r.hi}) {
+                    const Vec3 at{std::clamp(f.eye[0] + d * p, f.lo[0], f.hi[0]),
+                                  std::clamp(f.eye[1] + d * q, f.lo[1], f.hi[1]),
+                                  std::clamp(f.eye[2] + d * f.sigma, f.lo[2], f.hi[2])};
+                    float t = none;
+                    if (stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, at, &t))
+                        best = std::max(best, std::clamp(t, 0.0f, 1.0f));
+                }
+            }
             for (int n = 0; n < slices.count; ++n) {
                 const Taps& tb = weights.b[static_cast<std::size_t>(n)];
                 const Taps& ta = weights.a[static_cast<std::size_t>(n)];

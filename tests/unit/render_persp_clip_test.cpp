@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
+#include <variant>
 
 #include <gtest/gtest.h>
 
@@ -149,6 +151,221 @@ TEST(PerspClip, MarschnerLobbMatchesTheReference) {
         {"inside removed", persp(30, 20, 10), {{1, 0, 0.5}, 2.0, false}, {{0.024, 1e-5}, {0.0073, 1e-5}}},
     };
     check_clip_cases(ml, marschner_lobb_tf(), cases, std::size(cases));
+}
+
+
+// The clip plane with the detail probe: both cut the drawn part.
+TEST(PerspClip, WithTheProbe) {
+    const Volume ml = marschner_lobb(41);
+    Renderer r(ml);
+    for (int opaque = 0; opaque < 2; ++opaque) {
+        for (double distance : {105.0, 10.0}) {
+            Options o = options(Mode::reference, persp(30, 20, distance), 64, marschner_lobb_tf());
+            o.probe = Probe{{-12.5, -20, -6}, {8, 7.5, 20}};
+            o.clip = ClipPlane{{1, 0.5, 0.3}, 2.0, opaque != 0};
+            const Image ref = render_ok(r, o);
+            for (Mode m : {Mode::shearwarp, Mode::preintegrated}) {
+                o.mode = m;
+                const Image img = render_ok(r, o);
+                const double e = rmse(img, ref);
+                std::printf("clip+probe D %g opaque %d mode %d: RMSE %.4f alpha %.4f/%.4f\n", distance, opaque,
+                            static_cast<int>(m), e, mean_alpha(img), mean_alpha(ref));
+                // measured (shearwarp, preintegrated): D 105 0.0292, 0.0231 (opaque 0.0275,
+                // 0.0220); the eye inside D 10: 0.0216, 0.0115 (opaque 0.0019, 0.0003)
+                const double limit = distance > 50 ? (m == Mode::shearwarp ? 0.034 : 0.027)
+                                     : opaque      ? (m == Mode::shearwarp ? 0.0025 : 0.0006)
+                                                   : (m == Mode::shearwarp ? 0.025 : 0.0135);
+                EXPECT_LT(e, limit) << distance << " opaque " << opaque << " mode " << static_cast<int>(m);
+                EXPECT_NEAR(mean_alpha(img), mean_alpha(ref), 0.0095);  // measured at most 0.0082 apart
+            }
+        }
+    }
+}
+
+// --- Maximum-intensity projection in perspective ---
+
+TEST(PerspMip, MatchesReferenceMip) {
+    struct Case {
+        const char* name;
+        Camera cam;
+        std::optional<ClipPlane> clip;
+        std::optional<Probe> probe;
+        double limit;
+    };
+    const Volume blob = gaussian_blob(32);
+    const Volume ml = marschner_lobb(41);
+    const Case cases[] = {
+        // limits: measured plus about 20% (small numbers; the orthographic mip: 0.0002)
+        {"blob far", persp(30, 20, 80), {}, {}, 0.00014},                // measured 0.00011
+        {"blob axial", persp(0, 0, 80), {}, {}, 0.00026},                // 0.00021
+        {"blob inside", persp(30, 20, 5), {}, {}, 0.00022},              // 0.00018
+        // the ends of each ray's drawn part are sampled: 0.00070 -> 0.00012 with
+        // the plane, 0.00177 -> 0.00020 inside
+        {"blob clip", persp(30, 20, 80), ClipPlane{{1, 0.5, 0.3}, 1.0, false}, {}, 0.00015},
+        {"blob clip inside", persp(30, 20, 5), ClipPlane{{1, 0, 0.5}, 1.0, false}, {}, 0.00025},
+        // the probe's silhouette, blurred by the warp: 0.00151
+        {"blob probe", persp(30, 20, 80), {}, Probe{{-4, -10, -2}, {6, 3, 10}}, 0.0018},
+    };
+    for (const Case& c : cases) {
+        Renderer r(blob);
+        Options o = options(Mode::reference_mip, c.cam, 64, blob_tf());
+        o.clip = c.clip;
+        o.probe = c.probe;
+        const Image ref = render_ok(r, o);
+        o.mode = Mode::mip;
+        const Image img = render_ok(r, o);
+        std::printf("mip %s: RMSE %.5f alpha %.4f/%.4f\n", c.name, rmse(img, ref), mean_alpha(img), mean_alpha(ref));
+        EXPECT_LT(rmse(img, ref), c.limit) << c.name;
+        EXPECT_TRUE(all_finite(img));
+        EXPECT_GT(mean_alpha(ref), 0.004) << c.name;
+    }
+    Renderer r(ml);
+    for (double distance : {105.0, 10.0}) {
+        // The ramp: the maximum is what shows (marschner_lobb_tf's peak at 0.5 hides it).
+        Options o = options(Mode::reference_mip, persp(30, 20, distance), 64, blob_tf());
+        const Image ref = render_ok(r, o);
+        o.mode = Mode::mip;
+        const Image img = render_ok(r, o);
+        std::printf("mip ml D %g: RMSE %.5f alpha %.4f/%.4f\n", distance, rmse(img, ref), mean_alpha(img),
+                    mean_alpha(ref));
+        EXPECT_LT(rmse(img, ref), distance > 50 ? 0.0055 : 0.0029);  // measured 0.00456, 0.00241
+        EXPECT_GT(mean_alpha(ref), 0.04);
+    }
+}
+
+// --- Stress cases ---
+
+// Across the 45 degree switch of the principal axis the images change little:
+// less than their error against the reference.
+TEST(PerspStress, ClippedAndMipAcrossThe45DegreeSwitch) {
+    const Volume ml = marschner_lobb(41);
+    // Measured (shearwarp, preintegrated, mip): D 105 0.0106, 0.0221, 0.0037
+    // (errors 0.031/0.034, 0.028/0.015, 0.0044/0.0043; references 0.0016 apart);
+    // inside, D 10: 0.0143, 0.0066, 0.0037 (errors 0.027/0.031, 0.0074/0.0057,
+    // 0.0038/0.0013). Limits: plus about 20%.
+    const auto limit = [](double distance, Mode m) {
+        if (m == Mode::mip) return 0.0045;
+        if (distance > 50) return m == Mode::shearwarp ? 0.013 : 0.026;
+        return m == Mode::shearwarp ? 0.017 : 0.008;
+    };
+    Renderer r(ml);
+    for (double distance : {105.0, 10.0}) {
+        for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip}) {
+            Image img[2], ref[2];
+            for (int side = 0; side < 2; ++side) {
+                Options o = options(m == Mode::mip ? Mode::reference_mip : Mode::reference,
+                                    persp(side ? 45.1 : 44.9, 0, distance), 64, marschner_lobb_tf());
+                // The eye inside (D 10) is on the removed side: the rays cross into the
+                // kept side ahead of it (removal only: opaque, the face would cover all).
+                o.clip = ClipPlane{{1, 0.5, 0.3}, 2.0, m != Mode::mip && distance > 50};
+                if (m == Mode::mip) o.tf = blob_tf();
+                ref[side] = render_ok(r, o);
+                o.mode = m;
+                img[side] = render_ok(r, o);
+            }
+            const double jump = rmse(img[0], img[1]);
+            std::printf("45 switch D %g mode %d: images %.4f apart (references %.4f), errors %.4f %.4f\n", distance,
+                        static_cast<int>(m), jump, rmse(ref[0], ref[1]), rmse(img[0], ref[0]), rmse(img[1], ref[1]));
+            EXPECT_LT(jump, 1.5 * std::max(rmse(img[0], ref[0]), rmse(img[1], ref[1]))) << distance;
+            EXPECT_LT(jump, limit(distance, m)) << distance << " mode " << static_cast<int>(m);
+        }
+    }
+}
+
+// Opacity near 0 and near 1, with the eye outside and inside: faint stays
+// faint but present, opaque stays opaque.
+TEST(PerspStress, OpacityNearZeroAndNearOne) {
+    const Volume blob = gaussian_blob(32);
+    for (float a : {1e-4f, 0.9999f}) {
+        TransferFunction tf = blob_tf();
+        std::get<Ramp>(tf.widgets[0].widget).opacity = a;
+        Renderer r(blob);
+        for (double distance : {80.0, 5.0}) {
+            const Image ref = render_ok(r, options(Mode::reference, persp(30, 20, distance), 48, tf));
+            for (Mode m : {Mode::shearwarp, Mode::preintegrated}) {
+                const Image img = render_ok(r, options(m, persp(30, 20, distance), 48, tf));
+                std::printf("opacity %g D %g mode %d: RMSE %.3g alpha %.6g/%.6g\n", a, distance, static_cast<int>(m),
+                            rmse(img, ref), mean_alpha(img), mean_alpha(ref));
+                EXPECT_TRUE(all_finite(img));
+                // Measured: faint, RMSE relative to the mean opacity, D 80: 0.12
+                // (shearwarp), 0.013 (preintegrated); D 5: 0.016, 0.0012; opaque
+                // (absolute): D 80 0.0049, 0.0028; D 5 0.0131, 0.0021. Limits: plus 20%.
+                const bool sw = m == Mode::shearwarp, far = distance > 50;
+                if (a < 0.5) {
+                    EXPECT_GT(mean_alpha(ref), far ? 4e-5 : 1e-3);
+                    const double rel = far ? (sw ? 0.14 : 0.015) : (sw ? 0.019 : 0.0015);
+                    EXPECT_LT(rmse(img, ref), rel * mean_alpha(ref)) << distance << " mode " << static_cast<int>(m);
+                    EXPECT_NEAR(mean_alpha(img), mean_alpha(ref), 0.04 * mean_alpha(ref));
+                } else {
+                    EXPECT_LT(rmse(img, ref), far ? (sw ? 0.0058 : 0.0033) : (sw ? 0.0155 : 0.0026))
+                        << distance << " mode " << static_cast<int>(m);
+                    if (!far) {  // the eye inside an opaque volume
+                        EXPECT_GT(mean_alpha(img), 0.9999);
+                    }
+                }
+            }
+        }
+    }
+}
+
+// NaN and infinite voxels in a float volume: finite images in every
+// perspective mode, close to the reference's (which reads NaN and -inf as 0,
+// +inf as 1, as the shear-warps' classification does).
+TEST(PerspStress, NanAndInfinityVoxels) {
+    Volume v = marschner_lobb(24, 6, 0.25, SampleType::f32);
+    auto s = v.samples<float>(0);
+    for (std::size_t i = 0; i < s.size(); i += 7) s[i] = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t i = 3; i < s.size(); i += 11) s[i] = std::numeric_limits<float>::infinity();
+    for (std::size_t i = 5; i < s.size(); i += 13) s[i] = -std::numeric_limits<float>::infinity();
+    Renderer r(v);
+    for (double distance : {60.0, 5.0}) {
+        for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip}) {
+            Options o = options(m == Mode::mip ? Mode::reference_mip : Mode::reference, persp(30, 20, distance), 48,
+                                m == Mode::mip ? blob_tf() : marschner_lobb_tf());
+            o.clip = ClipPlane{{1, 0, 0.5}, 1.0, m != Mode::mip};
+            const Image ref = render_ok(r, o);
+            o.mode = m;
+            const Image img = render_ok(r, o);
+            std::printf("nan/inf D %g mode %d: RMSE %.4f alpha %.4f/%.4f\n", distance, static_cast<int>(m),
+                        rmse(img, ref), mean_alpha(img), mean_alpha(ref));
+            EXPECT_TRUE(all_finite(img)) << "mode " << static_cast<int>(m);
+            EXPECT_GT(mean_alpha(img), 0.03);
+            // Measured D 60: 0.1326 (shearwarp), 0.0568 (preintegrated), 0.0080 (mip);
+            // D 5: 0.1727, 0.0332, 0.0047. The spikes (a third of the voxels at 0 or
+            // 1) are where pre-classification differs most from the reference's
+            // post-classification: the orthographic shearwarp is 0.2066 off here
+            // (0.0404 without them). Limits: plus about 17%.
+            const double limit[2][3] = {{0.155, 0.066, 0.0095}, {0.20, 0.039, 0.0056}};
+            EXPECT_LT(rmse(img, ref), limit[distance > 50 ? 0 : 1][static_cast<int>(m) - 1])
+                << distance << " mode " << static_cast<int>(m);
+        }
+    }
+}
+
+// Spacing 0.3 x 1 x 4 mm with the clip plane and MIP, the eye outside and inside.
+TEST(PerspStress, AnisotropicSpacingClippedAndMip) {
+    Volume ml = marschner_lobb(41);
+    ml.spec.spacing = {0.3, 1, 4};
+    Renderer r(ml);
+    for (double distance : {400.0, 30.0}) {
+        for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip}) {
+            Options o = options(m == Mode::mip ? Mode::reference_mip : Mode::reference, persp(30, 20, distance), 64,
+                                m == Mode::mip ? blob_tf() : marschner_lobb_tf());
+            o.clip = ClipPlane{{0.2, 1, 0.1}, 3.0, m != Mode::mip};
+            const Image ref = render_ok(r, o);
+            o.mode = m;
+            const Image img = render_ok(r, o);
+            std::printf("anisotropic D %g mode %d: RMSE %.4f alpha %.4f/%.4f\n", distance, static_cast<int>(m),
+                        rmse(img, ref), mean_alpha(img), mean_alpha(ref));
+            EXPECT_TRUE(all_finite(img));
+            // Measured D 400: 0.0236 (shearwarp), 0.0043 (preintegrated), 0.0029 (mip);
+            // the eye inside, D 30: 0.0855, 0.0444, 0.0049 (without the plane the
+            // shearwarp is 0.0793 off: pre-classification across 4 mm voxels).
+            const double limit[2][3] = {{0.028, 0.0051, 0.0035}, {0.099, 0.052, 0.0058}};
+            EXPECT_LT(rmse(img, ref), limit[distance > 100 ? 0 : 1][static_cast<int>(m) - 1])
+                << distance << " mode " << static_cast<int>(m);
+        }
+    }
 }
 
 }  // namespace

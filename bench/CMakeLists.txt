@@ -17,3 +17,6 @@ target_link_libraries(dicom_bench PRIVATE DCMTK::dcmdata DCMTK::dcmjpls)
 target_sources(render_bench PRIVATE ${PROJECT_SOURCE_DIR}/converters/bitmap_font.cpp)
 target_include_directories(render_bench PRIVATE ${PROJECT_SOURCE_DIR}/converters)
 target_link_libraries(render_bench PRIVATE volio_render volpack PkgConfig::OIIO)
+
+# The perspective shear-warp on Marschner-Lobb 128^3 (bench/RESULTS.md); a plain timing program.
+target_link_libraries(persp_bench PRIVATE volio_render)

@@ -30,15 +30,6 @@ inline void row_span(const StackView& s, std::size_t r, int& lo, int& hi) {
 
 }  // namespace
 
-float exp2_negative(float x) {
-    if (!(x > -126.0f)) return 0.0f;
-    const float xi = std::nearbyint(x), f = x - xi;
-    const float p =
-        1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
-    const std::uint32_t bits = static_cast<std::uint32_t>(static_cast<int>(xi) + 127) << 23;
-    return p * std::bit_cast<float>(bits);
-}
-
 SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
                            const IntermediateGrid& g, int na, int nb, double near_depth) {
     SliceWeights w;
@@ -220,13 +211,16 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                     const float acc_a = px[3];
                     if (acc_a >= ert) continue;
                     const float* wu = ta.weight.data() + pu * ta.stride;
-                    float smp[4] = {0, 0, 0, 0};
                     const int t0 = std::max(0, lo - m0), t1 = std::min(cnt - 1, hi - m0);
-                    for (int t = t0; t <= t1; ++t) {
-                        const float* src = row + static_cast<std::size_t>(m0 + t) * 4;
-                        for (int ch = 0; ch < 4; ++ch) smp[ch] += wu[t] * src[ch];
-                    }
+                    const float* src0 = row + static_cast<std::size_t>(m0) * 4;
+                    // Opacity first: a third of the samples in the spans are transparent.
+                    float smp[4] = {0, 0, 0, 0};
+                    for (int t = t0; t <= t1; ++t) smp[3] += wu[t] * src0[4 * t + 3];
                     if (!(smp[3] > 0.5f)) continue;  // below half a 16-bit step: transparent
+                    for (int t = t0; t <= t1; ++t) {
+                        const float* src = src0 + 4 * t;
+                        for (int ch = 0; ch < 3; ++ch) smp[ch] += wu[t] * src[ch];
+                    }
                     float len = seg;
                     if (clip) {  // the part of the segment on the kept side
                         const double c0 = std::max(cell[n].lo, sc.clip.lo[u]), c1 = std::min(cell[n].hi, sc.clip.hi[u]);

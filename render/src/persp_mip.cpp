@@ -101,7 +101,8 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
                     coverage *= coverage_b;
                     // A footprint mostly outside the volume: no sample (as pre-integration).
                     if (!(coverage >= 0.5f)) continue;
-                    sc.best[u] = std::max(sc.best[u], std::clamp(value / coverage, 0.0f, 1.0f));
+                    const float t = coverage > 0.99999f ? value : value / coverage;  // no division inside
+                    sc.best[u] = std::max(sc.best[u], std::clamp(t, 0.0f, 1.0f));
                 }
             }
             float* im = out.row(v);

@@ -141,7 +141,8 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                         sc.front[u] = none;
                         continue;
                     }
-                    const float back = std::clamp(value / coverage, 0.0f, 1.0f);
+                    // Inside the volume the weights sum to 1: no division (8% of a frame).
+                    const float back = std::clamp(coverage > 0.99999f ? value : value / coverage, 0.0f, 1.0f);
                     const float prev = sc.front[u];
                     sc.front[u] = back;
                     float* px = im + static_cast<std::size_t>(u) * 4;

@@ -2,6 +2,7 @@
 // MIP, and the stress cases (the 45 degree switch, the eye close to and inside
 // the volume, anisotropic spacing, opacity near 0 and 1, NaN and infinite
 // voxels), each against the reference integrator of the same view.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -10,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "persp_composite.h"
 #include "persp_geometry.h"
 #include "render_test_util.h"
 #include "volio/render.h"
@@ -88,6 +90,23 @@ TEST(PerspClipGeometry, KeptDepthsFollowThePlane) {
     const persp::DepthRange box = persp::ray_in_box(f, 0, 0, 0);
     EXPECT_NEAR(box.lo, 85, 1e-9);
     EXPECT_NEAR(box.hi, 125, 1e-9);
+}
+
+// The per-ray opacity correction's 2^x (inline, integer part by truncation).
+TEST(PerspComposite, Exp2NegativeIsAccurate) {
+    double worst = 0;
+    for (int i = 0; i < 126000; ++i) {  // x in (-126, 0]; below: 0
+        const float x = -static_cast<float>(i) / 1000.0f;
+        const double want = std::exp2(static_cast<double>(x));
+        worst = std::max(worst, std::abs(persp::exp2_negative(x) - want) / want);
+    }
+    std::printf("exp2_negative: worst relative error %.3g\n", worst);
+    EXPECT_LT(worst, 1e-6);  // measured 2.2e-7
+    EXPECT_EQ(persp::exp2_negative(0.0f), 1.0f);
+    EXPECT_EQ(persp::exp2_negative(-1.0f), 0.5f);
+    EXPECT_EQ(persp::exp2_negative(-200.0f), 0.0f);
+    EXPECT_EQ(persp::exp2_negative(-std::numeric_limits<float>::infinity()), 0.0f);
+    EXPECT_EQ(persp::exp2_negative(std::numeric_limits<float>::quiet_NaN()), 0.0f);
 }
 
 // --- The clip plane against the reference ---

@@ -191,13 +191,28 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                 if (lo > hi) continue;
                 // Resample along b: one filtered row of columns lo..hi (16-bit units).
                 float* row = sc.row.data();
-                std::fill(row + static_cast<std::size_t>(lo) * 4, row + static_cast<std::size_t>(hi + 1) * 4, 0.0f);
-                for (int t = 0; t < rows; ++t) {
+                // The first tap (or the two of a bilinear sample) written, not added to
+                // a cleared row: one pass over the row instead of three.
+                const std::size_t e0 = static_cast<std::size_t>(lo) * 4, e1 = static_cast<std::size_t>(hi + 1) * 4;
+                const auto src_row = [&](int t) {
+                    return stack.rgba + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na * 4;
+                };
+                {
+                    const std::uint16_t* s0 = src_row(0);
+                    const float w0 = wv[0];
+                    if (rows >= 2) {
+                        const std::uint16_t* s1 = src_row(1);
+                        const float w1 = wv[1];
+                        for (std::size_t e = e0; e < e1; ++e)
+                            row[e] = w0 * static_cast<float>(s0[e]) + w1 * static_cast<float>(s1[e]);
+                    } else {
+                        for (std::size_t e = e0; e < e1; ++e) row[e] = w0 * static_cast<float>(s0[e]);
+                    }
+                }
+                for (int t = 2; t < rows; ++t) {
                     const float w = wv[t];
-                    const std::uint16_t* src =
-                        stack.rgba + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na * 4;
-                    for (std::size_t e = static_cast<std::size_t>(lo) * 4; e < static_cast<std::size_t>(hi + 1) * 4; ++e)
-                        row[e] += w * static_cast<float>(src[e]);
+                    const std::uint16_t* src = src_row(t);
+                    for (std::size_t e = e0; e < e1; ++e) row[e] += w * static_cast<float>(src[e]);
                 }
                 const float seg = segment[n];
                 // Resample along a and composite front to back ("under").

@@ -80,11 +80,26 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
                 const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
                 const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
                 float coverage_b = 0;
-                std::fill(sc.row.begin() + lo, sc.row.begin() + hi + 1, 0.0f);
-                for (int t = 0; t < rows; ++t) {
+                // The first two taps written in one pass, the rest added.
+                const auto src_row = [&](int t) { return stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na; };
+                {
+                    const float* s0 = src_row(0);
+                    const float w0 = wv[0];
+                    float* out_row = sc.row.data();
+                    if (rows >= 2) {
+                        const float* s1 = src_row(1);
+                        const float w1 = wv[1];
+                        for (int m = lo; m <= hi; ++m) out_row[m] = w0 * s0[m] + w1 * s1[m];
+                        coverage_b = w0 + w1;
+                    } else {
+                        for (int m = lo; m <= hi; ++m) out_row[m] = w0 * s0[m];
+                        coverage_b = w0;
+                    }
+                }
+                for (int t = 2; t < rows; ++t) {
                     const float w = wv[t];
                     coverage_b += w;
-                    const float* src = stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na;
+                    const float* src = src_row(t);
                     for (int m = lo; m <= hi; ++m) sc.row[m] += w * src[m];
                 }
                 const double dn = depth[static_cast<std::size_t>(n)];

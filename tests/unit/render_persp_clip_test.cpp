@@ -123,14 +123,12 @@ void check_clip_cases(const Volume& v, const TransferFunction& tf, const ClipCas
     Renderer r(v);
     for (std::size_t i = 0; i < n; ++i) {
         const ClipCase& c = cases[i];
+        const Image unclipped = render_ok(r, options(Mode::reference, c.cam, size, tf));
         for (int opaque = 0; opaque < 2; ++opaque) {
             Options o = options(Mode::reference, c.cam, size, tf);
             o.clip = c.clip;
             o.clip->opaque = opaque != 0;
             const Image ref = render_ok(r, o);
-            Options whole = o;
-            whole.clip.reset();
-            const Image unclipped = render_ok(r, whole);
             for (int m = 0; m < 2; ++m) {
                 o.mode = m ? Mode::preintegrated : Mode::shearwarp;
                 const Image img = render_ok(r, o);

@@ -60,6 +60,9 @@ struct ScalarView {
     const float* t = nullptr;
     int na = 0, nb = 0, nc = 0;
     double d0 = 1.0;  // the transfer function's unit length (mm)
+    // Per slice row c * nb + b its largest t (MIP skips rows that cannot raise
+    // a maximum); null: unknown.
+    const float* row_max = nullptr;
 };
 
 // Pre-integrated perspective shear-warp: slabs between consecutive drawn

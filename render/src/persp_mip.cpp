@@ -79,6 +79,15 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
                 const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
                 const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
                 const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+                if (stack.row_max) {
+                    // A resampled value (a weighted mean) is at most its rows' maximum:
+                    // rows that cannot raise any pixel's maximum are skipped.
+                    float top = -1;
+                    for (int t = 0; t < rows; ++t) top = std::max(top, stack.row_max[row0 + static_cast<std::size_t>(j0 + t)]);
+                    float lowest = 2;
+                    for (int u = ta.first; u <= ta.last; ++u) lowest = std::min(lowest, sc.best[static_cast<std::size_t>(u)]);
+                    if (top <= lowest) continue;
+                }
                 float coverage_b = 0;
                 // The first two taps written in one pass, the rest added.
                 const auto src_row = [&](int t) { return stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na; };

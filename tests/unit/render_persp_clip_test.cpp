@@ -156,7 +156,7 @@ TEST(PerspClip, MarschnerLobbMatchesTheReference) {
         // slices, between two of them: 0.0409, 0.0281; 0.0334, 0.0216
         {"parallel", persp(0, 0, 105), {{0, 0, 1}, 3.3, false}, {{0.046, 0.032}, {0.038, 0.025}}},
         // the same plane with the eye inside (z = 10 mm, on the removed side;
-        // opaque: all face): 0.0049, 2.5e-6; 0.0013, 2.5e-6
+        // opaque: all face): 0.0049, below 1e-5; 0.0013, below 1e-5
         {"parallel inside", persp(0, 0, 10), {{0, 0, 1}, 3.3, false}, {{0.0057, 1e-5}, {0.0016, 1e-5}}},
         // 0.0342, 0.0259; 0.0358, 0.0321
         {"oblique", persp(30, 20, 105), {{1, 0.5, 0.3}, 2.0, false}, {{0.039, 0.030}, {0.041, 0.037}}},

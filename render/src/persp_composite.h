@@ -60,8 +60,10 @@ struct ScalarView {
     const float* t = nullptr;
     int na = 0, nb = 0, nc = 0;
     double d0 = 1.0;  // the transfer function's unit length (mm)
-    // Per slice row c * nb + b its largest t (MIP skips rows that cannot raise
-    // a maximum); null: unknown.
+    // Per slice row c * nb + b its smallest and largest t (MIP skips rows that
+    // cannot raise a maximum, pre-integration rows the table cannot see); null:
+    // unknown.
+    const float* row_min = nullptr;
     const float* row_max = nullptr;
 };
 

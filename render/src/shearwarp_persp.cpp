@@ -36,7 +36,10 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
             view.nb = s.nb;
             view.nc = s.nc;
             view.d0 = d0;
-            view.row_max = s.row_max.size() == static_cast<std::size_t>(s.nc) * s.nb ? s.row_max.data() : nullptr;
+            const bool ranges = s.row_max.size() == static_cast<std::size_t>(s.nc) * s.nb &&
+                                s.row_min.size() == s.row_max.size();
+            view.row_min = ranges ? s.row_min.data() : nullptr;
+            view.row_max = ranges ? s.row_max.data() : nullptr;
             return view;
         };
         pre.mip = o.mode == Mode::mip;

@@ -10,6 +10,8 @@ namespace volio::render::persp {
 namespace {
 
 constexpr float none = -1.0f;        // no scalar from the previous slice
+constexpr float below = -2.0f;       // the previous slice's scalar, not resampled: below
+constexpr float above = -3.0f;       // ... above what the table can see
 constexpr float log2e = 1.44269504f;
 
 struct Scratch {
@@ -47,6 +49,41 @@ inline void slab(const PreintTable& t, bool bilinear, float sf, float sb, float 
     const float a2 = 1.0f - exp2_negative(-0.5f * k * tau[1] * log2e);
     for (int c = 0; c < 3; ++c) out[c] = col[c] * a1 + (1 - a1) * col[3 + c] * a2;
     out[3] = 1 - (1 - a1) * (1 - a2);
+}
+
+// Inside the volume the weights sum to 1: no division (8% of a frame).
+inline float normalised(float value, float coverage) {
+    return std::clamp(coverage > 0.99999f ? value : value / coverage, 0.0f, 1.0f);
+}
+
+// Drawn slice n resampled at intermediate pixel (u, v) alone, with the
+// arithmetic of the row-wise resampling (the same float result); `none` where
+// the footprint is mostly outside the volume.
+float resample_at(const SliceWeights& w, const ScalarView& stack, const SliceRange& slices, int n, int u, int v) {
+    const Taps& tb = w.b[static_cast<std::size_t>(n)];
+    const Taps& ta = w.a[static_cast<std::size_t>(n)];
+    if (v < tb.first || v > tb.last || u < ta.first || u > ta.last) return none;
+    const std::size_t pv = static_cast<std::size_t>(v - tb.first), pu = static_cast<std::size_t>(u - ta.first);
+    const int rows = tb.count[pv], cnt = ta.count[pu];
+    if (rows == 0) return none;
+    const float* wv = tb.weight.data() + pv * tb.stride;
+    const float* wu = ta.weight.data() + pu * ta.stride;
+    const std::size_t na = static_cast<std::size_t>(stack.na);
+    const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb + static_cast<std::size_t>(tb.start[pv]);
+    float coverage_b = rows >= 2 ? wv[0] + wv[1] : wv[0];
+    for (int t = 2; t < rows; ++t) coverage_b += wv[t];
+    float value = 0, coverage = 0;
+    for (int i = 0; i < cnt; ++i) {
+        const std::size_t m = static_cast<std::size_t>(ta.start[pu] + i);
+        float r = rows >= 2 ? wv[0] * stack.t[row0 * na + m] + wv[1] * stack.t[(row0 + 1) * na + m]
+                            : wv[0] * stack.t[row0 * na + m];
+        for (int t = 2; t < rows; ++t) r += wv[t] * stack.t[(row0 + static_cast<std::size_t>(t)) * na + m];
+        value += wu[i] * r;
+        coverage += wu[i];
+    }
+    coverage *= coverage_b;
+    if (!(coverage >= 0.5f)) return none;
+    return normalised(value, coverage);
 }
 
 }  // namespace
@@ -113,11 +150,80 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                 prev_lo = u_lo;
                 prev_hi = u_hi;
                 if (u_lo > u_hi) continue;
+                const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+                // The slab ending at pixel u, from the previous slice's scalar `prev`
+                // to this one's `back` (both resolved).
+                const auto add_slab = [&](int u, float prev, float back) {
+                    float* px = im + static_cast<std::size_t>(u) * 4;
+                    if (px[3] >= ert) return;
+                    float sf = prev, k = sc.length[u], s_back = back;
+                    double slab_lo = n > 0 ? depth[static_cast<std::size_t>(n) - 1] : 0.0;
+                    const double slab_hi = depth[static_cast<std::size_t>(n)];
+                    if (prev < 0) {
+                        if (n != 0 || !(lead > 0)) return;
+                        sf = eye_scalar >= 0 ? eye_scalar : back;
+                        k *= lead;
+                        slab_lo = slab_hi - lead;
+                    }
+                    if (clip) {  // the slab's part on the kept side: its scalar and length cut
+                        const double c0 = std::max(slab_lo, sc.clip.lo[u]), c1 = std::min(slab_hi, sc.clip.hi[u]);
+                        if (!(c1 > c0)) return;
+                        const double len = slab_hi - slab_lo;
+                        if (c1 - c0 < len) {
+                            const float v0 = static_cast<float>((c0 - slab_lo) / len),
+                                        v1 = static_cast<float>((c1 - slab_lo) / len), d = back - sf;
+                            s_back = sf + v1 * d;
+                            sf = sf + v0 * d;
+                            k *= static_cast<float>((c1 - c0) / len);
+                        }
+                    }
+                    // Both ends where the table holds no opacity: nothing to add.
+                    if ((sf < table.visible_lo && s_back < table.visible_lo) ||
+                        (sf > table.visible_hi && s_back > table.visible_hi))
+                        return;
+                    float c[4];
+                    slab(table, bilinear, sf, s_back, k, c);
+                    if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
+                };
+                // A front scalar the previous slice left unresolved (below/above): now.
+                const auto resolve = [&](float prev, int u) {
+                    return prev == below || prev == above ? resample_at(weights, stack, slices, n - 1, u, v) : prev;
+                };
+                // Rows whose scalars all lie below (or all above) what the table can
+                // see: a slab from such a scalar to one on the same side adds
+                // nothing, so the row is not resampled (57% of the rows of
+                // Marschner-Lobb 128^3); pixels whose slab may be visible get their
+                // scalar on their own, with the same arithmetic (the image is the same).
+                int side = 0;
+                if (stack.row_min && stack.row_max && n > 0) {
+                    float mn = 2, mx = -1;
+                    for (int t = 0; t < rows; ++t) {
+                        mn = std::min(mn, stack.row_min[row0 + static_cast<std::size_t>(j0 + t)]);
+                        mx = std::max(mx, stack.row_max[row0 + static_cast<std::size_t>(j0 + t)]);
+                    }
+                    side = mx < table.visible_lo ? -1 : mn > table.visible_hi ? 1 : 0;
+                }
+                if (side != 0) {
+                    const float mark = side < 0 ? below : above;
+                    for (int u = u_lo; u <= u_hi; ++u) {
+                        const float prev = sc.front[u];
+                        const bool same = prev == mark || (prev >= 0 && (side < 0 ? prev < table.visible_lo
+                                                                               : prev > table.visible_hi));
+                        if (same || prev == none || im[4 * static_cast<std::size_t>(u) + 3] >= ert) {
+                            sc.front[u] = mark;  // resolved if the next slab needs it
+                            continue;
+                        }
+                        const float back = resample_at(weights, stack, slices, n, u, v);
+                        sc.front[u] = back;
+                        if (back < 0) continue;  // mostly outside the volume
+                        add_slab(u, resolve(prev, u), back);
+                    }
+                    continue;
+                }
                 // Resample the scalars along b over the columns the pixels read.
                 const int lo = ta.start[0];
                 const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
                 const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
-                const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
                 float coverage_b = 0;
                 // The first two taps written in one pass, the rest added.
                 const auto src_row = [&](int t) { return stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na; };
@@ -156,40 +262,10 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                         sc.front[u] = none;
                         continue;
                     }
-                    // Inside the volume the weights sum to 1: no division (8% of a frame).
-                    const float back = std::clamp(coverage > 0.99999f ? value : value / coverage, 0.0f, 1.0f);
+                    const float back = normalised(value, coverage);
                     const float prev = sc.front[u];
                     sc.front[u] = back;
-                    float* px = im + static_cast<std::size_t>(u) * 4;
-                    if (px[3] >= ert) continue;
-                    float sf = prev, k = sc.length[u], s_back = back;
-                    double slab_lo = n > 0 ? depth[static_cast<std::size_t>(n) - 1] : 0.0;
-                    const double slab_hi = depth[static_cast<std::size_t>(n)];
-                    if (prev < 0) {
-                        if (n != 0 || !(lead > 0)) continue;
-                        sf = eye_scalar >= 0 ? eye_scalar : back;
-                        k *= lead;
-                        slab_lo = slab_hi - lead;
-                    }
-                    if (clip) {  // the slab's part on the kept side: its scalar and length cut
-                        const double c0 = std::max(slab_lo, sc.clip.lo[u]), c1 = std::min(slab_hi, sc.clip.hi[u]);
-                        if (!(c1 > c0)) continue;
-                        const double len = slab_hi - slab_lo;
-                        if (c1 - c0 < len) {
-                            const float v0 = static_cast<float>((c0 - slab_lo) / len),
-                                        v1 = static_cast<float>((c1 - slab_lo) / len), d = back - sf;
-                            s_back = sf + v1 * d;
-                            sf = sf + v0 * d;
-                            k *= static_cast<float>((c1 - c0) / len);
-                        }
-                    }
-                    // Both ends where the table holds no opacity: nothing to add.
-                    if ((sf < table.visible_lo && s_back < table.visible_lo) ||
-                        (sf > table.visible_hi && s_back > table.visible_hi))
-                        continue;
-                    float c[4];
-                    slab(table, bilinear, sf, s_back, k, c);
-                    if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
+                    add_slab(u, resolve(prev, u), back);
                 }
             }
         }

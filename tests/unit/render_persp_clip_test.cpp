@@ -13,6 +13,8 @@
 
 #include "persp_composite.h"
 #include "persp_geometry.h"
+#include "persp_render.h"
+#include "shearwarp_common.h"
 #include "render_test_util.h"
 #include "volio/render.h"
 #include "volio/test_volumes.h"
@@ -384,6 +386,58 @@ TEST(PerspStress, AnisotropicSpacingClippedAndMip) {
             const double limit[2][3] = {{0.028, 0.0051, 0.0035}, {0.099, 0.052, 0.0058}};
             EXPECT_LT(rmse(img, ref), limit[distance > 100 ? 0 : 1][static_cast<int>(m) - 1])
                 << distance << " mode " << static_cast<int>(m);
+        }
+    }
+}
+
+// Pre-integration skips resampling the slice rows whose scalars the table
+// cannot see, and MIP the rows that cannot raise a maximum: the images are
+// the same as without the rows' ranges, to the bit.
+TEST(PerspSkipping, RowRangesDoNotChangeTheImage) {
+    const Volume ml = marschner_lobb(41);
+    SliceStacks stacks(ml);
+    for (Mode mode : {Mode::preintegrated, Mode::mip}) {
+        for (double distance : {105.0, 10.0}) {
+            Options o = options(mode, persp(30, 20, distance), 48, mode == Mode::mip ? blob_tf() : marschner_lobb_tf());
+            o.ert_threshold = 0.99;
+            o.clip = ClipPlane{{1, 0.5, 0.3}, 2.0, false};
+            ASSERT_TRUE(stacks.prepare(o).ok());
+            const persp::Factorization f = persp::factorize(ml.spec, o.camera);
+            const ScalarStack& st = stacks.scalars(f.principal);
+            Image img[2];
+            std::size_t skippable = 0;
+            for (int ranges = 0; ranges < 2; ++ranges) {
+                persp::PreintSource pre;
+                pre.scalars = [&](int) {
+                    persp::ScalarView view;
+                    view.t = st.t.data();
+                    view.na = st.na;
+                    view.nb = st.nb;
+                    view.nc = st.nc;
+                    view.d0 = stacks.field().d0;
+                    if (ranges) {
+                        view.row_min = st.row_min.data();
+                        view.row_max = st.row_max.data();
+                    }
+                    return view;
+                };
+                pre.mip = mode == Mode::mip;
+                pre.table = &stacks.preint(o.preint_table_size);
+                pre.lut = &stacks.classify_table();
+                const persp::StackSource none_classified = [](int) { return persp::StackView{}; };
+                auto r = persp::render_perspective(ml.spec, o, none_classified, stacks.pool(), stacks.intermediate(), &pre);
+                ASSERT_TRUE(r.ok());
+                img[ranges] = std::move(r.value());
+            }
+            const PreintTable& tab = stacks.preint(o.preint_table_size);
+            for (std::size_t i = 0; i < st.row_min.size(); ++i)
+                if (st.row_max[i] < tab.visible_lo || st.row_min[i] > tab.visible_hi) ++skippable;
+            EXPECT_EQ(img[0].rgba, img[1].rgba) << "mode " << static_cast<int>(mode) << " D " << distance;
+            EXPECT_GT(mean_alpha(img[1]), 0.01);
+            // Not a test that cannot fail: pre-integration has rows to skip here.
+            if (mode == Mode::preintegrated) {
+                EXPECT_GT(skippable, st.row_min.size() / 10);
+            }
         }
     }
 }

@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "persp_geometry.h"
@@ -36,6 +38,14 @@ struct StackView {
 struct CompositeSettings {
     double near_depth = 0.0;     // index units along the principal axis
     float ert_threshold = 2.0f;  // early ray termination; above 1: off
+    std::optional<ClipIndex> clip;  // the clip plane, when there is one
+};
+
+// The clip plane along one intermediate row: per pixel the depths it keeps.
+// (The opaque cut face is drawn per output pixel after the warp: draw_cut_face.)
+struct RowClip {
+    std::vector<double> lo, hi;
+    void compute(const ClipIndex& clip, const IntermediateGrid& g, int v);
 };
 
 // Composites into `out` (reset to g.width x g.height; row v = slope q0 + v * pitch),
@@ -50,6 +60,11 @@ struct ScalarView {
     const float* t = nullptr;
     int na = 0, nb = 0, nc = 0;
     double d0 = 1.0;  // the transfer function's unit length (mm)
+    // Per slice row c * nb + b its smallest and largest t (MIP skips rows that
+    // cannot raise a maximum, pre-integration rows the table cannot see); null:
+    // unknown.
+    const float* row_min = nullptr;
+    const float* row_max = nullptr;
 };
 
 // Pre-integrated perspective shear-warp: slabs between consecutive drawn
@@ -62,11 +77,39 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                              const IntermediateGrid& g, const CompositeSettings& s,
                              Intermediate& out, ThreadPool& pool);
 
+// Maximum-intensity projection: per intermediate ray the largest resampled
+// scalar over the drawn slices within the clip plane's kept depths and the
+// trilinear scalars at both ends of the ray's drawn part (the eye's own with
+// the eye inside), classified once through `lut` as
+// premultiplied (c * alpha, alpha). Pixels with no sample stay transparent.
+void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorization& f,
+                   const SliceRange& slices, const IntermediateGrid& g, const CompositeSettings& s,
+                   Intermediate& out, ThreadPool& pool);
+
+// The scalar field the reference samples: t per voxel, x fastest, in the
+// volume's own (unpermuted) order, and the data colour of colour volumes.
+struct FieldView {
+    const float* t = nullptr;
+    const float* rgb = nullptr;  // 3 per voxel; null: colour from the transfer function
+    std::array<int, 3> n{};
+};
+
+// The clip plane's opaque cut face, per output pixel as the reference draws it:
+// where the pixel's ray crosses from the removed side into the kept side inside
+// the drawn box (beyond the near plane) and the transfer function's opacity at
+// the crossing's trilinear scalar is > 0, the pixel becomes the colour there
+// with opacity 1. Per output pixel, not through the intermediate image: the
+// face's edge is a discontinuity the warp's interpolation would blur.
+void draw_cut_face(const FieldView& field, const TfTable& lut, const Factorization& f,
+                   const ClipIndex& clip, const Mat3& pixel_to_slope, double near_depth, Image& img,
+                   ThreadPool& pool);
+
 // Per drawn slice (in drawing order): the resampling weights along a and b
 // and the segment it stands for (index units along c).
 struct SliceWeights {
     std::vector<Taps> a, b;
     std::vector<float> segment;
+    std::vector<DepthRange> cell;  // the segment's depths (for the clip plane)
 };
 SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
                            const IntermediateGrid& g, int na, int nb, double near_depth);
@@ -106,8 +149,17 @@ inline bool in_box(const Factorization& f, const Vec3& at) {
     return true;
 }
 
-// 2^x for x <= 0 (relative error below 1e-7; 0 below -126).
-float exp2_negative(float x);
+// 2^x for x <= 0 (relative error below 1e-7; 0 below -126). Inline, and the
+// integer part by truncation (x - 1/2 < 0 truncates to round-to-nearest):
+// std::nearbyint is a library call without SSE4.1, 15% of a frame.
+inline float exp2_negative(float x) {
+    if (!(x > -126.0f)) return 0.0f;
+    const int xi = static_cast<int>(x - 0.5f);
+    const float f = x - static_cast<float>(xi);  // in [-1/2, 1/2]
+    const float p =
+        1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
+    return p * std::bit_cast<float>(static_cast<std::uint32_t>(xi + 127) << 23);
+}
 
 // The warp for shearwarp_common.h's warp(): output pixel -> intermediate pixel.
 std::array<double, 9> warp_coefficients(const Mat3& warp);

@@ -1,0 +1,147 @@
+// Maximum-intensity projection in the perspective shear-warp (see persp_composite.h):
+// the scalar stack resampled with the slices' weights, as the pre-integrated mode
+// does, plus trilinear samples at both ends of each ray's drawn part, and the
+// largest value per intermediate ray classified once.
+#include <algorithm>
+#include <cmath>
+
+#include "persp_composite.h"
+
+namespace volio::render::persp {
+
+namespace {
+
+constexpr float none = -1.0f;  // no sample yet
+
+struct Scratch {
+    std::vector<float> row;   // one slice row of scalars filtered along b
+    std::vector<float> best;  // per pixel: the largest scalar so far
+    RowClip clip;
+};
+
+}  // namespace
+
+void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorization& f,
+                   const SliceRange& slices, const IntermediateGrid& g, const CompositeSettings& s,
+                   Intermediate& out, ThreadPool& pool) {
+    out.reset(std::max(g.width, 0), std::max(g.height, 0));
+    if (g.empty() || slices.count <= 0 || !stack.t || lut.n < 2) return;
+    const SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
+    const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
+    std::vector<double> depth(static_cast<std::size_t>(slices.count));
+    for (int n = 0; n < slices.count; ++n) depth[static_cast<std::size_t>(n)] = slice_depth(f, slices.at(n));
+    const std::size_t na = static_cast<std::size_t>(stack.na);
+
+    std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
+    constexpr int rows_per_task = 4;
+    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
+    pool.run(tasks, [&](int task, int worker) {
+        Scratch& sc = scratch[static_cast<std::size_t>(worker)];
+        sc.row.resize(na);
+        sc.best.resize(static_cast<std::size_t>(g.width));
+        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
+        for (int v = task * rows_per_task; v < v_end; ++v) {
+            if (clip) sc.clip.compute(*clip, g, v);
+            // The ends of each ray's drawn part (where it enters and leaves the
+            // box, the probe or the kept side of the clip plane; the eye itself
+            // when inside) are sampled too, as the reference's first and last
+            // steps: the maximum often sits on a cut, between two slices.
+            const double q = g.q0 + v * g.pitch;
+            for (int u = 0; u < g.width; ++u) {
+                float& best = sc.best[static_cast<std::size_t>(u)];
+                best = none;
+                const double p = g.p0 + u * g.pitch;
+                DepthRange r = ray_in_box(f, p, q, s.near_depth);
+                if (clip) {
+                    r.lo = std::max(r.lo, sc.clip.lo[static_cast<std::size_t>(u)]);
+                    r.hi = std::min(r.hi, sc.clip.hi[static_cast<std::size_t>(u)]);
+                }
+                if (!(r.hi > r.lo)) continue;
+                for (double d : {r.lo, r.hi}) {
+                    const Vec3 at{std::clamp(f.eye[0] + d * p, f.lo[0], f.hi[0]),
+                                  std::clamp(f.eye[1] + d * q, f.lo[1], f.hi[1]),
+                                  std::clamp(f.eye[2] + d * f.sigma, f.lo[2], f.hi[2])};
+                    float t = none;
+                    if (stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, at, &t))
+                        best = std::max(best, std::clamp(t, 0.0f, 1.0f));
+                }
+            }
+            for (int n = 0; n < slices.count; ++n) {
+                const Taps& tb = weights.b[static_cast<std::size_t>(n)];
+                const Taps& ta = weights.a[static_cast<std::size_t>(n)];
+                if (v < tb.first || v > tb.last || ta.empty()) continue;
+                const std::size_t pv = static_cast<std::size_t>(v - tb.first);
+                const int rows = tb.count[pv];
+                if (rows == 0) continue;
+                const int j0 = tb.start[pv];
+                const float* wv = tb.weight.data() + pv * tb.stride;
+                const int lo = ta.start[0];
+                const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
+                const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
+                const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+                if (stack.row_max) {
+                    // A resampled value (a weighted mean) is at most its rows' maximum:
+                    // rows that cannot raise any pixel's maximum are skipped.
+                    float top = -1;
+                    for (int t = 0; t < rows; ++t) top = std::max(top, stack.row_max[row0 + static_cast<std::size_t>(j0 + t)]);
+                    float lowest = 2;
+                    for (int u = ta.first; u <= ta.last; ++u) lowest = std::min(lowest, sc.best[static_cast<std::size_t>(u)]);
+                    if (top <= lowest) continue;
+                }
+                float coverage_b = 0;
+                // The first two taps written in one pass, the rest added.
+                const auto src_row = [&](int t) { return stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na; };
+                {
+                    const float* s0 = src_row(0);
+                    const float w0 = wv[0];
+                    float* out_row = sc.row.data();
+                    if (rows >= 2) {
+                        const float* s1 = src_row(1);
+                        const float w1 = wv[1];
+                        for (int m = lo; m <= hi; ++m) out_row[m] = w0 * s0[m] + w1 * s1[m];
+                        coverage_b = w0 + w1;
+                    } else {
+                        for (int m = lo; m <= hi; ++m) out_row[m] = w0 * s0[m];
+                        coverage_b = w0;
+                    }
+                }
+                for (int t = 2; t < rows; ++t) {
+                    const float w = wv[t];
+                    coverage_b += w;
+                    const float* src = src_row(t);
+                    for (int m = lo; m <= hi; ++m) sc.row[m] += w * src[m];
+                }
+                const double dn = depth[static_cast<std::size_t>(n)];
+                for (int u = ta.first; u <= ta.last; ++u) {
+                    if (clip && !(dn >= sc.clip.lo[u] && dn <= sc.clip.hi[u])) continue;
+                    const std::size_t pu = static_cast<std::size_t>(u - ta.first);
+                    const int cnt = ta.count[pu];
+                    float value = 0, coverage = 0;
+                    const float* wu = ta.weight.data() + pu * ta.stride;
+                    for (int t = 0; t < cnt; ++t) {
+                        value += wu[t] * sc.row[ta.start[pu] + t];
+                        coverage += wu[t];
+                    }
+                    coverage *= coverage_b;
+                    // A footprint mostly outside the volume: no sample (as pre-integration).
+                    if (!(coverage >= 0.5f)) continue;
+                    const float t = coverage > 0.99999f ? value : value / coverage;  // no division inside
+                    sc.best[u] = std::max(sc.best[u], std::clamp(t, 0.0f, 1.0f));
+                }
+            }
+            float* im = out.row(v);
+            for (int u = 0; u < g.width; ++u) {
+                if (sc.best[u] < 0) continue;
+                float e[4];
+                lut.lookup(sc.best[u], e);
+                float* px = im + 4 * u;
+                px[0] = e[0] * e[3];
+                px[1] = e[1] * e[3];
+                px[2] = e[2] * e[3];
+                px[3] = e[3];
+            }
+        }
+    });
+}
+
+}  // namespace volio::render::persp

@@ -4,10 +4,13 @@
 // from the headers (options in range, the writer accepting the result,
 // --no-clobber) is decided before a single voxel is read; what OUT's format
 // will not keep is said in one warning line on stderr.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -34,6 +37,7 @@ constexpr std::uint64_t kMaxIconSize = 4096;
 struct Plan {
     std::vector<std::string> ins;  // one, or several with --as-frames (folders expanded later)
     std::string out;
+    std::vector<std::string> files;  // without --as-frames: the files of the one input (a list)
     bool as_frames = false;
     ReadOptions read;
     WriteOptions write;
@@ -54,13 +58,29 @@ struct Plan {
 Result<Plan> plan_from(const Args& args) {
     Plan p;
     p.as_frames = args.has("--as-frames");
-    if (!p.as_frames && args.positional.size() > 2)
-        return usage_error("unexpected argument '" + printable(args.positional[2]) + "'");
     p.ins.assign(args.positional.begin(), args.positional.end() - 1);
     p.out = args.positional.back();
     auto read = read_options_from(args, "--in-format");
     if (!read) return read.take_error();
     p.read = std::move(*read);
+    if (!p.as_frames && (p.ins.size() > 1 || p.ins.front().starts_with('@'))) {
+        // Without --as-frames the INs must be one input: files read as one (DICOM) or an @LIST.
+        std::vector<Input> inputs = inputs_from(p.ins, p.read);
+        for (const Input& in : inputs)
+            if (in.error) return *in.error;
+        if (inputs.size() > 1) {
+            for (const std::string& in : p.ins) {
+                struct stat st {};
+                if (!in.starts_with('@') && ::stat(in.c_str(), &st) != 0)
+                    return make_error(Errc::cannot_open, in, std::nullopt, cat("cannot open: ", std::strerror(errno)));
+            }
+            return usage_error("unexpected argument '" + printable(inputs[1].name) +
+                               "' (several inputs are time steps with --as-frames; files read as one input, "
+                               "such as the slices of a DICOM series, are given together or as @LIST)");
+        }
+        p.ins = {inputs.front().name};
+        if (inputs.front().paths.size() > 1 || p.ins.front().starts_with('@')) p.files = inputs.front().paths;
+    }
     if (args.has("--format")) p.write.format = args.arg("--format");
     p.write.no_clobber = args.has("--no-clobber");
     if (args.has("--xvf-flavor")) {
@@ -252,7 +272,8 @@ Result<Inputs> scan_inputs(const Plan& p) {
     in.paths = std::move(*paths);
     for (std::size_t i = 0; i < in.paths.size(); ++i) {
         // One input open at a time: only its header is parsed here.
-        auto ov = volio::open(in.paths[i], p.read);
+        auto ov = p.files.size() > 1 ? volio::open_files(p.files, p.read)
+                                     : volio::open(p.files.empty() ? in.paths[i] : p.files.front(), p.read);
         if (!ov) return ov.take_error();
         if (i == 0) {
             in.spec = ov->spec;

@@ -288,11 +288,27 @@ Json metadata_json(const Spec& sp) {
     return m;
 }
 
-Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs) {
+// A part of a multi-part input: its number (as its select option takes it), id and select options.
+struct PartLead {
+    std::size_t index;
+    const Part* part;
+};
+
+void lead_json(Json& j, const PartLead* lead) {
+    if (!lead) return;
+    j.set("index", lead->index);
+    j.set("id", lead->part->id);
+    Json sel = Json::object();
+    for (const auto& [k, v] : lead->part->select) sel.set(k, v);
+    j.set("select", std::move(sel));
+}
+
+Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs, const PartLead* lead = nullptr) {
     const Spec& sp = ov.spec;
     Json j = Json::object();
     j.set("schema", "volio-info/1");
     j.set("path", path);
+    lead_json(j, lead);
     j.set("format", ov.format->name);
     j.set("dims", Json::array_of(sp.dims));
     j.set("frames", sp.frames);
@@ -354,10 +370,11 @@ Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs) {
     return j;
 }
 
-Json json_error(const std::string& path, const Error& e) {
+Json json_error(const std::string& path, const Error& e, const PartLead* lead = nullptr) {
     Json j = Json::object();
     j.set("schema", "volio-info/1");
     j.set("path", path);
+    lead_json(j, lead);
     Json err = Json::object();
     err.set("code", errc_name(e.code));
     err.set("exit_code", exit_code(e.code));
@@ -377,19 +394,62 @@ int run(const Command& cmd, const Args& args) {
     int status = 0;
     std::vector<Json> results;
     bool first_block = true;
-    for (const std::string& path : args.positional) {
-        auto ov = volio::open(path, ro);
-        if (!ov) {
-            keep_first_failure(status, report(cmd.name, ov.error()));
-            if (json) results.push_back(json_error(path, ov.error()));
+    auto emit = [&](const std::string& text) {
+        // Blocks go out as they are made, so a slow file does not hold back the others.
+        out(cat(first_block ? "" : "\n", text));
+        first_block = false;
+    };
+    for (const Input& in : inputs_from(args.positional, ro)) {
+        if (in.error) {
+            keep_first_failure(status, report(cmd.name, *in.error));
+            if (json) results.push_back(json_error(in.name, *in.error));
             continue;
         }
+        auto opened = volio::open_parts(in.paths, ro);
+        if (!opened) {
+            keep_first_failure(status, report(cmd.name, opened.error()));
+            if (json) results.push_back(json_error(in.name, opened.error()));
+            continue;
+        }
+        if (opened->parts.empty()) {
+            const OpenedVolume& ov = *opened->volumes.front();
+            if (json) results.push_back(json_object(in.name, ov, tfs));
+            else emit(text_block(in.name, ov, tfs));
+            continue;
+        }
+        // Several volumes in one input (DICOM series): one block per part, each
+        // what `info --series N` would print, led by how to pick it.
+        const std::vector<Part>& parts = opened->parts;
+        const std::string kind = parts.front().kind;
+        Json list = Json::array();
+        for (std::size_t i = 0; i < parts.size(); ++i) {
+            auto& r = opened->volumes[i];
+            const std::string index = cat(std::to_string(i + 1), " of ", std::to_string(parts.size()));
+            if (!r) keep_first_failure(status, report(cmd.name, r.error()));
+            if (json) {
+                PartLead lead{i + 1, &parts[i]};
+                list.push(r ? json_object(in.name, *r, tfs, &lead) : json_error(in.name, r.error(), &lead));
+            } else {
+                std::string head;
+                field(head, kind, cat(index, " (", select_text(parts[i].select), ")"));
+                field(head, "id", printable(parts[i].id));
+                if (r) {
+                    emit(head + text_block(in.name, *r, tfs));
+                } else {
+                    field(head, "path", printable(in.name));
+                    field(head, "error", printable(r.error().to_string()));
+                    emit(head);
+                }
+            }
+        }
         if (json) {
-            results.push_back(json_object(path, *ov, tfs));
-        } else {
-            // Blocks go out as they are made, so a slow file does not hold back the others.
-            out(cat(first_block ? "" : "\n", text_block(path, *ov, tfs)));
-            first_block = false;
+            Json j = Json::object();
+            j.set("schema", "volio-info/1");
+            j.set("path", in.name);
+            j.set("format", opened->format->name);
+            j.set("parts", parts.size());
+            j.set(kind, std::move(list));
+            results.push_back(std::move(j));
         }
     }
     if (json) out(json_document(std::move(results)) + "\n");

@@ -1,6 +1,11 @@
 #include "options.h"
 
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -338,6 +343,99 @@ Result<ReadOptions> read_options_from(const Args& args, std::string_view format_
             return usage_error("--raw describes a headerless file; it cannot be read as " + ro.format);
     }
     return ro;
+}
+
+// --- inputs ------------------------------------------------------------------------
+
+Result<std::vector<std::string>> read_list_file(const std::string& list) {
+    std::FILE* f = std::fopen(list.c_str(), "rb");
+    if (!f)
+        return make_error(Errc::cannot_open, list, std::nullopt,
+                          cat("cannot open the list of files: ", std::strerror(errno)));
+    std::string text;
+    char buf[65536];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) {
+        text.append(buf, n);
+        // A list is names, not data: a few MB hold 100000 paths.
+        if (text.size() > (std::size_t{64} << 20)) {
+            std::fclose(f);
+            return make_error(Errc::limit_exceeded, list, std::nullopt, "list of files larger than 64 MiB");
+        }
+    }
+    const bool failed = std::ferror(f);
+    std::fclose(f);
+    if (failed) return make_error(Errc::cannot_open, list, std::nullopt, "cannot read the list of files");
+    // Relative paths are relative to the list's folder (no <filesystem>: its std::quoted
+    // would collide with quoted() here).
+    const std::size_t slash = list.rfind('/');
+    const std::string base = slash == std::string::npos ? std::string() : list.substr(0, slash + 1);
+    std::vector<std::string> paths;
+    std::size_t line = 0;
+    for (std::size_t at = 0; at < text.size();) {
+        std::size_t end = text.find('\n', at);
+        if (end == std::string::npos) end = text.size();
+        std::string p = text.substr(at, end - at);
+        at = end + 1;
+        ++line;
+        if (!p.empty() && p.back() == '\r') p.pop_back();  // lists written on Windows
+        if (p.empty() || p[0] == '#') continue;
+        if (p.find('\0') != std::string::npos)
+            return make_error(Errc::corrupt, list, std::nullopt, cat("line ", std::to_string(line), " holds a NUL byte"));
+        const std::string fp = p[0] == '/' ? p : base + p;
+        struct stat st {};
+        if (::stat(fp.c_str(), &st) != 0)
+            return make_error(Errc::cannot_open, fp, std::nullopt,
+                              cat("listed in ", list, " line ", std::to_string(line), ": ", std::strerror(errno)));
+        paths.push_back(fp);
+    }
+    if (paths.empty()) return make_error(Errc::usage, list, std::nullopt, "the list of files names no file");
+    return paths;
+}
+
+std::vector<Input> inputs_from(const std::vector<std::string>& args, const ReadOptions& ro) {
+    std::vector<Input> inputs;
+    std::optional<std::size_t> joined;  // the input the file-list files gather into
+    std::vector<std::size_t> list_files;
+    for (std::size_t j = 0; j < args.size(); ++j)
+        if (!args[j].starts_with('@') && file_list_format(args[j], ro)) list_files.push_back(j);
+    const bool join = list_files.size() >= 2;
+    std::size_t i = 0;
+    for (const std::string& a : args) {
+        if (a.starts_with('@') && a.size() > 1) {
+            Input in;
+            in.name = a;
+            auto paths = read_list_file(a.substr(1));
+            if (paths) in.paths = std::move(*paths);
+            else in.error = paths.take_error();
+            inputs.push_back(std::move(in));
+        } else if (join && std::find(list_files.begin(), list_files.end(), i) != list_files.end()) {
+            if (!joined) {
+                joined = inputs.size();
+                inputs.push_back({a, {}, std::nullopt});
+            }
+            inputs[*joined].paths.push_back(a);
+        } else {
+            inputs.push_back({a, {a}, std::nullopt});
+        }
+        ++i;
+    }
+    if (joined) {
+        Input& in = inputs[*joined];
+        in.name = cat(in.paths.front(), " (and ", std::to_string(in.paths.size() - 1), " more files)");
+    }
+    return inputs;
+}
+
+std::string select_text(const FormatOptions& select) {
+    std::string s;
+    for (const auto& [k, v] : select) {
+        if (!s.empty()) s += ' ';
+        const ReaderFlag* flag = nullptr;
+        for (const ReaderFlag& f : reader_flags())
+            if (f.key == k) flag = &f;
+        s += flag ? cat(flag->spec.name, " ", v) : cat("--read-option ", k, "=", v);
+    }
+    return s;
 }
 
 // --- output helpers ---------------------------------------------------------------

@@ -110,6 +110,28 @@ std::vector<OptionSpec> with_reader_options(std::vector<OptionSpec> own, bool sh
 // reader options, as ReadOptions.
 Result<ReadOptions> read_options_from(const Args& args, std::string_view format_option = "--format");
 
+// --- inputs ------------------------------------------------------------------------
+
+// One input of a reading command: one path, or several files read as one
+// (USAGE.md "Inputs"). `error` is set when the input cannot even be formed
+// (an unreadable @LIST, a file it lists that is missing).
+struct Input {
+    std::string name;                 // for messages and `path` in the output
+    std::vector<std::string> paths;   // one (open()) or several (open_files())
+    std::optional<Error> error;
+};
+// The positional arguments as inputs: "@LIST" is the files LIST names, one a
+// line, as one input; two or more arguments that are regular files of a format
+// that reads file lists (DICOM) are one input, in the place of the first of
+// them; every other argument is an input of its own.
+std::vector<Input> inputs_from(const std::vector<std::string>& args, const ReadOptions& ro);
+// The paths of a list file: one a line, relative ones relative to the list's
+// folder, blank lines and lines starting with '#' skipped. Errors name the list
+// (and the line of a listed file that does not exist).
+Result<std::vector<std::string>> read_list_file(const std::string& list);
+// The command-line form of reader options that select something ("--series 2").
+std::string select_text(const FormatOptions& select);
+
 // --- output helpers ---------------------------------------------------------------
 
 // `s` made safe for one line of terminal text: control characters and bytes

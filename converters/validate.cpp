@@ -67,7 +67,8 @@ std::string where(const Spec& s, const Finding& f) {
     return w;
 }
 
-Verdict check(const std::string& path, const ReadOptions& ro, bool strict) {
+Verdict check(const Input& in, const ReadOptions& ro, bool strict) {
+    const std::string& path = in.name;
     Verdict v;
     v.path = path;
     auto fail = [&](const Error& e) {
@@ -75,7 +76,11 @@ Verdict check(const std::string& path, const ReadOptions& ro, bool strict) {
         v.problems.push_back({errc_name(e.code), true, e.offset, e.message});
         v.status = exit_code(e.code);
     };
-    auto ov = volio::open(path, ro);
+    if (in.error) {
+        fail(*in.error);
+        return v;
+    }
+    auto ov = in.paths.size() == 1 ? volio::open(in.paths.front(), ro) : volio::open_files(in.paths, ro);
     if (!ov) {
         fail(ov.error());
         return v;
@@ -220,8 +225,8 @@ int run(const Command& cmd, const Args& args) {
 
     int status = 0;
     std::vector<Json> results;
-    for (const std::string& path : args.positional) {
-        Verdict v = check(path, ro, strict);
+    for (const Input& in : inputs_from(args.positional, ro)) {
+        Verdict v = check(in, ro, strict);
         if (*against && !v.error) check_against(v, **against, ro);
         keep_first_failure(status, v.status);
         if (json) results.push_back(json_report(v, strict));

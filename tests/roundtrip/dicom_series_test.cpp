@@ -19,6 +19,7 @@
 #include "dcmtk/config/osconfig.h"
 #include "dcmtk/dcmdata/dctk.h"
 
+#include "../cli/cli_util.h"
 #include "test_support.h"
 #include "volio/io.h"
 
@@ -388,6 +389,310 @@ TEST(DicomSeries, CompressedTransferSyntaxesDecodeIdentically) {
         ASSERT_TRUE(v.ok()) << v.error().to_string();
         expect_voxels(*v, s);
     }
+}
+
+// --- the command line: several series, lists of files ------------------------------
+
+// One line of `volio info` text: the key padded to the value column (20).
+std::string info_line(const std::string& key, const std::string& value) {
+    std::string head = key + ":";
+    head.resize(std::max<std::size_t>(20, head.size() + 1), ' ');
+    return head + value + "\n";
+}
+
+bool has_line(const std::string& text, const std::string& line) {
+    return text.find(line) != std::string::npos;
+}
+
+// Structural equality of two JSON values (numbers by their text).
+bool same_json(const volio::test::cli::JValue& a, const volio::test::cli::JValue& b) {
+    using K = volio::test::cli::JValue::Kind;
+    if (a.kind != b.kind) return false;
+    switch (a.kind) {
+        case K::null: return true;
+        case K::boolean: return a.b == b.b;
+        case K::number: return a.raw_number == b.raw_number;
+        case K::string: return a.str == b.str;
+        case K::array:
+            if (a.arr.size() != b.arr.size()) return false;
+            for (std::size_t i = 0; i < a.arr.size(); ++i)
+                if (!same_json(a.arr[i], b.arr[i])) return false;
+            return true;
+        case K::object:
+            if (a.obj.size() != b.obj.size()) return false;
+            for (std::size_t i = 0; i < a.obj.size(); ++i)
+                if (a.obj[i].first != b.obj[i].first || !same_json(a.obj[i].second, b.obj[i].second)) return false;
+            return true;
+    }
+    return false;
+}
+
+struct TwoSeries {
+    SeriesSpec a, b;
+    std::vector<fs::path> files_a, files_b;
+};
+
+// Series 2 (4 slices, tilted) has slice 1 left out with `gap_in_b`: 3 files, 4 positions.
+TwoSeries write_two_series(const fs::path& dir, bool gap_in_b = false) {
+    TwoSeries t;
+    t.files_a = write_series(t.a, dir / "a");
+    t.b = tilted();
+    t.b.uid = "1.2.826.0.1.3680043.9.9999.2";
+    t.b.nz = 4;
+    t.b.seed = 3;
+    if (gap_in_b) t.b.skip = {1};
+    t.files_b = write_series(t.b, dir / "b");
+    return t;
+}
+
+TEST(DicomCli, InfoOnAFolderOfSeveralSeriesPrintsEverySeries) {
+    volio::test::TempDir tmp;
+    const TwoSeries t = write_two_series(tmp.path());
+    const std::string dir = tmp.path().string();
+    auto r = volio::test::run_cli({"info", dir});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    const std::size_t second = r.out.find(info_line("series", "2 of 2 (--series 2)"));
+    ASSERT_NE(second, std::string::npos) << r.out;
+    const std::string one = r.out.substr(0, second), two = r.out.substr(second);
+    EXPECT_EQ(one.rfind(info_line("series", "1 of 2 (--series 1)"), 0), 0u) << one;
+    EXPECT_TRUE(has_line(one, info_line("id", t.a.uid))) << one;
+    EXPECT_TRUE(has_line(one, info_line("dims", "7x5x6"))) << one;
+    EXPECT_TRUE(has_line(one, info_line("type", "int16"))) << one;
+    EXPECT_TRUE(has_line(one, info_line("rescale", "slope 2, intercept -1000"))) << one;
+    EXPECT_TRUE(has_line(one, info_line("window", "center 40, width 400"))) << one;
+    EXPECT_TRUE(has_line(one, "dicom.images = 6\n")) << one;
+    EXPECT_TRUE(has_line(one, "dicom.Modality = CT\n")) << one;
+    EXPECT_TRUE(has_line(one, "dicom.SeriesDescription = generated\n")) << one;
+    EXPECT_TRUE(has_line(one, "dicom.TransferSyntaxUID = 1.2.840.10008.1.2.2\n")) << one;
+    EXPECT_TRUE(has_line(two, info_line("id", t.b.uid))) << two;
+    EXPECT_TRUE(has_line(two, info_line("dims", "7x5x4"))) << two;
+    EXPECT_TRUE(has_line(two, "dicom.images = 4\n")) << two;
+    // Each block is what `info --series N` prints, after the two lines that pick it.
+    auto picked = volio::test::run_cli({"info", dir, "--series", "2"});
+    ASSERT_EQ(picked.exit_code, 0) << picked.err;
+    const std::size_t body = two.find("path:");
+    ASSERT_NE(body, std::string::npos);
+    EXPECT_EQ(two.substr(body), picked.out);
+
+    // JSON: one object for the input, a "series" array of what --series N gives.
+    auto j = volio::test::run_cli({"info", "--json", dir});
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+    std::string why;
+    auto doc = volio::test::cli::parse_json(j.out, &why);
+    ASSERT_TRUE(doc) << why << "\n" << j.out;
+    EXPECT_EQ((*doc)["schema"].str, "volio-info/1");
+    EXPECT_EQ((*doc)["path"].str, dir);
+    EXPECT_EQ((*doc)["format"].str, "dicom");
+    EXPECT_EQ((*doc)["parts"].u64(), 2u);
+    const auto& series = (*doc)["series"];
+    ASSERT_EQ(series.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) {
+        const auto& e = series[i];
+        EXPECT_EQ(e["index"].u64(), i + 1);
+        EXPECT_EQ(e["id"].str, i == 0 ? t.a.uid : t.b.uid);
+        EXPECT_EQ(e["select"]["series"].str, std::to_string(i + 1));
+        EXPECT_EQ(e["dims"][2].u64(), i == 0 ? 6u : 4u);
+        EXPECT_EQ(e["metadata"]["dicom.SeriesInstanceUID"].str, i == 0 ? t.a.uid : t.b.uid);
+        auto single = volio::test::run_cli({"info", "--json", dir, "--series", std::to_string(i + 1)});
+        ASSERT_EQ(single.exit_code, 0) << single.err;
+        auto s1 = volio::test::cli::parse_json(single.out);
+        ASSERT_TRUE(s1);
+        // Every member of the one-series object, equal, in the element.
+        for (const auto& [k, v] : s1->obj) {
+            ASSERT_TRUE(e.has(k)) << k;
+            EXPECT_TRUE(same_json(e[k], v)) << k;
+        }
+        EXPECT_EQ(e.size(), s1->size() + 3);  // index, id, select
+    }
+    // --series by UID still picks one.
+    auto by_uid = volio::test::run_cli({"info", dir, "--series", t.b.uid});
+    ASSERT_EQ(by_uid.exit_code, 0) << by_uid.err;
+    EXPECT_EQ(by_uid.out, picked.out);
+
+    // convert and validate still want a choice: usage (2), the series listed.
+    auto c = volio::test::run_cli({"convert", dir, (tmp.path() / "out.xvf").string()});
+    EXPECT_EQ(c.exit_code, 2);
+    EXPECT_NE(c.err.find("1: " + t.a.uid), std::string::npos) << c.err;
+    EXPECT_NE(c.err.find("2: " + t.b.uid), std::string::npos) << c.err;
+    EXPECT_FALSE(fs::exists(tmp.path() / "out.xvf"));
+    auto v = volio::test::run_cli({"validate", dir});
+    EXPECT_EQ(v.exit_code, 2);
+    EXPECT_NE(v.out.find("2: " + t.b.uid), std::string::npos) << v.out;
+}
+
+TEST(DicomCli, InfoOfSeveralSeriesReportsASeriesThatFailsAndTheOthers) {
+    volio::test::TempDir tmp;
+    const TwoSeries t = write_two_series(tmp.path(), /*gap_in_b=*/true);
+    const std::string dir = tmp.path().string();
+    auto r = volio::test::run_cli({"info", dir});
+    EXPECT_EQ(r.exit_code, 7) << r.err;  // unsupported: series 2 has a gap
+    EXPECT_NE(r.err.find("about 1 slice(s) missing at a spacing of 1.370001 mm"), std::string::npos) << r.err;
+    EXPECT_TRUE(has_line(r.out, info_line("dims", "7x5x6"))) << r.out;
+    const std::size_t second = r.out.find(info_line("series", "2 of 2 (--series 2)"));
+    ASSERT_NE(second, std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("\nerror:", second), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("irregular series", second), std::string::npos) << r.out;
+    // With --allow-irregular every series opens; the irregular one says why.
+    auto a = volio::test::run_cli({"info", dir, "--allow-irregular"});
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    const std::size_t at = a.out.find(info_line("series", "2 of 2 (--series 2)"));
+    ASSERT_NE(at, std::string::npos) << a.out;
+    EXPECT_TRUE(has_line(a.out.substr(at), info_line("dims", "7x5x3"))) << a.out;  // the 3 files, as they lie
+    EXPECT_TRUE(has_line(a.out.substr(at), "missing-slices: about 1 slice(s) missing at a spacing of 1.370001 mm\n"))
+        << a.out;
+    EXPECT_EQ(a.out.substr(0, at).find("missing"), std::string::npos) << a.out;
+}
+
+TEST(DicomCli, AListOfFilesIsOneInputInAnyOrder) {
+    volio::test::TempDir tmp;
+    SeriesSpec s = tilted();
+    s.xfer = EXS_LittleEndianExplicit;
+    auto files = write_series(s, tmp.path() / "slices");
+    std::vector<std::string> names;
+    for (const auto& f : files) names.push_back(f.string());
+    std::mt19937 rng(11);
+    std::shuffle(names.begin(), names.end(), rng);
+
+    // The library: any order gives the folder's volume.
+    auto folder = volio::read((tmp.path() / "slices").string());
+    ASSERT_TRUE(folder.ok()) << folder.error().to_string();
+    for (int k = 0; k < 3; ++k) {
+        std::shuffle(names.begin(), names.end(), rng);
+        auto ov = volio::open_files(names);
+        ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+        EXPECT_EQ(ov->format->name, "dicom");
+        EXPECT_EQ(ov->spec.dims, (std::array<std::uint64_t, 3>{7, 5, 6}));
+        auto v = ov->read_all();
+        ASSERT_TRUE(v.ok()) << v.error().to_string();
+        expect_voxels(*v, s);
+        EXPECT_EQ(v->spec.spacing, folder->spec.spacing);
+        EXPECT_EQ(v->spec.position, folder->spec.position);
+        EXPECT_EQ(v->spec.orientation, folder->spec.orientation);
+    }
+
+    // info: one block for all the files named.
+    std::vector<std::string> cmd{"info"};
+    cmd.insert(cmd.end(), names.begin(), names.end());
+    auto r = volio::test::run_cli(cmd);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out.rfind(info_line("path", names.front() + " (and 5 more files)"), 0), 0u) << r.out;
+    EXPECT_TRUE(has_line(r.out, info_line("dims", "7x5x6"))) << r.out;
+    EXPECT_EQ(r.out.find("\npath:"), std::string::npos) << "one block only:\n" << r.out;
+
+    // convert: the files, then OUT; the same voxels as the folder.
+    cmd = {"convert"};
+    cmd.insert(cmd.end(), names.begin(), names.end());
+    cmd.push_back((tmp.path() / "cmd.xvf").string());
+    auto c = volio::test::run_cli(cmd);
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    auto out = volio::read((tmp.path() / "cmd.xvf").string());
+    ASSERT_TRUE(out.ok()) << out.error().to_string();
+    expect_voxels(*out, s);
+
+    // @LIST: paths relative to the list's folder, blank and # lines skipped.
+    fs::create_directories(tmp.path() / "lists");
+    {
+        std::FILE* f = std::fopen((tmp.path() / "lists" / "series.txt").c_str(), "wb");
+        ASSERT_TRUE(f);
+        std::fputs("# the slices, shuffled\n\n", f);
+        for (const auto& n : names) std::fprintf(f, "../slices/%s\r\n", fs::path(n).filename().c_str());
+        std::fclose(f);
+    }
+    const std::string list = "@" + (tmp.path() / "lists" / "series.txt").string();
+    auto cl = volio::test::run_cli({"convert", list, (tmp.path() / "list.xvf").string()});
+    ASSERT_EQ(cl.exit_code, 0) << cl.err;
+    auto lv = volio::read((tmp.path() / "list.xvf").string());
+    ASSERT_TRUE(lv.ok()) << lv.error().to_string();
+    expect_voxels(*lv, s);
+    auto vl = volio::test::run_cli({"validate", list});
+    EXPECT_EQ(vl.exit_code, 0) << vl.out << vl.err;
+    EXPECT_EQ(vl.out.rfind(list + ": ok (dicom, 7x5x6, 1 frame", 0), 0u) << vl.out;
+    auto il = volio::test::run_cli({"info", list});
+    ASSERT_EQ(il.exit_code, 0) << il.err;
+    EXPECT_TRUE(has_line(il.out, info_line("path", list))) << il.out;
+    EXPECT_TRUE(has_line(il.out, "dicom.images = 6\n")) << il.out;
+}
+
+TEST(DicomCli, AMissingFileOfAListIsAnErrorNamingIt) {
+    volio::test::TempDir tmp;
+    SeriesSpec s;
+    auto files = write_series(s, tmp.path() / "slices");
+    const std::string missing = (tmp.path() / "slices" / "gone.dcm").string();
+    {
+        std::FILE* f = std::fopen((tmp.path() / "list.txt").c_str(), "wb");
+        ASSERT_TRUE(f);
+        std::fprintf(f, "slices/%s\nslices/gone.dcm\n", files[0].filename().c_str());
+        std::fclose(f);
+    }
+    const std::string list = (tmp.path() / "list.txt").string();
+    auto c = volio::test::run_cli({"convert", "@" + list, (tmp.path() / "o.xvf").string()});
+    EXPECT_EQ(c.exit_code, 3);
+    EXPECT_NE(c.err.find(missing), std::string::npos) << c.err;
+    EXPECT_NE(c.err.find("listed in " + list + " line 2"), std::string::npos) << c.err;
+    auto i = volio::test::run_cli({"info", "@" + list});
+    EXPECT_EQ(i.exit_code, 3);
+    EXPECT_NE(i.err.find(missing), std::string::npos) << i.err;
+    auto nolist = volio::test::run_cli({"info", "@" + (tmp.path() / "nolist.txt").string()});
+    EXPECT_EQ(nolist.exit_code, 3);
+    EXPECT_NE(nolist.err.find("nolist.txt"), std::string::npos) << nolist.err;
+    // On the command line: convert names the missing file.
+    auto m = volio::test::run_cli({"convert", files[0].string(), missing, files[1].string(),
+                                   (tmp.path() / "o.xvf").string()});
+    EXPECT_EQ(m.exit_code, 3);
+    EXPECT_NE(m.err.find(missing), std::string::npos) << m.err;
+    EXPECT_FALSE(fs::exists(tmp.path() / "o.xvf"));
+    // The library: a file that is not DICOM is named, not skipped.
+    const std::string junk = (tmp.path() / "junk.dcm").string();
+    {
+        std::FILE* f = std::fopen(junk.c_str(), "wb");
+        std::fputs("not dicom", f);
+        std::fclose(f);
+    }
+    auto bad = volio::open_files({files[0].string(), junk});
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, volio::Errc::corrupt);
+    EXPECT_EQ(bad.error().file, junk);
+    auto twice = volio::open_files({files[0].string(), files[1].string(), files[0].string()});
+    ASSERT_FALSE(twice.ok());
+    EXPECT_EQ(twice.error().code, volio::Errc::usage);
+    EXPECT_NE(twice.error().message.find("named twice"), std::string::npos) << twice.error().message;
+    auto gone = volio::open_files({files[0].string(), missing});
+    ASSERT_FALSE(gone.ok());
+    EXPECT_EQ(gone.error().code, volio::Errc::cannot_open);
+    EXPECT_EQ(gone.error().file, missing);
+}
+
+TEST(DicomCli, FilesOfTwoSeriesTogetherAreGroupedLikeAFolder) {
+    volio::test::TempDir tmp;
+    const TwoSeries t = write_two_series(tmp.path());
+    std::vector<std::string> cmd{"info"};
+    // Interleaved, series b's files first: the numbering follows the sorted paths, as for a folder.
+    for (std::size_t i = 0; i < std::max(t.files_a.size(), t.files_b.size()); ++i) {
+        if (i < t.files_b.size()) cmd.push_back(t.files_b[i].string());
+        if (i < t.files_a.size()) cmd.push_back(t.files_a[i].string());
+    }
+    auto r = volio::test::run_cli(cmd);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto folder = volio::test::run_cli({"info", tmp.path().string()});
+    ASSERT_EQ(folder.exit_code, 0) << folder.err;
+    // The same blocks as the folder's, but for the path line.
+    auto strip = [](std::string s) {
+        std::string out;
+        for (std::size_t at = 0; at < s.size();) {
+            std::size_t end = s.find('\n', at);
+            if (end == std::string::npos) end = s.size();
+            const std::string line = s.substr(at, end - at);
+            if (line.rfind("path:", 0) != 0) out += line + "\n";
+            at = end + 1;
+        }
+        return out;
+    };
+    EXPECT_EQ(strip(r.out), strip(folder.out));
+    EXPECT_TRUE(has_line(r.out, info_line("id", t.a.uid))) << r.out;
+    cmd[0] = "validate";
+    auto v = volio::test::run_cli(cmd);
+    EXPECT_EQ(v.exit_code, 2) << v.out;
 }
 
 }  // namespace

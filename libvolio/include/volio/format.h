@@ -25,11 +25,26 @@ struct Note {
     std::string message;
 };
 
-// Two-phase reading: open() parses the header into a Spec (and calls the gate);
-// the voxels come later, one frame or a range of slices at a time.
 // Format-specific options ("flavor" = "virvo", "series" = "2" ...), in the order given.
 using FormatOptions = std::vector<std::pair<std::string, std::string>>;
 
+// One volume of an input that holds several (a folder or DICOMDIR with several
+// DICOM series). Opening such an input without choosing a part fails with
+// Errc::usage, listing them; Reader::parts() then tells them.
+struct Part {
+    std::string kind;       // what the format calls its parts, singular ("series")
+    std::string id;         // stable identifier (DICOM: the SeriesInstanceUID)
+    FormatOptions select;   // the reader options that open this part alone ({"series", "2"})
+};
+
+class Reader;
+struct OpenedPart {
+    std::unique_ptr<Reader> reader;  // opened: reads part `i` alone
+    Spec spec;
+};
+
+// Two-phase reading: open() parses the header into a Spec (and calls the gate);
+// the voxels come later, one frame or a range of slices at a time.
 class Reader {
 public:
     virtual ~Reader() = default;
@@ -44,6 +59,18 @@ public:
     // pattern ("slice%03d.pgm"). Formats that take them set FormatInfo::sniff_path and
     // override this; the default says the format reads single files only.
     virtual Result<Spec> open_path(const std::string& path, const Limits& limits);
+    // Several regular files that together are one input (the slices of a series
+    // named one by one). Formats that take them set FormatInfo::reads_file_lists and
+    // override this; the order of `paths` must not matter. The default refuses.
+    virtual Result<Spec> open_files(const std::vector<std::string>& paths, const Limits& limits);
+    // When the last open(), open_path() or open_files() failed (Errc::usage) because
+    // the input holds several volumes and the options chose none: those parts, in
+    // the order their select options number them. Empty otherwise (and by default).
+    virtual std::vector<Part> parts() const { return {}; }
+    // Part `i` of parts() as a reader of its own, opened, configured as this one and
+    // without a new scan. It does not refer to this reader's Source. The default
+    // refuses (a format with parts overrides both).
+    virtual Result<OpenedPart> open_part(std::size_t i, const Limits& limits);
     // Decode frame `frame` into `out` (exactly spec.bytes_per_frame() bytes).
     virtual Status read_frame(std::uint64_t frame, std::span<std::byte> out) = 0;
     // Decode slices [z0, z1) of a frame into `out` (bytes_per_slice * (z1 - z0)).
@@ -115,6 +142,8 @@ struct FormatInfo {
     std::unique_ptr<Writer> (*make_writer)() = nullptr;
     // Human-readable capability line for the README/`volio formats`.
     std::string_view holds;
+    // Whether several files of this format can be one input (Reader::open_files).
+    bool reads_file_lists = false;
 };
 
 // All registered formats, in registry order.

@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "volio/error.h"
 #include "volio/format.h"
@@ -41,6 +42,27 @@ struct OpenedVolume {
 // claims it; its OpenedVolume::source is then empty and named after the path.
 Result<OpenedVolume> open(const std::string& path, const ReadOptions& opts = {});
 Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opts = {});
+
+// Several regular files that are one input together (Reader::open_files): the
+// format is opts.format or the first file's (as open() would choose it) and must
+// read file lists. A path that is not a regular file is an error naming it.
+Result<OpenedVolume> open_files(const std::vector<std::string>& paths, const ReadOptions& opts = {});
+
+// The format of `path` when it is a regular file and its format (opts.format, or
+// chosen as open() would) reads file lists; nullptr otherwise.
+const FormatInfo* file_list_format(const std::string& path, const ReadOptions& opts = {});
+
+// Every volume of one input: `paths` is one path (open()) or several files
+// (open_files()). An input of several parts opened without choosing one (a folder
+// of several DICOM series) gives one volume per part, in the order of `parts`,
+// each opened alone; a part that fails keeps its error in its slot. Any other
+// input gives one volume and no parts; its failure is the outer error.
+struct OpenedParts {
+    const FormatInfo* format = nullptr;
+    std::vector<Part> parts;
+    std::vector<Result<OpenedVolume>> volumes;
+};
+Result<OpenedParts> open_parts(const std::vector<std::string>& paths, const ReadOptions& opts = {});
 
 Result<Spec> read_spec(const std::string& path, const ReadOptions& opts = {});
 Result<Volume> read(const std::string& path, const ReadOptions& opts = {});

@@ -3,6 +3,8 @@
 #include <sys/stat.h>
 
 #include <array>
+#include <cerrno>
+#include <cstring>
 
 #include "io/atomic_file.h"
 
@@ -24,6 +26,15 @@ Status Reader::configure(const FormatOptions&) { return Status::success(); }
 Result<Spec> Reader::open_path(const std::string& path, const Limits&) {
     return make_error(Errc::cannot_open, path, std::nullopt,
                       "not a regular file (this format reads single files only)");
+}
+
+Result<Spec> Reader::open_files(const std::vector<std::string>& paths, const Limits&) {
+    return make_error(Errc::unsupported, paths.empty() ? std::string() : paths.front(), std::nullopt,
+                      "this format reads one file at a time, not a list of files");
+}
+
+Result<OpenedPart> Reader::open_part(std::size_t, const Limits&) {
+    return make_error(Errc::internal, "", std::nullopt, "this format has no parts");
 }
 
 std::vector<std::string> Writer::drops(const Spec&) const { return {}; }
@@ -105,12 +116,11 @@ Result<const FormatInfo*> choose_reader(const Source& src, const ReadOptions& op
                       " or the extension; `volio formats` lists them)");
 }
 
-}  // namespace
-
-Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opts) {
+// The reader made, configured and opened into `ov`; on failure `ov` keeps the
+// reader (open_parts() asks it for the parts).
+Status open_into(OpenedVolume& ov, std::unique_ptr<Source> source, const ReadOptions& opts) {
     auto fmt = choose_reader(*source, opts);
     if (!fmt) return fmt.take_error();
-    OpenedVolume ov;
     ov.format = *fmt;
     ov.source = std::move(source);
     ov.reader = ov.format->make_reader();
@@ -122,6 +132,14 @@ Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opt
     auto spec = ov.reader->open(*ov.source, opts.limits);
     if (!spec) return spec.take_error();
     ov.spec = std::move(*spec);
+    return Status::success();
+}
+
+}  // namespace
+
+Result<OpenedVolume> open(std::unique_ptr<Source> source, const ReadOptions& opts) {
+    OpenedVolume ov;
+    VOLIO_TRY(open_into(ov, std::move(source), opts));
     return ov;
 }
 
@@ -140,9 +158,8 @@ const FormatInfo* path_taker(const std::string& path) {
     return best;
 }
 
-Result<OpenedVolume> open_non_file(const FormatInfo* format, const std::string& path,
-                                   const ReadOptions& opts) {
-    OpenedVolume ov;
+Status open_non_file(OpenedVolume& ov, const FormatInfo* format, const std::string& path,
+                     const ReadOptions& opts) {
     ov.format = format;
     ov.source = memory_source({}, path);
     ov.reader = format->make_reader();
@@ -154,21 +171,102 @@ Result<OpenedVolume> open_non_file(const FormatInfo* format, const std::string& 
     auto spec = ov.reader->open_path(path, opts.limits);
     if (!spec) return spec.take_error();
     ov.spec = std::move(*spec);
-    return ov;
+    return Status::success();
+}
+
+Status open_path_into(OpenedVolume& ov, const std::string& path, const ReadOptions& opts) {
+    struct stat st {};
+    const bool exists = ::stat(path.c_str(), &st) == 0;
+    if ((exists && !S_ISREG(st.st_mode)) || (!exists && path.find('%') != std::string::npos)) {
+        const FormatInfo* f = opts.format.empty() ? path_taker(path) : find_format(opts.format);
+        if (f && f->make_reader) return open_non_file(ov, f, path, opts);
+    }
+    auto src = open_file(path);
+    if (!src) return src.take_error();
+    return open_into(ov, std::move(*src), opts);
+}
+
+Status open_files_into(OpenedVolume& ov, const std::vector<std::string>& paths, const ReadOptions& opts) {
+    if (paths.empty()) return make_error(Errc::usage, "", std::nullopt, "an empty list of files");
+    for (const std::string& p : paths) {
+        struct stat st {};
+        if (::stat(p.c_str(), &st) != 0)
+            return make_error(Errc::cannot_open, p, std::nullopt,
+                              std::string("cannot open a file of the list: ") + std::strerror(errno));
+        if (!S_ISREG(st.st_mode))
+            return make_error(Errc::cannot_open, p, std::nullopt, "a list of files holds regular files only");
+    }
+    auto first = open_file(paths.front());
+    if (!first) return first.take_error();
+    auto fmt = choose_reader(**first, opts);
+    if (!fmt) return fmt.take_error();
+    if (!(*fmt)->reads_file_lists)
+        return make_error(Errc::unsupported, paths.front(), std::nullopt,
+                          "format '" + std::string((*fmt)->name) + "' reads one file at a time, not a list of " +
+                              std::to_string(paths.size()) + " files");
+    ov.format = *fmt;
+    ov.source = memory_source({}, paths.front());
+    ov.reader = ov.format->make_reader();
+    if (Status st = ov.reader->configure(opts.options); !st) {
+        Error e = st.take_error();
+        e.file = paths.front();
+        return e;
+    }
+    auto spec = ov.reader->open_files(paths, opts.limits);
+    if (!spec) return spec.take_error();
+    ov.spec = std::move(*spec);
+    return Status::success();
 }
 
 }  // namespace
 
 Result<OpenedVolume> open(const std::string& path, const ReadOptions& opts) {
+    OpenedVolume ov;
+    VOLIO_TRY(open_path_into(ov, path, opts));
+    return ov;
+}
+
+Result<OpenedVolume> open_files(const std::vector<std::string>& paths, const ReadOptions& opts) {
+    OpenedVolume ov;
+    VOLIO_TRY(open_files_into(ov, paths, opts));
+    return ov;
+}
+
+const FormatInfo* file_list_format(const std::string& path, const ReadOptions& opts) {
     struct stat st {};
-    const bool exists = ::stat(path.c_str(), &st) == 0;
-    if ((exists && !S_ISREG(st.st_mode)) || (!exists && path.find('%') != std::string::npos)) {
-        const FormatInfo* f = opts.format.empty() ? path_taker(path) : find_format(opts.format);
-        if (f && f->make_reader) return open_non_file(f, path, opts);
-    }
+    if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return nullptr;
     auto src = open_file(path);
-    if (!src) return src.take_error();
-    return open(std::move(*src), opts);
+    if (!src) return nullptr;
+    auto fmt = choose_reader(**src, opts);
+    return fmt && (*fmt)->reads_file_lists ? *fmt : nullptr;
+}
+
+Result<OpenedParts> open_parts(const std::vector<std::string>& paths, const ReadOptions& opts) {
+    OpenedVolume ov;
+    Status st = paths.size() == 1 ? open_path_into(ov, paths.front(), opts) : open_files_into(ov, paths, opts);
+    OpenedParts out;
+    out.format = ov.format;
+    if (st) {
+        out.volumes.emplace_back(std::move(ov));
+        return out;
+    }
+    if (!ov.reader || st.error().code != Errc::usage) return st.take_error();
+    out.parts = ov.reader->parts();
+    if (out.parts.empty()) return st.take_error();
+    for (std::size_t i = 0; i < out.parts.size(); ++i) {
+        auto part = ov.reader->open_part(i, opts.limits);
+        if (!part) {
+            out.volumes.emplace_back(part.take_error());
+            continue;
+        }
+        OpenedVolume pv;
+        pv.format = ov.format;
+        pv.source = memory_source({}, ov.source ? ov.source->name() : paths.front());
+        pv.reader = std::move(part->reader);
+        pv.spec = std::move(part->spec);
+        out.volumes.emplace_back(std::move(pv));
+    }
+    return out;
 }
 
 Result<Volume> OpenedVolume::read_frames(std::uint64_t first, std::uint64_t count,

@@ -180,8 +180,10 @@ Result<std::vector<SeriesEntry>> scan_folder(const std::string& folder, const Li
                                              bool show_phi, std::vector<Finding>& skipped);
 // The image files a DICOMDIR names, resolved inside its folder.
 Result<std::vector<std::string>> dicomdir_files(DcmDataset& ds, const std::string& dicomdir_path);
+// `strict` (files named by the user): a file that is no readable DICOM image is
+// an error naming it; otherwise (DICOMDIR, folder) it is skipped with a finding.
 Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& files, const Limits& limits,
-                                            bool show_phi, std::vector<Finding>& skipped);
+                                            bool show_phi, std::vector<Finding>& skipped, bool strict);
 
 // "1: 1.2.3... (CT, 35 images, "desc")" one per line.
 std::string series_list(const std::vector<SeriesEntry>& series);

@@ -57,6 +57,7 @@ extern const FormatInfo dicom_format{
     .make_writer = nullptr,
     .holds = "read only: 8/16/32-bit integer, float32/64, 1 or 3 channels, time points; "
              "spacing, position (LPS centre), orientation, rescale, window, metadata",
+    .reads_file_lists = true,
 };
 
 }  // namespace volio

@@ -72,7 +72,7 @@ public:
         if (h->is_dicomdir) {
             auto files = dicomdir_files(*l->dataset(), src.path());
             if (!files) return files.take_error();
-            auto series = scan_files(*files, limits, show_phi_, skipped_);
+            auto series = scan_files(*files, limits, show_phi_, skipped_, /*strict=*/false);
             if (!series) return series.take_error();
             return open_series(std::move(*series), limits);
         }
@@ -86,6 +86,41 @@ public:
         auto series = scan_folder(path, limits, show_phi_, skipped_);
         if (!series) return series.take_error();
         return open_series(std::move(*series), limits);
+    }
+
+    Result<Spec> open_files(const std::vector<std::string>& paths, const Limits& limits) override {
+        name_ = paths.empty() ? std::string() : paths.front();
+        // Sorted as a folder's files are, so that the order given does not matter.
+        std::vector<std::string> files = paths;
+        std::sort(files.begin(), files.end());
+        for (std::size_t i = 1; i < files.size(); ++i)
+            if (files[i] == files[i - 1])
+                return make_error(Errc::usage, files[i], std::nullopt, "named twice in the list of files");
+        auto series = scan_files(files, limits, show_phi_, skipped_, /*strict=*/true);
+        if (!series) return series.take_error();
+        return open_series(std::move(*series), limits);
+    }
+
+    std::vector<Part> parts() const override {
+        std::vector<Part> out;
+        for (std::size_t i = 0; i < unchosen_.size(); ++i)
+            out.push_back({"series", unchosen_[i].uid, {{"series", std::to_string(i + 1)}}});
+        return out;
+    }
+
+    Result<OpenedPart> open_part(std::size_t i, const Limits& limits) override {
+        if (i >= unchosen_.size()) return make_error(Errc::internal, name_, std::nullopt, "open_part: no such part");
+        auto r = std::make_unique<DicomReader>();
+        r->name_ = name_;
+        r->series_ = std::to_string(i + 1);
+        r->allow_irregular_ = allow_irregular_;
+        r->rescale_ = rescale_;
+        r->invert_ = invert_;
+        r->show_phi_ = show_phi_;
+        r->skipped_ = skipped_;
+        auto spec = r->open_series(unchosen_, limits);
+        if (!spec) return spec.take_error();
+        return OpenedPart{std::move(r), std::move(*spec)};
     }
 
     Status read_frame(std::uint64_t frame, std::span<std::byte> out) override {
@@ -128,6 +163,7 @@ private:
                 return make_error(Errc::usage, name_, std::nullopt,
                                   "no series '" + series_ + "'; the input holds:" + series_list(series));
         } else if (series.size() > 1) {
+            unchosen_ = series;  // parts(): the caller may open each on its own
             return make_error(Errc::usage, name_, std::nullopt,
                               std::to_string(series.size()) + " series; pick one with --series UID or --series N:" +
                                   series_list(series));
@@ -303,6 +339,7 @@ private:
     std::vector<PixelPlan> plans_;
     Geometry geometry_;
     std::vector<Finding> skipped_;
+    std::vector<SeriesEntry> unchosen_;  // the series, when several and none was picked
 };
 
 }  // namespace

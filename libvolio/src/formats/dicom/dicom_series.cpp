@@ -36,7 +36,7 @@ bool has_dicm_magic(const std::string& path) {
 }  // namespace
 
 Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& files, const Limits&, bool show_phi,
-                                            std::vector<Finding>& skipped) {
+                                            std::vector<Finding>& skipped, bool strict) {
     if (files.size() > kMaxFiles)
         return make_error(Errc::limit_exceeded, files.front(), std::nullopt,
                           std::to_string(files.size()) + " files, over the limit of " + std::to_string(kMaxFiles));
@@ -59,6 +59,8 @@ Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& file
     std::size_t bad = 0;
     std::string first_bad;
     for (std::size_t i = 0; i < files.size(); ++i) {
+        if (!headers[i] && strict)
+            return make_error(Errc::corrupt, files[i], std::nullopt, "not a DICOM image: " + why[i]);
         if (!headers[i]) {
             if (why[i] == "a DICOMDIR") continue;
             if (!bad++) first_bad = files[i] + ": " + why[i];
@@ -102,7 +104,7 @@ Result<std::vector<SeriesEntry>> scan_folder(const std::string& folder, const Li
     if (files.empty())
         return make_error(Errc::unknown_format, folder, std::nullopt, "no DICOM file (with the DICM preamble) in the folder");
     if (other) skipped.push_back({"other-files", std::to_string(other) + " file(s) without the DICM preamble ignored"});
-    return scan_files(files, limits, show_phi, skipped);
+    return scan_files(files, limits, show_phi, skipped, /*strict=*/false);
 }
 
 Result<std::vector<std::string>> dicomdir_files(DcmDataset& ds, const std::string& dicomdir_path) {

@@ -69,6 +69,10 @@ Result<Plan> plan_from(const Args& args) {
         for (const Input& in : inputs)
             if (in.error) return *in.error;
         if (inputs.size() > 1) {
+            bool listing = false;  // some INs are files read as one: a missing one is then named
+            for (const Input& in : inputs) listing |= in.paths.size() > 1;
+            for (const std::string& in : p.ins) listing |= !in.starts_with('@') && file_list_format(in, p.read);
+            if (!listing) return usage_error("unexpected argument '" + printable(args.positional[2]) + "'");
             for (const std::string& in : p.ins) {
                 struct stat st {};
                 if (!in.starts_with('@') && ::stat(in.c_str(), &st) != 0)

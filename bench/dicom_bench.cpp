@@ -25,13 +25,25 @@ namespace fs = std::filesystem;
 
 constexpr int kSlices = 300, kSide = 512;
 
+// VOLIO_DICOM_BENCH_DIR keeps the generated series between runs (for profiling);
+// otherwise they go to a temporary folder removed at exit.
+const char* kept_dir() { return std::getenv("VOLIO_DICOM_BENCH_DIR"); }
+
 const fs::path& work_dir() {
     static const fs::path dir = [] {
-        fs::path d = fs::temp_directory_path() / ("volio-dicom-bench-" + std::to_string(::getpid()));
+        fs::path d = kept_dir() ? fs::path(kept_dir())
+                                : fs::temp_directory_path() / ("volio-dicom-bench-" + std::to_string(::getpid()));
         fs::create_directories(d);
         return d;
     }();
     return dir;
+}
+
+bool complete(const fs::path& dir) {
+    char last[32];
+    std::snprintf(last, sizeof last, "IM%04d.dcm", kSlices - 1);
+    std::error_code ec;
+    return fs::exists(dir / last, ec);
 }
 
 // A body: soft tissue (about 40 HU) inside an ellipse, bone ring, air outside, noise.
@@ -94,13 +106,13 @@ void write_series(const fs::path& dir, bool jpeg_ls) {
 const fs::path& series(bool jpeg_ls) {
     static const fs::path raw = [] {
         fs::path d = work_dir() / "ct_raw";
-        write_series(d, false);
+        if (!complete(d)) write_series(d, false);
         return d;
     }();
     static const fs::path jpls = [] {
         DJLSEncoderRegistration::registerCodecs();
         fs::path d = work_dir() / "ct_jpls";
-        write_series(d, true);
+        if (!complete(d)) write_series(d, true);
         return d;
     }();
     return jpeg_ls ? jpls : raw;
@@ -151,6 +163,6 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     std::error_code ec;
-    fs::remove_all(work_dir(), ec);
+    if (!kept_dir()) fs::remove_all(work_dir(), ec);
     return 0;
 }

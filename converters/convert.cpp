@@ -540,6 +540,7 @@ const Command& convert_command() {
                     "                     [--channel N] [--tf FILE | --tf-clear] [--icon N]\n"
                     "                     [--xvf-flavor binary|virvo] [--no-compress] [--option KEY=VALUE]...\n"
                     "                     [--no-clobber] [--in-format F] [--max-memory SIZE] [--verbose] [--quiet]\n"
+                    "       volio convert FILE... OUT | @LIST OUT [options as above]\n"
                     "       volio convert IN... OUT --as-frames [options as above]\n"
                     "       volio convert DIR OUT --as-frames [options as above]",
         .summary = "convert IN to OUT (format from OUT's extension or --format)",
@@ -556,8 +557,10 @@ const Command& convert_command() {
             "...\" on stderr (exit status 0; --quiet drops it). With --as-frames every\n"
             "argument but the last is an input (a folder: its numbered files), read one\n"
             "after the other as the time steps of OUT; --frame and --frames count over all\n"
-            "of them. Progress goes to stderr when it is a terminal; nothing is printed on\n"
-            "success unless --verbose.",
+            "of them. Without --as-frames, several FILEs of a format that reads file lists\n"
+            "(DICOM: the slices of a series) are one input, in any order, as is @LIST (a\n"
+            "text file naming one path a line, relative to its folder). Progress goes to\n"
+            "stderr when it is a terminal; nothing is printed on success unless --verbose.",
         .options = with_reader_options(
             {
                 {"--format", "F", "write format F (default: from OUT's extension)"},

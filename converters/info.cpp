@@ -470,10 +470,13 @@ const Command& info_command() {
             "Only the header is parsed (and checked against the limits); voxel data is\n"
             "never read, so this is fast on any file size. A failing FILE is reported on\n"
             "stderr and the others are still shown; the exit status is that of the first\n"
-            "failure.",
+            "failure. An input of several volumes (a folder or DICOMDIR of several DICOM\n"
+            "series) prints one block per volume, each led by the option that picks it\n"
+            "(--series N) and its id. Several DICOM files, or @LIST (one path a line),\n"
+            "are one input, as a folder holding them would be (USAGE.md \"Inputs\").",
         .options = with_reader_options(
             {
-                {"--json", "", "one JSON object per FILE (an array when several),\n"
+                {"--json", "", "one JSON object per input (an array when several),\n"
                                "schema \"volio-info/1\" (spec/cli-json.md)"},
                 {"--tf", "", "list every transfer function in full: colour pins,\n"
                              "widgets and their parameters, lookup tables"},

@@ -255,7 +255,9 @@ const Command& validate_command() {
             "With --against ORIGINAL, each FILE (a conversion of ORIGINAL) and ORIGINAL are\n"
             "also rendered (frame 0, shear-warp, 128x128, views 0,0 30,0 44,0 30,30, the\n"
             "transfer function chosen from ORIGINAL as thumb does); a FILE whose lowest\n"
-            "PSNR is below --min-psnr (default 40 dB) fails with render-psnr (exit 1).",
+            "PSNR is below --min-psnr (default 40 dB) fails with render-psnr (exit 1).\n"
+            "Several DICOM files, or @LIST (one path a line), are one input (USAGE.md\n"
+            "\"Inputs\"); a folder of several series needs --series (exit 2).",
         .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per FILE (an array when several),\n"

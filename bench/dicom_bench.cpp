@@ -118,16 +118,20 @@ const fs::path& series(bool jpeg_ls) {
     return jpeg_ls ? jpls : raw;
 }
 
+// Args: series (0 uncompressed, 1 JPEG-LS), XVF compression (1 the default RLE,
+// 0 none: like dcm2niix's -z n).
 void BM_VolioSeriesToXvf(benchmark::State& state) {
     const fs::path& in = series(state.range(0) != 0);
     const std::string out = (work_dir() / "out.xvf").string();
+    volio::WriteOptions wo;
+    if (state.range(1) == 0) wo.options.emplace_back("compression", "none");
     for (auto _ : state) {
         auto v = volio::read(in.string());
         if (!v.ok()) {
             state.SkipWithError(v.error().to_string().c_str());
             return;
         }
-        auto st = volio::write(*v, out);
+        auto st = volio::write(*v, out, wo);
         if (!st.ok()) {
             state.SkipWithError(st.error().to_string().c_str());
             return;
@@ -152,7 +156,7 @@ void BM_Dcm2niixSeriesToNifti(benchmark::State& state) {
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kSlices * kSide * kSide * 2);
 }
 
-BENCHMARK(BM_VolioSeriesToXvf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_VolioSeriesToXvf)->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_Dcm2niixSeriesToNifti)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 }  // namespace

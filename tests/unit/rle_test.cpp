@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "codecs/rle.h"
@@ -143,6 +145,64 @@ TEST(Rle, FastByteEncoderMatchesTheReference) {
         std::size_t bad = 0;
         ASSERT_FALSE(volio::rle::decode(*fast, 1, back, bad).has_value());
         ASSERT_EQ(back, in);
+    }
+}
+
+}  // namespace
+
+namespace {
+
+// The same reference for 16-bit symbols (the word-at-a-time literal scan of encode_impl<2>).
+std::vector<std::byte> reference_encode16(const std::vector<std::uint16_t>& p) {
+    std::vector<std::byte> out;
+    auto put = [&](std::uint16_t v) {
+        std::byte b[2];
+        std::memcpy(b, &v, 2);
+        out.push_back(b[0]);
+        out.push_back(b[1]);
+    };
+    std::size_t i = 0, n = p.size();
+    while (i < n) {
+        std::size_t run = 1;
+        while (i + run < n && run < 129 && p[i + run] == p[i]) ++run;
+        if (run >= 2) {
+            out.push_back(std::byte(126 + run));
+            put(p[i]);
+            i += run;
+            continue;
+        }
+        std::size_t len = 1;
+        while (i + len < n && len < 128 && !(i + len + 1 < n && p[i + len] == p[i + len + 1])) ++len;
+        out.push_back(std::byte(len - 1));
+        for (std::size_t k = i; k < i + len; ++k) put(p[k]);
+        i += len;
+    }
+    return out;
+}
+
+TEST(Rle, FastWordEncoderMatchesTheReference) {
+    std::uint32_t state = 999;
+    auto rnd = [&] { return state = state * 1664525u + 1013904223u; };
+    for (int trial = 0; trial < 400; ++trial) {
+        std::size_t n = rnd() % 700;
+        std::vector<std::uint16_t> in;
+        while (in.size() < n) {
+            // Runs of every length, literal stretches, and values equal in one byte only.
+            std::size_t len = 1 + rnd() % (trial % 3 == 0 ? 300 : 12);
+            auto v = static_cast<std::uint16_t>(rnd() % (trial % 2 ? 3 : 65536));
+            bool literal = rnd() % 2;
+            for (std::size_t k = 0; k < len && in.size() < n; ++k)
+                in.push_back(literal ? static_cast<std::uint16_t>((rnd() % 4) << (trial % 4 == 1 ? 8 : 0)) : v);
+        }
+        std::vector<std::byte> bytes(in.size() * 2);
+        if (!in.empty()) std::memcpy(bytes.data(), in.data(), bytes.size());
+        auto fast = volio::rle::encode(bytes, 2, bytes.size() * 2 + 16);
+        ASSERT_TRUE(fast.has_value());
+        ASSERT_EQ(*fast, reference_encode16(in)) << "trial " << trial << " n " << n;
+        std::vector<std::byte> back(bytes.size());
+        std::size_t bad = 0;
+        ASSERT_FALSE(volio::rle::decode(*fast, 2, back, bad).has_value());
+        ASSERT_EQ(back, bytes);
     }
 }
 

@@ -36,6 +36,8 @@ struct Out {
     }
 };
 
+std::uint64_t load64(const std::byte* p);
+
 template <std::size_t S>
 std::optional<std::size_t> encode_impl(std::span<const std::byte> in, Sym<S> sym, std::span<std::byte> dst) {
     const std::size_t s = sym.size();
@@ -55,6 +57,22 @@ std::optional<std::size_t> encode_impl(std::span<const std::byte> in, Sym<S> sym
         }
         // Literal run: up to the next pair of equal symbols.
         std::size_t len = 1;
+        if constexpr (S == 2 && std::endian::native == std::endian::little) {
+            // 16-bit symbols (CT, MR), four pairs a word: the same split as the loop below.
+            const std::size_t stop = std::min(n, i + kMaxLiteral);
+            std::size_t k = i + 1;
+            while (k < stop && k + 5 <= n) {
+                const std::uint64_t x = load64(p + k * 2) ^ load64(p + (k + 1) * 2);
+                constexpr std::uint64_t lo = 0x0001000100010001ull, hi = 0x8000800080008000ull;
+                const std::uint64_t m = (x - lo) & ~x & hi;  // lowest flagged lane is exact
+                if (m) {
+                    k += static_cast<std::size_t>(__builtin_ctzll(m)) / 16;
+                    break;
+                }
+                k += 4;
+            }
+            len = std::min(k, stop) - i;
+        }
         while (i + len < n && len < kMaxLiteral &&
                !(i + len + 1 < n && sym.equal(p + (i + len) * s, p + (i + len + 1) * s)))
             ++len;

@@ -91,6 +91,9 @@ struct SliceHeader {
     std::optional<Palette> palette;
     std::uint64_t pixel_bytes = 0;  // length of native pixel data (0 when encapsulated)
     std::uint64_t fragments = 0;    // encapsulated: fragments after the offset table
+    // Native little-endian pixel data that ends the file (locate_native_pixels):
+    // where its value starts, and the file's size then. 0: read through DCMTK.
+    std::uint64_t pixel_offset = 0, file_size = 0;
     std::vector<std::pair<std::string, std::string>> metadata;  // PHI only with show_phi
     bool is_dicomdir = false;
 };
@@ -162,6 +165,16 @@ Status convert_frame(const PixelPlan& plan, std::span<const std::byte> stored, s
 // of a multi-frame file between calls.
 Status decode_frame(DcmDataset& ds, const SliceHeader& h, const PixelPlan& plan, std::uint64_t frame,
                     std::span<std::byte> out, const std::string& name);
+
+// For a file's header `h` (parsed from `ds`): when its pixel data is native little
+// endian integers, the dataset's last element and the file's last bytes (as is
+// usual), sets h.pixel_offset and h.file_size after checking the element's tag,
+// VR and length in the file itself; otherwise leaves them 0.
+void locate_native_pixels(DcmDataset& ds, SliceHeader& h);
+// Frame `frame` of a file located so, read with pread at its offset (no DCMTK
+// parse) and converted through `plan` into `out`. The file must still have the
+// size it had when scanned.
+Status read_native_frame(const SliceHeader& h, const PixelPlan& plan, std::uint64_t frame, std::span<std::byte> out);
 
 // JPEG 2000 codestream (J2K or JP2) -> exactly px's samples for one frame, host
 // order, interleaved, in the stored integer width (bits_allocated).

@@ -2,10 +2,16 @@
 // planar -> interleaved colour, YBR_FULL -> RGB, palette expansion, MONOCHROME1
 // inversion and rescale on request. DCMTK decompresses RLE, JPEG and JPEG-LS
 // in place; JPEG 2000 goes through OpenJPEG (dicom_j2k.cpp).
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #include "dcmtk/config/osconfig.h"
 #include "dcmtk/dcmdata/dcdeftag.h"
@@ -364,6 +370,85 @@ Status decode_frame(DcmDataset& ds, const SliceHeader& h, const PixelPlan& plan,
         return convert_frame(now, fixed, out, name);
     }
     return convert_frame(now, stored, out, name);
+}
+
+void locate_native_pixels(DcmDataset& ds, SliceHeader& h) {
+    h.pixel_offset = h.file_size = 0;
+    const bool implicit = h.transfer_syntax_uid == "1.2.840.10008.1.2";
+    const bool explicit_le = h.transfer_syntax_uid == "1.2.840.10008.1.2.1";
+    if (h.file.empty() || h.encapsulated || h.big_endian || h.px.float_bits || !(implicit || explicit_le) ||
+        h.pixel_bytes == 0 || h.pixel_bytes == 0xFFFFFFFFu)
+        return;
+    const unsigned long n = ds.card();
+    DcmElement* last = n ? ds.getElement(n - 1) : nullptr;
+    if (!last || last->getTag() != DCM_PixelData) return;
+    const int fd = ::open(h.file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    struct stat st {};
+    unsigned char head[12];
+    const std::uint64_t size = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? static_cast<std::uint64_t>(st.st_size) : 0;
+    const std::uint64_t header_bytes = implicit ? 8 : 12;
+    bool ok = size >= h.pixel_bytes + header_bytes + 132;
+    if (ok) {
+        const std::uint64_t at = size - h.pixel_bytes - header_bytes;
+        ok = ::pread(fd, head, header_bytes, static_cast<off_t>(at)) == static_cast<ssize_t>(header_bytes);
+    }
+    ::close(fd);
+    if (!ok) return;
+    // (7FE0,0010), then VR OB/OW and two reserved bytes when explicit, then the 32-bit length.
+    if (!(head[0] == 0xE0 && head[1] == 0x7F && head[2] == 0x10 && head[3] == 0x00)) return;
+    const unsigned char* len = head + 4;
+    if (!implicit) {
+        if (!(head[4] == 'O' && (head[5] == 'W' || head[5] == 'B') && head[6] == 0 && head[7] == 0)) return;
+        len = head + 8;
+    }
+    const std::uint64_t length = std::uint64_t{len[0]} | std::uint64_t{len[1]} << 8 | std::uint64_t{len[2]} << 16 |
+                                 std::uint64_t{len[3]} << 24;
+    if (length != h.pixel_bytes) return;
+    h.pixel_offset = size - h.pixel_bytes;
+    h.file_size = size;
+}
+
+Status read_native_frame(const SliceHeader& h, const PixelPlan& plan, std::uint64_t frame, std::span<std::byte> out) {
+    const std::uint64_t frame_bytes = stored_frame_bytes(plan.px);
+    if (!h.pixel_offset || frame >= h.frames || (frame + 1) * frame_bytes > h.pixel_bytes)
+        return make_error(Errc::internal, h.file, std::nullopt, "read_native_frame: frame not in the located pixel data");
+    const int fd = ::open(h.file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return make_error(Errc::cannot_open, h.file, std::nullopt, std::string("cannot open: ") + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || static_cast<std::uint64_t>(st.st_size) != h.file_size) {
+        ::close(fd);
+        return make_error(Errc::cannot_open, h.file, std::nullopt, "changed while the series was being read");
+    }
+    // Same-width samples, interleaved, no palette: converted in place in `out`;
+    // otherwise through a buffer of the stored frame.
+    const bool in_place = !plan.palette && !(plan.px.planar && plan.px.samples > 1) &&
+                          sample_size(plan.out) * plan.channels == std::uint64_t{plan.px.samples} * (plan.px.bits_allocated / 8) &&
+                          out.size() == frame_bytes;
+    std::vector<std::byte> buffer;
+    std::span<std::byte> target = out;
+    if (!in_place) {
+        buffer.resize(static_cast<std::size_t>(frame_bytes));
+        target = buffer;
+    }
+    std::uint64_t done = 0;
+    const std::uint64_t at = h.pixel_offset + frame * frame_bytes;
+    while (done < frame_bytes) {
+        const ssize_t r = ::pread(fd, target.data() + done, static_cast<std::size_t>(frame_bytes - done),
+                                  static_cast<off_t>(at + done));
+        if (r < 0 && errno == EINTR) continue;
+        if (r <= 0) {
+            const int e = errno;
+            ::close(fd);
+            return make_error(r < 0 ? Errc::cannot_open : Errc::corrupt, h.file, at + done,
+                              r < 0 ? std::string("read failed: ") + std::strerror(e) : std::string("pixel data cut short"));
+        }
+        done += static_cast<std::uint64_t>(r);
+    }
+    ::close(fd);
+    return convert_frame(plan, std::span<const std::byte>(target.data(), static_cast<std::size_t>(frame_bytes)), out,
+                         h.file);
 }
 
 }  // namespace volio::dicom

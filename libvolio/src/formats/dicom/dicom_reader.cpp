@@ -143,6 +143,7 @@ public:
             const std::uint64_t z = z0 + i;
             const Place p = image(z);
             const SliceHeader& h = headers_[p.source];
+            if (h.pixel_offset) return read_native_frame(h, plans_[p.source], p.frame, target(z));
             auto l = load_path(h.file);
             if (!l) return l.take_error();
             return decode_frame(*l->dataset(), h, plans_[p.source], p.frame, target(z), h.file);

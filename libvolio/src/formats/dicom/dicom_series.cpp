@@ -51,7 +51,11 @@ Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& file
         auto h = read_header(*l->dataset(), files[i], show_phi);
         if (!h) why[i] = h.error().message;
         else if (h->is_dicomdir) why[i] = "a DICOMDIR";
-        else headers[i] = std::move(*h);
+        else {
+            // Found now, while the file is open anyway: the read then needs no second parse.
+            locate_native_pixels(*l->dataset(), *h);
+            headers[i] = std::move(*h);
+        }
         return Status::success();
     });
     std::vector<SeriesEntry> out;

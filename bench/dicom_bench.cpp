@@ -156,8 +156,31 @@ void BM_Dcm2niixSeriesToNifti(benchmark::State& state) {
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kSlices * kSide * kSide * 2);
 }
 
+// dcm2niix 1.0.20220720 (Debian 12) refuses JPEG-LS; its way there is dcmdjpls on
+// every file (two at a time, as volio uses both cores), then dcm2niix.
+void BM_DcmdjplsThenDcm2niix(benchmark::State& state) {
+    const fs::path& in = series(true);
+    const fs::path plain = work_dir() / "djpls", out = work_dir() / "nii";
+    fs::create_directories(out);
+    const std::string cmd = "cd '" + in.string() + "' && ls | xargs -P 2 -I{} dcmdjpls {} '" + plain.string() +
+                            "/{}' && dcm2niix -z n -b n -f series -o '" + out.string() + "' '" + plain.string() +
+                            "' >/dev/null 2>&1";
+    for (auto _ : state) {
+        fs::remove_all(plain);
+        fs::create_directories(plain);
+        fs::remove(out / "series.nii");
+        const int rc = std::system(cmd.c_str());
+        if (rc != 0 || !fs::exists(out / "series.nii")) {
+            state.SkipWithError(("dcmdjpls + dcm2niix failed (exit " + std::to_string(rc) + ")").c_str());
+            return;
+        }
+    }
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kSlices * kSide * kSide * 2);
+}
+
 BENCHMARK(BM_VolioSeriesToXvf)->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_Dcm2niixSeriesToNifti)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_DcmdjplsThenDcm2niix)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 

@@ -49,6 +49,7 @@ struct SeriesSpec {
     std::string uid = "1.2.826.0.1.3680043.9.9999.1";
     E_TransferSyntax xfer = EXS_BigEndianExplicit;
     bool junk_high_bits = true;          // 12 bits stored, bits 12..15 random
+    bool trailing_padding = false;       // DataSetTrailingPadding after the pixel data
     std::uint32_t seed = 7;
 };
 
@@ -107,6 +108,10 @@ void write_slice(const SeriesSpec& s, const fs::path& file, int z, int t, int in
             px[static_cast<std::size_t>(y) * s.nx + static_cast<std::size_t>(x)] = v;
         }
     ds->putAndInsertUint16Array(DCM_PixelData, px.data(), static_cast<unsigned long>(px.size()));
+    if (s.trailing_padding) {
+        const Uint8 pad[6] = {0, 0, 0, 0, 0, 0};
+        ds->putAndInsertUint8Array(DCM_DataSetTrailingPadding, pad, 6);
+    }
     ASSERT_TRUE(ff.saveFile(file.c_str(), s.xfer).good()) << file;
 }
 
@@ -222,6 +227,62 @@ TEST(DicomSeries, RescaleGivesInt16WhenIntegralAndInRange) {
             for (int x = 0; x < s.nx; ++x)
                 ASSERT_EQ(d[(static_cast<std::size_t>(z) * s.ny + static_cast<std::size_t>(y)) * s.nx + static_cast<std::size_t>(x)],
                           2 * expected_value(s, x, y, z, 0) - 1000);
+}
+
+// Native little-endian pixel data that ends the file is read with pread at its
+// offset, not through DCMTK: the same voxels, rescaled in place, and a file that
+// changes size between the scan and the read is an error naming it.
+TEST(DicomSeries, NativeLittleEndianPixelsAreReadAtTheirOffset) {
+    for (E_TransferSyntax xfer : {EXS_LittleEndianImplicit, EXS_LittleEndianExplicit}) {
+        SCOPED_TRACE(xfer == EXS_LittleEndianImplicit ? "implicit" : "explicit");
+        volio::test::TempDir tmp;
+        SeriesSpec s = tilted();
+        s.xfer = xfer;
+        auto files = write_series(s, tmp.path());
+        auto v = volio::read(tmp.path().string());
+        ASSERT_TRUE(v.ok()) << v.error().to_string();
+        expect_voxels(*v, s);
+        volio::ReadOptions ro;
+        ro.options = {{"rescale", "1"}};
+        auto r = volio::read(tmp.path().string(), ro);
+        ASSERT_TRUE(r.ok()) << r.error().to_string();
+        ASSERT_EQ(r->spec.type, volio::SampleType::i16);
+        auto d = r->samples<std::int16_t>(0);
+        for (int z = 0; z < s.nz; ++z)
+            for (int y = 0; y < s.ny; ++y)
+                for (int x = 0; x < s.nx; ++x)
+                    ASSERT_EQ(d[(static_cast<std::size_t>(z) * s.ny + static_cast<std::size_t>(y)) * s.nx +
+                                static_cast<std::size_t>(x)],
+                              2 * expected_value(s, x, y, z, 0) - 1000);
+        auto ov = volio::open(tmp.path().string());
+        ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+        fs::resize_file(files[2], fs::file_size(files[2]) - 2);
+        auto cut = ov->read_all();
+        ASSERT_FALSE(cut.ok());
+        EXPECT_EQ(cut.error().code, volio::Errc::cannot_open);
+        EXPECT_EQ(cut.error().file, files[2].string());
+        EXPECT_EQ(cut.error().message, "changed while the series was being read");
+    }
+}
+
+// Anything after the pixel data (here DataSetTrailingPadding): read through DCMTK, same voxels.
+TEST(DicomSeries, PixelDataBeforeOtherElementsIsReadThroughDcmtk) {
+    volio::test::TempDir tmp;
+    SeriesSpec s;
+    s.xfer = EXS_LittleEndianExplicit;
+    s.trailing_padding = true;
+    auto files = write_series(s, tmp.path());
+    auto ov = volio::open(tmp.path().string());
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    auto v = ov->read_all();
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    expect_voxels(*v, s);
+    // The pixel data is found by parsing again: without the padding element (18 bytes:
+    // tag, VR, reserved, length, 6 bytes) the file still reads, where a located one would not.
+    fs::resize_file(files[0], fs::file_size(files[0]) - 18);
+    auto again = ov->read_all();
+    ASSERT_TRUE(again.ok()) << again.error().to_string();
+    expect_voxels(*again, s);
 }
 
 TEST(DicomSeries, GapsAreRefusedUnlessAllowed) {

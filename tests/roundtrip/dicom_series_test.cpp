@@ -582,6 +582,30 @@ TEST(DicomCli, InfoOnAFolderOfSeveralSeriesPrintsEverySeries) {
     EXPECT_NE(v.out.find("2: " + t.b.uid), std::string::npos) << v.out;
 }
 
+TEST(DicomCli, InfoOnADicomdirOfSeveralSeriesPrintsEverySeries) {
+    volio::test::TempDir tmp;
+    const TwoSeries t = write_two_series(tmp.path());
+    std::vector<std::string> ids;
+    for (const auto& f : t.files_b) ids.push_back("b\\" + f.filename().string());
+    for (const auto& f : t.files_a) ids.push_back("a\\" + f.filename().string());
+    write_dicomdir(tmp.path() / "DICOMDIR", ids);
+    const std::string dicomdir = (tmp.path() / "DICOMDIR").string();
+    auto r = volio::test::run_cli({"info", dicomdir});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Numbered in the order the DICOMDIR lists them: series b first.
+    const std::size_t second = r.out.find(info_line("series", "2 of 2 (--series 2)"));
+    ASSERT_NE(second, std::string::npos) << r.out;
+    EXPECT_TRUE(has_line(r.out.substr(0, second), info_line("id", t.b.uid))) << r.out;
+    EXPECT_TRUE(has_line(r.out.substr(0, second), info_line("dims", "7x5x4"))) << r.out;
+    EXPECT_TRUE(has_line(r.out.substr(second), info_line("id", t.a.uid))) << r.out;
+    EXPECT_TRUE(has_line(r.out.substr(second), info_line("dims", "7x5x6"))) << r.out;
+    auto c = volio::test::run_cli({"convert", dicomdir, (tmp.path() / "o.xvf").string(), "--series", "2"});
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    auto v = volio::read((tmp.path() / "o.xvf").string());
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    expect_voxels(*v, t.a);
+}
+
 TEST(DicomCli, InfoOfSeveralSeriesReportsASeriesThatFailsAndTheOthers) {
     volio::test::TempDir tmp;
     const TwoSeries t = write_two_series(tmp.path(), /*gap_in_b=*/true);

@@ -206,12 +206,13 @@ public:
         const bool is_signed_type = s.type == SampleType::i8 || s.type == SampleType::i16;
         const bool convert = is_signed_type || (bpc > 1 && endian::host_is_little);
         // Scratch buffers reused for every frame and never zero-filled. The RLE
-        // output is plain new[] (4 KiB pages): only the pages the encoder
-        // writes are ever touched, which keeps peak memory near the volume's.
+        // output is a FrameBuffer too: only the pages the encoder writes are ever
+        // touched (peak memory stays near the volume's), and large ones take
+        // 2 MiB pages, one fault each instead of 512 (a 157 MB CT frame: 38000).
         FrameBuffer tmp(convert ? static_cast<std::size_t>(frame_bytes) : 0);
         const std::uint64_t max_rle = std::min<std::uint64_t>(frame_bytes - 1, 0xffffffffu);
-        std::unique_ptr<std::byte[]> rle_buf(rle_ ? new std::byte[max_rle] : nullptr);
-        const std::span<std::byte> rle_out(rle_buf.get(), rle_ ? static_cast<std::size_t>(max_rle) : 0);
+        FrameBuffer rle_buf(rle_ ? static_cast<std::size_t>(max_rle) : 0);
+        const std::span<std::byte> rle_out = rle_buf.bytes();
         for (std::uint64_t f = 0; f < s.frames; ++f) {
             std::span<const std::byte> data = v.frames[f].bytes();
             if (data.size() != frame_bytes)

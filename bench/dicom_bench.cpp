@@ -25,13 +25,25 @@ namespace fs = std::filesystem;
 
 constexpr int kSlices = 300, kSide = 512;
 
+// VOLIO_DICOM_BENCH_DIR keeps the generated series between runs (for profiling);
+// otherwise they go to a temporary folder removed at exit.
+const char* kept_dir() { return std::getenv("VOLIO_DICOM_BENCH_DIR"); }
+
 const fs::path& work_dir() {
     static const fs::path dir = [] {
-        fs::path d = fs::temp_directory_path() / ("volio-dicom-bench-" + std::to_string(::getpid()));
+        fs::path d = kept_dir() ? fs::path(kept_dir())
+                                : fs::temp_directory_path() / ("volio-dicom-bench-" + std::to_string(::getpid()));
         fs::create_directories(d);
         return d;
     }();
     return dir;
+}
+
+bool complete(const fs::path& dir) {
+    char last[32];
+    std::snprintf(last, sizeof last, "IM%04d.dcm", kSlices - 1);
+    std::error_code ec;
+    return fs::exists(dir / last, ec);
 }
 
 // A body: soft tissue (about 40 HU) inside an ellipse, bone ring, air outside, noise.
@@ -94,28 +106,32 @@ void write_series(const fs::path& dir, bool jpeg_ls) {
 const fs::path& series(bool jpeg_ls) {
     static const fs::path raw = [] {
         fs::path d = work_dir() / "ct_raw";
-        write_series(d, false);
+        if (!complete(d)) write_series(d, false);
         return d;
     }();
     static const fs::path jpls = [] {
         DJLSEncoderRegistration::registerCodecs();
         fs::path d = work_dir() / "ct_jpls";
-        write_series(d, true);
+        if (!complete(d)) write_series(d, true);
         return d;
     }();
     return jpeg_ls ? jpls : raw;
 }
 
+// Args: series (0 uncompressed, 1 JPEG-LS), XVF compression (1 the default RLE,
+// 0 none: like dcm2niix's -z n).
 void BM_VolioSeriesToXvf(benchmark::State& state) {
     const fs::path& in = series(state.range(0) != 0);
     const std::string out = (work_dir() / "out.xvf").string();
+    volio::WriteOptions wo;
+    if (state.range(1) == 0) wo.options.emplace_back("compression", "none");
     for (auto _ : state) {
         auto v = volio::read(in.string());
         if (!v.ok()) {
             state.SkipWithError(v.error().to_string().c_str());
             return;
         }
-        auto st = volio::write(*v, out);
+        auto st = volio::write(*v, out, wo);
         if (!st.ok()) {
             state.SkipWithError(st.error().to_string().c_str());
             return;
@@ -140,8 +156,31 @@ void BM_Dcm2niixSeriesToNifti(benchmark::State& state) {
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kSlices * kSide * kSide * 2);
 }
 
-BENCHMARK(BM_VolioSeriesToXvf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+// dcm2niix 1.0.20220720 (Debian 12) refuses JPEG-LS; its way there is dcmdjpls on
+// every file (two at a time, as volio uses both cores), then dcm2niix.
+void BM_DcmdjplsThenDcm2niix(benchmark::State& state) {
+    const fs::path& in = series(true);
+    const fs::path plain = work_dir() / "djpls", out = work_dir() / "nii";
+    fs::create_directories(out);
+    const std::string cmd = "cd '" + in.string() + "' && ls | xargs -P 2 -I{} dcmdjpls {} '" + plain.string() +
+                            "/{}' && dcm2niix -z n -b n -f series -o '" + out.string() + "' '" + plain.string() +
+                            "' >/dev/null 2>&1";
+    for (auto _ : state) {
+        fs::remove_all(plain);
+        fs::create_directories(plain);
+        fs::remove(out / "series.nii");
+        const int rc = std::system(cmd.c_str());
+        if (rc != 0 || !fs::exists(out / "series.nii")) {
+            state.SkipWithError(("dcmdjpls + dcm2niix failed (exit " + std::to_string(rc) + ")").c_str());
+            return;
+        }
+    }
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kSlices * kSide * kSide * 2);
+}
+
+BENCHMARK(BM_VolioSeriesToXvf)->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_Dcm2niixSeriesToNifti)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_DcmdjplsThenDcm2niix)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 
@@ -151,6 +190,6 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     std::error_code ec;
-    fs::remove_all(work_dir(), ec);
+    if (!kept_dir()) fs::remove_all(work_dir(), ec);
     return 0;
 }

@@ -91,6 +91,9 @@ struct SliceHeader {
     std::optional<Palette> palette;
     std::uint64_t pixel_bytes = 0;  // length of native pixel data (0 when encapsulated)
     std::uint64_t fragments = 0;    // encapsulated: fragments after the offset table
+    // Native little-endian pixel data that ends the file (locate_native_pixels):
+    // where its value starts, and the file's size then. 0: read through DCMTK.
+    std::uint64_t pixel_offset = 0, file_size = 0;
     std::vector<std::pair<std::string, std::string>> metadata;  // PHI only with show_phi
     bool is_dicomdir = false;
 };
@@ -163,6 +166,16 @@ Status convert_frame(const PixelPlan& plan, std::span<const std::byte> stored, s
 Status decode_frame(DcmDataset& ds, const SliceHeader& h, const PixelPlan& plan, std::uint64_t frame,
                     std::span<std::byte> out, const std::string& name);
 
+// For a file's header `h` (parsed from `ds`): when its pixel data is native little
+// endian integers, the dataset's last element and the file's last bytes (as is
+// usual), sets h.pixel_offset and h.file_size after checking the element's tag,
+// VR and length in the file itself; otherwise leaves them 0.
+void locate_native_pixels(DcmDataset& ds, SliceHeader& h);
+// Frame `frame` of a file located so, read with pread at its offset (no DCMTK
+// parse) and converted through `plan` into `out`. The file must still have the
+// size it had when scanned.
+Status read_native_frame(const SliceHeader& h, const PixelPlan& plan, std::uint64_t frame, std::span<std::byte> out);
+
 // JPEG 2000 codestream (J2K or JP2) -> exactly px's samples for one frame, host
 // order, interleaved, in the stored integer width (bits_allocated).
 Status decode_j2k(std::span<const std::uint8_t> code, const PixelFormat& px, std::span<std::byte> out,
@@ -180,8 +193,10 @@ Result<std::vector<SeriesEntry>> scan_folder(const std::string& folder, const Li
                                              bool show_phi, std::vector<Finding>& skipped);
 // The image files a DICOMDIR names, resolved inside its folder.
 Result<std::vector<std::string>> dicomdir_files(DcmDataset& ds, const std::string& dicomdir_path);
+// `strict` (files named by the user): a file that is no readable DICOM image is
+// an error naming it; otherwise (DICOMDIR, folder) it is skipped with a finding.
 Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& files, const Limits& limits,
-                                            bool show_phi, std::vector<Finding>& skipped);
+                                            bool show_phi, std::vector<Finding>& skipped, bool strict);
 
 // "1: 1.2.3... (CT, 35 images, "desc")" one per line.
 std::string series_list(const std::vector<SeriesEntry>& series);

@@ -88,29 +88,8 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
                     for (int u = ta.first; u <= ta.last; ++u) lowest = std::min(lowest, sc.best[static_cast<std::size_t>(u)]);
                     if (top <= lowest) continue;
                 }
-                float coverage_b = 0;
-                // The first two taps written in one pass, the rest added.
-                const auto src_row = [&](int t) { return stack.t + (row0 + static_cast<std::size_t>(j0 + t)) * na; };
-                {
-                    const float* s0 = src_row(0);
-                    const float w0 = wv[0];
-                    float* out_row = sc.row.data();
-                    if (rows >= 2) {
-                        const float* s1 = src_row(1);
-                        const float w1 = wv[1];
-                        for (int m = lo; m <= hi; ++m) out_row[m] = w0 * s0[m] + w1 * s1[m];
-                        coverage_b = w0 + w1;
-                    } else {
-                        for (int m = lo; m <= hi; ++m) out_row[m] = w0 * s0[m];
-                        coverage_b = w0;
-                    }
-                }
-                for (int t = 2; t < rows; ++t) {
-                    const float w = wv[t];
-                    coverage_b += w;
-                    const float* src = src_row(t);
-                    for (int m = lo; m <= hi; ++m) sc.row[m] += w * src[m];
-                }
+                const float coverage_b = blend_rows(stack.t + (row0 + static_cast<std::size_t>(j0)) * na, na, wv, rows,
+                                                    lo, hi, sc.row.data());
                 const double dn = depth[static_cast<std::size_t>(n)];
                 for (int u = ta.first; u <= ta.last; ++u) {
                     if (clip && !(dn >= sc.clip.lo[u] && dn <= sc.clip.hi[u])) continue;

@@ -11,6 +11,7 @@
 // the weights change continuously as the eye moves.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 namespace volio::render::persp {
@@ -34,5 +35,29 @@ struct Taps {
 // `out`'s storage.
 void build_taps(double offset, double scale, int voxels, int pixels, Taps& out, double lo = 0,
                 double hi = -1);
+
+// One resampled row: out[m] = sum over t < rows of w[t] * row(t)[m] for the
+// columns m in [lo, hi], where row(t) = first + t * stride (the first two taps
+// written in one pass, the rest added). Returns the sum of the weights.
+inline float blend_rows(const float* first, std::size_t stride, const float* w, int rows, int lo, int hi,
+                        float* out) {
+    const float* s0 = first;
+    float coverage = w[0];
+    if (rows >= 2) {
+        const float* s1 = first + stride;
+        const float w0 = w[0], w1 = w[1];
+        for (int m = lo; m <= hi; ++m) out[m] = w0 * s0[m] + w1 * s1[m];
+        coverage += w1;
+    } else {
+        for (int m = lo; m <= hi; ++m) out[m] = w[0] * s0[m];
+    }
+    for (int t = 2; t < rows; ++t) {
+        const float wt = w[t];
+        const float* src = first + static_cast<std::size_t>(t) * stride;
+        coverage += wt;
+        for (int m = lo; m <= hi; ++m) out[m] += wt * src[m];
+    }
+    return coverage;
+}
 
 }  // namespace volio::render::persp

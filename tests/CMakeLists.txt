@@ -21,6 +21,12 @@ file(GLOB VOLIO_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/roundtrip/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/hostile/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/conformance/*.cpp)
+# The renderer's suites are numerics over volumes the tests make themselves;
+# the sanitizer pass of ./test.sh leaves them out (they were most of its time).
+option(VOLIO_BUILD_RENDER_TESTS "Build the renderer's suites (tests/unit/render_*)" ON)
+if(NOT VOLIO_BUILD_RENDER_TESTS)
+  list(FILTER VOLIO_TEST_SOURCES EXCLUDE REGEX "/unit/render_[^/]*\\.cpp$")
+endif()
 add_executable(volio_tests ${VOLIO_TEST_SOURCES})
 target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
 add_dependencies(volio_tests volio_plugins)  # DICOM, TIFF and image stacks are read through plugins

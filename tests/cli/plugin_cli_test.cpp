@@ -2,6 +2,7 @@
 // what it says when one is missing.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -55,6 +56,23 @@ TEST(PluginCli, MissingPluginIsAClearErrorAndOtherFormatsStillWork) {
     auto d = run_program(exe, {"info", "--format", "dicom", rvf}, env);
     EXPECT_EQ(d.exit_code, 7) << d.err;
     EXPECT_TRUE(contains(d.err, "libvolio-dicom.so is not installed")) << d.err;
+    // A folder and a list of files reach the DICOM reader by other paths.
+    fs::create_directories(tmp / "series");
+    std::string dicm(132, '\0');
+    dicm.replace(128, 4, "DICM");
+    for (const char* name : {"a.dcm", "b.dcm"}) {
+        std::FILE* f = std::fopen((tmp / "series" / name).c_str(), "wb");
+        ASSERT_NE(f, nullptr);
+        std::fwrite(dicm.data(), 1, dicm.size(), f);
+        std::fclose(f);
+    }
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"info", (tmp / "series").string()},
+          std::vector<std::string>{"info", (tmp / "series" / "a.dcm").string(), (tmp / "series" / "b.dcm").string()}}) {
+        auto s = run_program(exe, args, env);
+        EXPECT_EQ(s.exit_code, 7) << args[1] << ": " << s.err;
+        EXPECT_TRUE(contains(s.err, "libvolio-dicom.so is not installed")) << s.err;
+    }
 }
 
 TEST(PluginCli, FoundInLibdirBesideTheProgram) {

@@ -86,6 +86,9 @@ public:
     Status configure(const FormatOptions&) override { return Status::success(); }
     Result<Spec> open(const Source& src, const Limits&) override { return fail(src.name()); }
     Result<Spec> open_path(const std::string& path, const Limits&) override { return fail(path); }
+    Result<Spec> open_files(const std::vector<std::string>& paths, const Limits&) override {
+        return fail(paths.empty() ? std::string() : paths.front());
+    }
     Status read_frame(std::uint64_t, std::span<std::byte>) override { return fail(""); }
 
 private:
@@ -102,6 +105,7 @@ public:
     explicit UnavailableWriter(Error e) : error_(std::move(e)) {}
     Status accepts(const Spec&) const override { return error_; }
     Status write(const Volume&, Sink&) override { return error_; }
+    Status write_files(const Volume&, const std::string&, bool) override { return error_; }
 
 private:
     Error error_;

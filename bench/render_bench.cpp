@@ -6,7 +6,17 @@
 // composite of the image). Prints a markdown table; --plot FILE.png draws
 // time against PSNR per mode.
 //
+// Perspective rows (volio only: VolPack 1.0b3 has no perspective) put the eye at
+// twice the box diagonal with a 30 degree field of view. The first-image column
+// is a fresh Renderer's first render() (field, classification, tables, render)
+// against VolPack's vpClassifyVolume plus its first render.
+//
+// Reference images are cached in --ref-cache DIR (default: render_refs next to
+// this program), one file per dataset, view, camera, size and step, so that a
+// rerun only pays for the modes.
+//
 // usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME] [--ref-step H]
+//                     [--ref-cache DIR] [--refs-only] [--time-only] [--config PREFIX]
 //        render_bench --plot FILE.png --from TABLE.md   (the plot of rows printed before)
 #include <algorithm>
 #include <chrono>
@@ -16,6 +26,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,7 +72,55 @@ struct Dataset {
     TransferFunction tf;
     int size = 256;
     std::vector<std::pair<double, double>> error_views;
+    std::vector<std::pair<double, double>> persp_views;  // error views of the perspective rows
+    double ref_step = 0;                                 // 0: the reference's default
 };
+
+// The perspective camera of the perspective rows: eye at twice the diagonal of the
+// voxel-centre box (mm), 30 degree field of view.
+render::Camera persp_camera(const Volume& v) {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double e = (double(v.spec.dims[a]) - 1) * v.spec.spacing[a];
+        d2 += e * e;
+    }
+    render::Camera c;
+    c.distance = 2 * std::sqrt(d2);
+    c.fov_deg = 30;
+    return c;
+}
+
+// --- reference cache ------------------------------------------------------------
+
+// "VREF" magic, width, height, then width * height * 4 floats.
+bool load_ref(const std::string& path, render::Image& img) {
+    std::ifstream f(path, std::ios::binary);
+    char magic[4];
+    std::int32_t wh[2];
+    if (!f.read(magic, 4) || std::memcmp(magic, "VREF", 4) != 0 || !f.read(reinterpret_cast<char*>(wh), 8)) return false;
+    if (wh[0] < 1 || wh[1] < 1 || wh[0] > 16384 || wh[1] > 16384) return false;
+    img.width = wh[0];
+    img.height = wh[1];
+    img.rgba.resize(std::size_t(wh[0]) * wh[1] * 4);
+    return static_cast<bool>(
+        f.read(reinterpret_cast<char*>(img.rgba.data()), std::streamsize(img.rgba.size() * sizeof(float))));
+}
+
+void save_ref(const std::string& path, const render::Image& img) {
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream f(tmp, std::ios::binary);
+        const std::int32_t wh[2] = {img.width, img.height};
+        f.write("VREF", 4);
+        f.write(reinterpret_cast<const char*>(wh), 8);
+        f.write(reinterpret_cast<const char*>(img.rgba.data()), std::streamsize(img.rgba.size() * sizeof(float)));
+        if (!f) {
+            std::fprintf(stderr, "cannot write %s\n", tmp.c_str());
+            return;
+        }
+    }
+    std::rename(tmp.c_str(), path.c_str());
+}
 
 // VolPack's .den: 62-byte header (a version short, 27 shorts of extents, the
 // warp count, an int voxel count; byte-swapped when the version reads 0x0100).
@@ -205,6 +264,7 @@ struct Row {
     double preproc_ms = 0;
     double rmse = 0, psnr = 0, max_abs = 0;
     bool has_error = false;
+    double first_ms = -1;  // the first image from scratch (volio: first render(); VolPack: classify + render)
 };
 
 double max_abs_rgb(const render::Image& a, const render::Image& b) {
@@ -217,8 +277,10 @@ double max_abs_rgb(const render::Image& a, const render::Image& b) {
 void print_row(const Row& r) {
     std::printf("| %s | %s | %d^2 | %.2f (%d) | %.1f |", r.config.c_str(), r.dataset.c_str(), r.size, r.ms,
                 r.frames, r.preproc_ms);
-    if (r.has_error) std::printf(" %.4f | %.2f | %.3f |\n", r.rmse, r.psnr, r.max_abs);
-    else std::printf(" - | - | - |\n");
+    if (r.has_error) std::printf(" %.4f | %.2f | %.3f |", r.rmse, r.psnr, r.max_abs);
+    else std::printf(" - | - | - |");
+    if (r.first_ms >= 0) std::printf(" %.1f |\n", r.first_ms);
+    else std::printf(" - |\n");
     std::fflush(stdout);
 }
 
@@ -292,6 +354,7 @@ std::vector<Row> read_rows(const std::string& path) {
             r.psnr = std::atof(cells[6].c_str());
             r.max_abs = std::atof(cells[7].c_str());
         }
+        if (cells.size() > 8 && cells[8] != "-") r.first_ms = std::atof(cells[8].c_str());
         rows.push_back(r);
     }
     return rows;
@@ -300,9 +363,11 @@ std::vector<Row> read_rows(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false;
-    double ref_step = 0;  // 0: the reference's default (1/32 of the smallest spacing)
-    std::string plot, den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den", only, from;
+    bool quick = false, refs_only = false, time_only = false;
+    double ref_step = 0;  // 0: the dataset's default
+    std::string plot, den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den", only, from, config_prefix;
+    std::string cache = std::string(argv[0]);
+    cache = (cache.find('/') == std::string::npos ? std::string(".") : cache.substr(0, cache.rfind('/'))) + "/render_refs";
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--quick") quick = true;
@@ -311,9 +376,14 @@ int main(int argc, char** argv) {
         else if (a == "--only" && i + 1 < argc) only = argv[++i];
         else if (a == "--ref-step" && i + 1 < argc) ref_step = std::atof(argv[++i]);
         else if (a == "--from" && i + 1 < argc) from = argv[++i];
+        else if (a == "--ref-cache" && i + 1 < argc) cache = argv[++i];
+        else if (a == "--refs-only") refs_only = true;
+        else if (a == "--time-only") time_only = true;
+        else if (a == "--config" && i + 1 < argc) config_prefix = argv[++i];
         else {
             std::fprintf(stderr, "usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME] "
-                                 "[--ref-step H] [--from TABLE.md]\n");
+                                 "[--ref-step H] [--ref-cache DIR] [--refs-only] [--time-only] [--config PREFIX] "
+                                 "[--from TABLE.md]\n");
             return 2;
         }
     }
@@ -322,122 +392,180 @@ int main(int argc, char** argv) {
         draw_plot(read_rows(from), plot);
         return 0;
     }
+    if (!cache.empty()) std::system(("mkdir -p '" + cache + "'").c_str());
     const std::vector<std::pair<double, double>> views4 = {{0, 0}, {30, 0}, {44, 0}, {30, 30}};
+    const std::vector<std::pair<double, double>> views2 = {{30, 0}, {30, 30}}, views1 = {{30, 0}};
     std::vector<Dataset> sets;
-    {
+    auto wanted = [&](const char* name) { return only.empty() || only == name; };  // no volume made for nothing
+    if (wanted("brain128")) {
         Volume brain;
-        if (read_den(den, brain)) sets.push_back({"brain128", std::move(brain), brain_tf(), 256, views4});
+        if (read_den(den, brain)) sets.push_back({"brain128", std::move(brain), brain_tf(), 256, views4, views2});
         else std::fprintf(stderr, "no %s: brain skipped\n", den.c_str());
     }
-    sets.push_back({"ml41", render::marschner_lobb(41), render::marschner_lobb_tf(), 256, views4});
-    sets.push_back({"ml128", render::marschner_lobb(128), render::marschner_lobb_tf(), 256, views4});
-    sets.push_back({"ml128", render::marschner_lobb(128), render::marschner_lobb_tf(), 512, {{30, 0}}});
-    sets.push_back({"ml256", render::marschner_lobb(256), render::marschner_lobb_tf(), 512, {{30, 0}, {30, 30}}});
+    if (wanted("ml41"))
+        sets.push_back({"ml41", render::marschner_lobb(41), render::marschner_lobb_tf(), 256, views4, views2});
+    if (wanted("ml128")) {
+        sets.push_back({"ml128", render::marschner_lobb(128), render::marschner_lobb_tf(), 256, views4, views2});
+        sets.push_back({"ml128", render::marschner_lobb(128), render::marschner_lobb_tf(), 512, views1, views1});
+    }
+    // ml256: reference step 1/8 (render-anchors.md: 1/8 vs 1/16 differ by RMSE <= 1.2e-5 there)
+    if (wanted("ml256"))
+        sets.push_back(
+            {"ml256", render::marschner_lobb(256), render::marschner_lobb_tf(), 512, views2, views1, 0.125});
     const int turntable = quick ? 10 : 90;
 
-    std::printf("| config | dataset | image | ms/frame median (n) | preproc ms | RMSE | PSNR dB | max abs |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
+    std::printf("| config | dataset | image | ms/frame median (n) | preproc ms | RMSE | PSNR dB | max abs | first image ms |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
     std::vector<Row> all;
     for (Dataset& ds : sets) {
         if (!only.empty() && ds.name != only) continue;
         const auto& d = ds.volume.spec.dims;
         const std::string dname = ds.name + " " + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
                                   std::to_string(d[2]);
-        // The yardstick: the reference integrator at the error views.
         render::Options ro;
         ro.mode = render::Mode::reference;
         ro.tf = ds.tf;
         ro.width = ro.height = ds.size;
         ro.ert_threshold = 1.0;
-        if (ref_step > 0) ro.reference_step = ref_step;
+        const double step = ref_step > 0 ? ref_step : ds.ref_step;
+        if (step > 0) ro.reference_step = step;
+        // The yardstick: the reference integrator at the error views (cached on disk).
         render::Renderer ref_renderer(ds.volume);
-        std::vector<render::Image> refs;
         std::vector<double> ref_ms;
-        for (auto [az, el] : ds.error_views) {
-            ro.camera.azimuth_deg = az;
-            ro.camera.elevation_deg = el;
-            const auto t0 = Clock::now();
-            auto img = ref_renderer.render(ro);
-            ref_ms.push_back(ms_since(t0));
-            if (!img) {
-                std::fprintf(stderr, "reference: %s\n", img.error().to_string().c_str());
-                return 1;
+        auto references = [&](const std::vector<std::pair<double, double>>& views, bool persp) {
+            std::vector<render::Image> refs;
+            for (auto [az, el] : views) {
+                render::Options o = ro;
+                o.camera.azimuth_deg = az;
+                o.camera.elevation_deg = el;
+                if (persp) o.camera = persp_camera(ds.volume), o.camera.azimuth_deg = az, o.camera.elevation_deg = el;
+                char key[256];
+                std::snprintf(key, sizeof key, "/%s_%d_az%g_el%g_%s_step%g.vref", ds.name.c_str(), ds.size, az, el,
+                              persp ? "p2diag30" : "ortho", o.reference_step);
+                render::Image img;
+                if (!cache.empty() && load_ref(cache + key, img) && img.width == ds.size && img.height == ds.size) {
+                    refs.push_back(std::move(img));
+                    continue;
+                }
+                const auto t0 = Clock::now();
+                auto r = ref_renderer.render(o);
+                ref_ms.push_back(ms_since(t0));
+                if (!r) {
+                    std::fprintf(stderr, "reference: %s\n", r.error().to_string().c_str());
+                    std::exit(1);
+                }
+                if (!cache.empty()) save_ref(cache + key, *r);
+                refs.push_back(std::move(*r));
             }
-            refs.push_back(std::move(*img));
+            return refs;
+        };
+        std::vector<render::Image> refs, prefs;
+        if (!time_only) {
+            refs = references(ds.error_views, false);
+            prefs = references(ds.persp_views, true);
+            if (!ref_ms.empty()) {  // only when something was rendered
+                Row rr{dname, "volio_reference", ds.size, median(ref_ms), int(ref_ms.size())};
+                print_row(rr);
+                all.push_back(rr);
+            }
         }
-        Row rr{dname, "volio_reference", ds.size, median(ref_ms), int(ref_ms.size())};
-        print_row(rr);
-        all.push_back(rr);
+        if (refs_only) continue;
 
         struct Config {
             std::string name;
             render::Mode mode;
             double ert;
+            bool persp = false;
+            double quality = 0;  // 0: the Options default
         };
-        const std::vector<Config> configs = {{"volio_shearwarp_ert0.99", render::Mode::shearwarp, 0.99},
-                                             {"volio_shearwarp_ert1", render::Mode::shearwarp, 1.0},
-                                             {"volio_preint_ert0.99", render::Mode::preintegrated, 0.99}};
+        const std::vector<Config> configs = {
+            {"volio_shearwarp_ert0.99", render::Mode::shearwarp, 0.99},
+            {"volio_shearwarp_ert1", render::Mode::shearwarp, 1.0},
+            {"volio_preint_ert0.99", render::Mode::preintegrated, 0.99},
+            {"volio_preint_q1_ert0.99", render::Mode::preintegrated, 0.99, false, 1.0},
+            {"volio_persp_shearwarp_ert0.99", render::Mode::shearwarp, 0.99, true},
+            {"volio_persp_preint_ert0.99", render::Mode::preintegrated, 0.99, true},
+        };
+        // Every config renders the same view in turn (frames interleaved), so that a
+        // change of the machine's load hits all of them alike.
+        struct Runner {
+            Row row;
+            std::function<bool(double, double, render::Image&)> render;
+            std::function<bool()> prepare;  // VolPack: classification (timed into the first image)
+            bool persp = false;
+            std::vector<double> ms;
+        };
+        std::vector<Runner> runners;
+        std::vector<std::unique_ptr<render::Renderer>> renderers;
+        std::vector<std::unique_ptr<VolPack>> volpacks;
         for (const Config& c : configs) {
-            render::Renderer renderer(ds.volume);  // a fresh cache: the first frame is preprocessing
+            if (!config_prefix.empty() && c.name.rfind(config_prefix, 0) != 0) continue;
+            renderers.push_back(std::make_unique<render::Renderer>(ds.volume));  // a fresh cache
             render::Options o = ro;
             o.mode = c.mode;
             o.ert_threshold = c.ert;
-            Row row{dname, c.name, ds.size};
-            std::vector<double> ms;
-            for (int i = 0; i <= turntable; ++i) {
-                o.camera.azimuth_deg = i == 0 ? 0 : 2.0 * (i - 1);
-                o.camera.elevation_deg = 0;
-                const auto t0 = Clock::now();
-                auto img = renderer.render(o);
-                const double t = ms_since(t0);
-                if (!img) {
-                    std::fprintf(stderr, "%s: %s\n", c.name.c_str(), img.error().to_string().c_str());
-                    return 1;
-                }
-                if (i == 0) row.preproc_ms = t;  // first frame: builds the slice stacks and tables
-                else ms.push_back(t);
-            }
-            row.ms = median(ms);
-            row.frames = int(ms.size());
-            std::vector<render::Image> imgs;
-            for (auto [az, el] : ds.error_views) {
-                o.camera.azimuth_deg = az;
-                o.camera.elevation_deg = el;
-                imgs.push_back(*renderer.render(o));
-            }
-            add_error(row, imgs, refs);
-            print_row(row);
-            all.push_back(row);
+            if (c.quality > 0) o.quality = c.quality;
+            if (c.persp) o.camera = persp_camera(ds.volume);
+            render::Renderer* r = renderers.back().get();
+            Runner run{Row{dname, c.name, ds.size}, [r, o, name = c.name](double az, double el, render::Image& out) mutable {
+                           o.camera.azimuth_deg = az;
+                           o.camera.elevation_deg = el;
+                           auto img = r->render(o);
+                           if (!img) {
+                               std::fprintf(stderr, "%s: %s\n", name.c_str(), img.error().to_string().c_str());
+                               return false;
+                           }
+                           out = std::move(*img);
+                           return true;
+                       }, {}, c.persp, {}};
+            runners.push_back(std::move(run));
         }
-        if (ds.volume.spec.type == SampleType::u8) {
+        if (ds.volume.spec.type == SampleType::u8)
             for (double op : {1.0, 0.95}) {
-                VolPack vp(ds.volume, ds.tf, op);
-                Row row{dname, op == 1.0 ? "volpack_classified_op1.0" : "volpack_classified_op0.95", ds.size};
+                const std::string name = op == 1.0 ? "volpack_classified_op1.0" : "volpack_classified_op0.95";
+                if (!config_prefix.empty() && name.rfind(config_prefix, 0) != 0) continue;
+                volpacks.push_back(std::make_unique<VolPack>(ds.volume, ds.tf, op));
+                VolPack* vp = volpacks.back().get();
+                const int W = ds.size;
+                Runner run{Row{dname, name, ds.size},
+                           [vp, W](double az, double el, render::Image& out) { return vp->render(az, el, W, out); },
+                           [vp] { return vp->classify(); }, false, {}};
+                runners.push_back(std::move(run));
+            }
+        render::Image img;
+        for (Runner& run : runners) {  // the first image from scratch
+            const auto t0 = Clock::now();
+            if (run.prepare && !run.prepare()) return 1;
+            run.row.preproc_ms = ms_since(t0);
+            if (!run.render(0, 0, img)) return 1;
+            run.row.first_ms = ms_since(t0);
+            if (!run.prepare) run.row.preproc_ms = run.row.first_ms;  // volio: the first frame builds the caches
+        }
+        for (int i = 0; i < turntable; ++i)
+            for (Runner& run : runners) {
                 const auto t0 = Clock::now();
-                if (!vp.classify()) return 1;
-                row.preproc_ms = ms_since(t0);
-                std::vector<double> ms;
-                render::Image img;
-                for (int i = 0; i < turntable; ++i) {
-                    const auto t1 = Clock::now();
-                    if (!vp.render(2.0 * i, 0, ds.size, img)) return 1;
-                    ms.push_back(ms_since(t1));
-                }
-                row.ms = median(ms);
-                row.frames = int(ms.size());
+                if (!run.render(2.0 * i, 0, img)) return 1;
+                run.ms.push_back(ms_since(t0));
+            }
+        for (Runner& run : runners) {
+            run.row.ms = median(run.ms);
+            run.row.frames = int(run.ms.size());
+            if (!time_only) {
                 std::vector<render::Image> imgs;
-                for (auto [az, el] : ds.error_views) {
-                    if (!vp.render(az, el, ds.size, img)) return 1;
+                for (auto [az, el] : run.persp ? ds.persp_views : ds.error_views) {
+                    if (!run.render(az, el, img)) return 1;
                     imgs.push_back(img);
                 }
-                add_error(row, imgs, refs);
-                print_row(row);
-                all.push_back(row);
+                add_error(run.row, imgs, run.persp ? prefs : refs);
             }
+            print_row(run.row);
+            all.push_back(run.row);
         }
-        Row fl{dname, "floor", ds.size, floor_ms(ds.volume, ds.size), 15};
-        print_row(fl);
-        all.push_back(fl);
+        if (config_prefix.empty() || config_prefix == "floor") {
+            Row fl{dname, "floor", ds.size, floor_ms(ds.volume, ds.size), 15};
+            print_row(fl);
+            all.push_back(fl);
+        }
     }
     if (!plot.empty()) draw_plot(all, plot);
     return 0;
@@ -456,7 +584,8 @@ void draw_plot(const std::vector<Row>& rows, const std::string& path) {
         std::uint8_t r, g, b;
     };
     const Style styles[] = {{"volio_shearwarp_ert0.99", 60, 160, 255}, {"volio_shearwarp_ert1", 0, 90, 200},
-                            {"volio_preint", 80, 220, 80},          {"volpack_classified_op1.0", 255, 80, 60},
+                            {"volio_preint_q1", 40, 130, 40},        {"volio_preint", 80, 220, 80},
+                            {"volio_persp_shearwarp", 200, 110, 255}, {"volio_persp_preint", 80, 230, 220},          {"volpack_classified_op1.0", 255, 80, 60},
                             {"volpack_classified_op0.95", 255, 170, 40}};
     std::vector<std::string> panels;
     for (const Row& r : rows)
@@ -467,7 +596,7 @@ void draw_plot(const std::vector<Row>& rows, const std::string& path) {
     const int pw = 300, ph = 220, margin = 34;
     volio::cli::Rgb8 img;
     img.width = pw * std::max<int>(1, int(panels.size())) ;
-    img.height = ph + 30 + 12 * 5 + 8;
+    img.height = ph + 30 + 12 * int(std::size(styles)) + 8;
     img.rgb.assign(std::size_t(img.width) * img.height * 3, 16);
     auto dot = [&](int x, int y, const Style& s) {
         for (int dy = -3; dy <= 3; ++dy)

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "view.h"
 
 namespace volio::render {
@@ -212,6 +216,56 @@ struct Correction {
     }
 };
 
+// The inner loop of the standard shear-warp at one voxel per pixel: pixel i of
+// `I` samples columns i and i + 1 of the voxel rows v0 and v1 with the row's
+// constant weights (b: w0, w1 with the 1/65535 scale folded in; a: fa). The
+// b-blend of a column serves two pixels, so each voxel is read once per row.
+inline void composite_run_q1(const std::uint16_t* v0, const std::uint16_t* v1, float* I, int count, float w0,
+                             float w1, float fa, const OpacityCorrection& corr, float ert) {
+#if defined(__SSE2__)
+    const __m128i zero = _mm_setzero_si128();
+    const __m128 W0 = _mm_set1_ps(w0), W1 = _mm_set1_ps(w1), FA = _mm_set1_ps(fa), GA = _mm_set1_ps(1 - fa);
+    const __m128 one = _mm_set1_ps(1.0f);
+    auto column = [&](int i) {
+        const __m128 a = _mm_cvtepi32_ps(
+            _mm_unpacklo_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(v0 + 4 * i)), zero));
+        const __m128 b = _mm_cvtepi32_ps(
+            _mm_unpacklo_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(v1 + 4 * i)), zero));
+        return _mm_add_ps(_mm_mul_ps(W0, a), _mm_mul_ps(W1, b));
+    };
+    __m128 prev = column(0);
+    for (int i = 0; i < count; ++i) {
+        const __m128 next = column(i + 1);
+        float* px = I + 4 * i;
+        if (px[3] < ert) {
+            const __m128 c = _mm_add_ps(_mm_mul_ps(GA, prev), _mm_mul_ps(FA, next));
+            const float alpha = _mm_cvtss_f32(_mm_shuffle_ps(c, c, 0xff));
+            if (alpha > 0) {
+                const __m128 p = _mm_loadu_ps(px);
+                const __m128 t = _mm_sub_ps(one, _mm_shuffle_ps(p, p, 0xff));
+                const __m128 r = _mm_set1_ps(corr.ratio(std::min(alpha, 1.0f)));
+                _mm_storeu_ps(px, _mm_add_ps(p, _mm_mul_ps(t, _mm_mul_ps(c, r))));
+            }
+        }
+        prev = next;
+    }
+#else
+    const float ga = 1 - fa;
+    for (int i = 0; i < count; ++i) {
+        float* px = I + 4 * i;
+        if (px[3] >= ert) continue;
+        const std::uint16_t* a = v0 + 4 * i;
+        const std::uint16_t* b = v1 + 4 * i;
+        float c[4];
+        for (int e = 0; e < 4; ++e)
+            c[e] = ga * (w0 * a[e] + w1 * b[e]) + fa * (w0 * a[4 + e] + w1 * b[4 + e]);
+        if (c[3] <= 0) continue;
+        const float r = corr.ratio(std::min(c[3], 1.0f));
+        composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
+    }
+#endif
+}
+
 // Standard shear-warp: pre-classified slices, bilinear, opacity-corrected.
 // Slice k stands for the ray segment c in [k - 1/2, k + 1/2], cut to the box.
 void composite_standard(const Job& j, const ClassifiedStack& s, const Correction& corr, int y, Scratch& sc) {
@@ -254,8 +308,6 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
         const bool fast = fc.q == 1 && !clip_face && row_table && fc.na > 1;
         const int ia0 = static_cast<int>(std::floor(rs.a0));
         const float fa0 = static_cast<float>(rs.a0 - ia0);
-        const float fw00 = wb0 * (1 - fa0) * scale, fw01 = wb0 * fa0 * scale, fw10 = wb1 * (1 - fa0) * scale,
-                    fw11 = wb1 * fa0 * scale;
         const int fxi0 = std::max(xi0, -ia0), fxi1 = std::min(xi1, fc.na - 2 - ia0);
         for (std::size_t m = 0; m < sc.merged.size(); m += 2) {
             const double va = sc.merged[m], vb = sc.merged[m + 1];
@@ -301,17 +353,9 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
             const int flo = std::max(lo, fxi0), fhi = std::min(hi, fxi1);
             for (int x = lo; x < std::min(flo, hi + 1); ++x)
                 if (I[4 * x + 3] < j.ert) generic(x);
-            for (int x = flo; x <= fhi; ++x) {
-                float* px = I + 4 * x;
-                if (px[3] >= j.ert) continue;
-                const std::uint16_t* v0 = r0 + 4 * (x + ia0);
-                const std::uint16_t* v1 = r1 + 4 * (x + ia0);
-                float c[4];
-                for (int e = 0; e < 4; ++e) c[e] = fw00 * v0[e] + fw01 * v0[4 + e] + fw10 * v1[e] + fw11 * v1[4 + e];
-                if (c[3] <= 0) continue;
-                const float r = row_table->ratio(std::min(c[3], 1.0f));
-                composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
-            }
+            if (flo <= fhi)
+                composite_run_q1(r0 + 4 * (flo + ia0), r1 + 4 * (flo + ia0), I + 4 * flo, fhi - flo + 1, wb0 * scale,
+                                 wb1 * scale, fa0, *row_table, j.ert);
             for (int x = std::max(fhi + 1, lo); x <= hi; ++x)
                 if (I[4 * x + 3] < j.ert) generic(x);
         }

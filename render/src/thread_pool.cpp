@@ -22,24 +22,36 @@ ThreadPool::~ThreadPool() {
     for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::drain(int worker) {
-    for (int t; (t = next_.fetch_add(1)) < tasks_;) (*job_)(t, worker);
+void ThreadPool::drain(std::uint32_t generation, const std::function<void(int, int)>& job, int tasks, int worker) {
+    for (;;) {
+        std::uint64_t t = ticket_.load(std::memory_order_relaxed);
+        do {
+            if (static_cast<std::uint32_t>(t >> 32) != generation || static_cast<int>(t & 0xffffffffu) >= tasks)
+                return;
+        } while (!ticket_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel));
+        job(static_cast<int>(t & 0xffffffffu), worker);
+        if (completed_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks) {
+            std::lock_guard lock(mu_);  // the caller checks under the lock: no lost wake-up
+            done_.notify_all();
+        }
+    }
 }
 
 void ThreadPool::work(int worker) {
-    unsigned seen = 0;
+    std::uint32_t seen = 0;
     for (;;) {
+        const std::function<void(int, int)>* job;
+        int tasks;
         {
             std::unique_lock lock(mu_);
             wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
             if (stop_) return;
             seen = generation_;
+            job = job_;
+            tasks = tasks_;
         }
-        drain(worker);
-        {
-            std::lock_guard lock(mu_);
-            if (--busy_ == 0) done_.notify_all();
-        }
+        // job stays valid while a task of this generation is unclaimed or running.
+        drain(seen, *job, tasks, worker);
     }
 }
 
@@ -49,19 +61,19 @@ void ThreadPool::run(int tasks, const std::function<void(int, int)>& job) {
         for (int t = 0; t < tasks; ++t) job(t, 0);
         return;
     }
+    std::uint32_t generation;
     {
         std::lock_guard lock(mu_);
+        generation = ++generation_;
         job_ = &job;
         tasks_ = tasks;
-        next_ = 0;
-        busy_ = static_cast<int>(workers_.size());
-        ++generation_;
+        completed_.store(0, std::memory_order_relaxed);
+        ticket_.store(static_cast<std::uint64_t>(generation) << 32, std::memory_order_release);
     }
     wake_.notify_all();
-    drain(0);
+    drain(generation, job, tasks, 0);
     std::unique_lock lock(mu_);
-    done_.wait(lock, [&] { return busy_ == 0; });
-    job_ = nullptr;
+    done_.wait(lock, [&] { return completed_.load(std::memory_order_acquire) == tasks; });
 }
 
 }  // namespace volio::render

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -20,20 +21,25 @@ public:
 
     int size() const { return static_cast<int>(workers_.size()) + 1; }
     // Calls job(task, worker) for task in [0, tasks), worker in [0, size()).
+    // Returns once every task has run: it never waits for a worker that has
+    // not woken up yet (on a loaded machine that can take a time slice of
+    // several milliseconds), the caller runs what is left itself.
     void run(int tasks, const std::function<void(int, int)>& job);
 
 private:
     void work(int worker);
-    void drain(int worker);
+    void drain(std::uint32_t generation, const std::function<void(int, int)>& job, int tasks, int worker);
 
     std::vector<std::thread> workers_;
     std::mutex mu_;
     std::condition_variable wake_, done_;
     const std::function<void(int, int)>* job_ = nullptr;
     int tasks_ = 0;
-    std::atomic<int> next_{0};
-    int busy_ = 0;
-    unsigned generation_ = 0;
+    // (generation << 32) | next task: a worker that wakes after its run ended
+    // cannot claim a task of the next run with the old job.
+    std::atomic<std::uint64_t> ticket_{0};
+    std::atomic<int> completed_{0};
+    std::uint32_t generation_ = 0;
     bool stop_ = false;
 };
 

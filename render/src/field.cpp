@@ -40,7 +40,12 @@ void fill(const Volume& v, std::uint64_t frame, unsigned channel, Field& f) {
     const std::size_t nc = s.channels.size(), count = f.t.size();
     const T* p = reinterpret_cast<const T*>(v.frames[frame].data());
     const Normaliser nt = normaliser(s, channel);
-    for (std::size_t i = 0; i < count; ++i) f.t[i] = nt(static_cast<double>(p[i * nc + channel]));
+    if constexpr (sizeof(T) == 1) {  // the per-byte table: no conversion per voxel
+        const auto* b = reinterpret_cast<const std::uint8_t*>(p);
+        for (std::size_t i = 0; i < count; ++i) f.t[i] = f.t_of_byte[b[i * nc + channel]];
+    } else {
+        for (std::size_t i = 0; i < count; ++i) f.t[i] = nt(static_cast<double>(p[i * nc + channel]));
+    }
     if (!f.data_colour) return;
     const Normaliser nr = normaliser(s, 0), ng = normaliser(s, 1), nb = normaliser(s, 2);
     for (std::size_t i = 0; i < count; ++i) {
@@ -53,7 +58,7 @@ void fill(const Volume& v, std::uint64_t frame, unsigned channel, Field& f) {
 
 }  // namespace
 
-Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel) {
+Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel, bool values) {
     const Spec& s = v.spec;
     if (channel >= s.channels.size())
         return usage("channel " + std::to_string(channel) + " asked, the volume has " +
@@ -83,9 +88,26 @@ Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel)
     f.channel = channel;
     f.data_colour = s.channels.size() >= 3;
     f.eight_bit = s.type == SampleType::u8 || s.type == SampleType::i8;
+    if (f.eight_bit) {
+        f.bytes = reinterpret_cast<const std::uint8_t*>(v.frames[frame].data()) + channel;
+        f.byte_stride = s.channels.size();
+        const Normaliser nt = normaliser(s, channel);
+        for (int b = 0; b < 256; ++b)
+            f.t_of_byte[b] = nt(s.type == SampleType::u8 ? static_cast<double>(b)
+                                                         : static_cast<double>(static_cast<std::int8_t>(b)));
+    }
+    if (values) fill_values(v, f);
+    return f;
+}
+
+void fill_values(const Volume& v, Field& f) {
+    const Spec& s = v.spec;
     const std::size_t count = s.voxels_per_frame();
+    if (f.t.size() == count) return;
     f.t.resize(count);
     if (f.data_colour) f.rgb.resize(3 * count);
+    const std::uint64_t frame = f.frame;
+    const unsigned channel = f.channel;
     switch (s.type) {
         case SampleType::u8: fill<std::uint8_t>(v, frame, channel, f); break;
         case SampleType::i8: fill<std::int8_t>(v, frame, channel, f); break;
@@ -96,7 +118,6 @@ Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel)
         case SampleType::f32: fill<float>(v, frame, channel, f); break;
         case SampleType::f64: fill<double>(v, frame, channel, f); break;
     }
-    return f;
 }
 
 }  // namespace volio::render

@@ -18,12 +18,17 @@ struct Field {
     double d0 = 1;                  // the smallest spacing: the TF's opacity unit length
     double lo = 0, hi = 1;          // the TF domain in mapped units (t = 0 .. 1)
     std::vector<float> t;           // normalised scalar per voxel, x fastest; finite, in [0, 1]
+                                    // (empty until fill_values(): the classification of 8-bit
+                                    // data reads the bytes)
     bool data_colour = false;       // 3+ channels: colour from channels 0..2
     std::vector<float> rgb;         // 3 per voxel when data_colour, each in [0, 1]
     std::uint64_t frame = 0;
     unsigned channel = 0;
     // 8-bit data: t takes only the values i / 255 (classification can use a table per value).
     bool eight_bit = false;
+    const std::uint8_t* bytes = nullptr;  // 8-bit data: the channel's first byte, `byte_stride` apart
+    std::size_t byte_stride = 1;
+    std::array<float, 256> t_of_byte{};   // 8-bit data: t of each byte value
 
     std::size_t index(int i, int j, int k) const {
         return (static_cast<std::size_t>(k) * n[1] + j) * n[0] + i;
@@ -33,6 +38,9 @@ struct Field {
     double voxel(int ax, double w) const { return w / s[ax] + (n[ax] - 1) * 0.5; }
 };
 
-Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel);
+// With values = false the field holds the geometry and the 8-bit byte view
+// only; fill_values() adds t (and rgb) later.
+Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel, bool values = true);
+void fill_values(const Volume& v, Field& f);
 
 }  // namespace volio::render

@@ -50,7 +50,7 @@ Result<Image> Renderer::render(const Options& o) {
     switch (o.mode) {
         case Mode::reference:
         case Mode::reference_mip:
-            return render_reference(st.field(), st.fine_table(), o, st.pool(), o.mode == Mode::reference_mip);
+            return render_reference(st.values(), st.fine_table(), o, st.pool(), o.mode == Mode::reference_mip);
         case Mode::shearwarp:
         case Mode::preintegrated:
             if (cam.distance) return render_shearwarp_perspective(volume_, o, st);

@@ -146,7 +146,8 @@ public:
     // Makes the field for the options' frame and channel and drops what a new
     // transfer function or frame invalidates.
     Status prepare(const Options& o);
-    const Field& field() const { return *field_; }
+    const Field& field() const { return *field_; }  // geometry; t may still be empty
+    const Field& values();                           // the field with t (and rgb) filled
     const TransferFunction& tf() const { return tf_; }
 
     const TfTable& classify_table();  // 4096 entries: classification of voxels

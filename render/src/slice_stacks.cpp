@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "shearwarp_common.h"
 
@@ -16,7 +17,7 @@ Status SliceStacks::prepare(const Options& o) {
         pool_ = std::make_unique<ThreadPool>(resolve_threads(o.threads));
     const bool same_field = field_ && field_->frame == o.frame && field_->channel == o.channel;
     if (!same_field) {
-        auto f = make_field(volume_, o.frame, o.channel);
+        auto f = make_field(volume_, o.frame, o.channel, false);  // t only when a mode needs it
         if (!f) return f.take_error();
         field_ = std::move(f.value());
     }
@@ -31,6 +32,11 @@ Status SliceStacks::prepare(const Options& o) {
     if (!same_field)
         for (auto& s : scalars_) s.reset();
     return Status::success();
+}
+
+const Field& SliceStacks::values() {
+    fill_values(volume_, *field_);
+    return *field_;
 }
 
 const TfTable& SliceStacks::classify_table() {
@@ -61,7 +67,10 @@ void for_slice(const Field& f, Permutation p, int k, Fn&& fn) {
 
 const ClassifiedStack& SliceStacks::classified(int axis) {
     if (classified_[axis]) return *classified_[axis];
-    const Field& f = *field_;
+    // 8-bit data without colour channels: one classification per byte value, read
+    // straight from the volume's bytes (no float field).
+    const bool per_byte = field_->eight_bit && !field_->data_colour && field_->bytes;
+    const Field& f = per_byte ? *field_ : values();
     const TfTable& lut = classify_table();
     auto st = std::make_unique<ClassifiedStack>();
     st->p = permutation_for(axis);
@@ -71,7 +80,7 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
     const std::size_t rows = static_cast<std::size_t>(st->nc) * st->nb;
     st->rgba.reset(new std::uint16_t[rows * st->na * 4]);
     std::vector<std::vector<std::uint32_t>> slice_runs(st->nc);
-    std::vector<std::uint32_t> row_runs(rows);  // run count per row
+    std::vector<std::uint32_t> row_runs(rows);  // per row: where its runs begin in its slice's list
     ClassifiedStack& s = *st;
     auto classify = [&lut](float t, const float* rgb, std::uint16_t* out) {
         float e[4];
@@ -82,41 +91,44 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
             out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
         out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
     };
-    // 8-bit data without colour channels: one classification per value.
-    std::vector<std::uint16_t> table;
-    const std::uint16_t* per_value = nullptr;
-    if (f.eight_bit && !f.data_colour) {
-        table.resize(256 * 4);
-        for (int v = 0; v < 256; ++v) classify(static_cast<float>(v / 255.0), nullptr, &table[4 * v]);
-        per_value = table.data();
-    }
+    std::array<std::uint64_t, 256> per_value{};  // 4 x u16 per byte value, as stored
+    if (per_byte)
+        for (int v = 0; v < 256; ++v) {
+            std::uint16_t e[4];
+            classify(f.t_of_byte[v], nullptr, e);
+            std::memcpy(&per_value[v], e, 8);
+        }
+    const std::size_t stride[3] = {1, static_cast<std::size_t>(f.n[0]), static_cast<std::size_t>(f.n[0]) * f.n[1]};
+    const std::size_t sa = stride[s.p.a], sb = stride[s.p.b], sc = stride[s.p.c];
     pool_->run(s.nc, [&](int k, int) {
         auto& runs = slice_runs[k];
-        int open = -1, row = -1;
-        for_slice(f, s.p, k, [&](int b, int a, std::size_t i) {
-            if (b != row) {  // a new row: close the run of the last one
-                if (open >= 0) runs.insert(runs.end(), {static_cast<std::uint32_t>(open), static_cast<std::uint32_t>(s.na)});
-                open = -1;
-                row = b;
-            }
-            std::uint16_t* out = s.rgba.get() + ((s.row_id(k, b)) * s.na + a) * 4;
-            if (per_value) {
-                const std::uint16_t* e = &per_value[4 * static_cast<int>(f.t[i] * 255.0f + 0.5f)];
-                for (int c = 0; c < 4; ++c) out[c] = e[c];
+        for (int b = 0; b < s.nb; ++b) {
+            row_runs[s.row_id(k, b)] = static_cast<std::uint32_t>(runs.size());
+            std::uint16_t* out = s.rgba.get() + s.row_id(k, b) * s.na * 4;
+            const std::size_t base = sc * k + sb * b;
+            if (per_byte) {
+                const std::uint8_t* src = f.bytes;
+                const std::size_t step = sa * f.byte_stride;
+                const std::uint8_t* p = src + base * f.byte_stride;
+                for (int a = 0; a < s.na; ++a, p += step) std::memcpy(out + 4 * a, &per_value[*p], 8);
             } else {
-                classify(f.t[i], f.data_colour ? &f.rgb[3 * i] : nullptr, out);
+                for (int a = 0; a < s.na; ++a) {
+                    const std::size_t i = base + sa * a;
+                    classify(f.t[i], f.data_colour ? &f.rgb[3 * i] : nullptr, out + 4 * a);
+                }
             }
-            const bool solid = out[3] != 0;
-            if (solid && open < 0) open = a;
-            if (!solid && open >= 0) {
-                runs.insert(runs.end(), {static_cast<std::uint32_t>(open), static_cast<std::uint32_t>(a)});
-                open = -1;
+            // Runs of non-transparent voxels.
+            int a = 0;
+            while (a < s.na) {
+                while (a < s.na && out[4 * a + 3] == 0) ++a;
+                if (a == s.na) break;
+                const int begin = a;
+                while (a < s.na && out[4 * a + 3] != 0) ++a;
+                runs.push_back(static_cast<std::uint32_t>(begin));
+                runs.push_back(static_cast<std::uint32_t>(a));
             }
-            if (a == 0) row_runs[s.row_id(k, b)] = static_cast<std::uint32_t>(runs.size());
-        });
-        if (open >= 0) runs.insert(runs.end(), {static_cast<std::uint32_t>(open), static_cast<std::uint32_t>(s.na)});
+        }
     });
-    // row_runs holds, per row, the index (within its slice's list) where the row's runs begin.
     s.run_start.resize(rows + 1);
     std::size_t total = 0;
     for (int k = 0; k < s.nc; ++k) {
@@ -132,7 +144,7 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
 
 const ScalarStack& SliceStacks::scalars(int axis) {
     if (scalars_[axis]) return *scalars_[axis];
-    const Field& f = *field_;
+    const Field& f = values();
     auto st = std::make_unique<ScalarStack>();
     ScalarStack& s = *st;
     s.p = permutation_for(axis);

@@ -16,7 +16,7 @@
 // rerun only pays for the modes.
 //
 // usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME] [--ref-step H]
-//                     [--ref-cache DIR] [--refs-only] [--time-only] [--config PREFIX]
+//                     [--ref-cache DIR] [--refs-only] [--time-only] [--config PREFIX] [--preint-quality Q]
 //        render_bench --plot FILE.png --from TABLE.md   (the plot of rows printed before)
 #include <algorithm>
 #include <chrono>
@@ -364,6 +364,7 @@ std::vector<Row> read_rows(const std::string& path) {
 
 int main(int argc, char** argv) {
     bool quick = false, refs_only = false, time_only = false;
+    double preint_quality = 0;  // the default-quality preint rows at this quality instead
     double ref_step = 0;  // 0: the dataset's default
     std::string plot, den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den", only, from, config_prefix;
     std::string cache = std::string(argv[0]);
@@ -380,9 +381,10 @@ int main(int argc, char** argv) {
         else if (a == "--refs-only") refs_only = true;
         else if (a == "--time-only") time_only = true;
         else if (a == "--config" && i + 1 < argc) config_prefix = argv[++i];
+        else if (a == "--preint-quality" && i + 1 < argc) preint_quality = std::atof(argv[++i]);
         else {
             std::fprintf(stderr, "usage: render_bench [--quick] [--plot FILE.png] [--den PATH] [--only NAME] "
-                                 "[--ref-step H] [--ref-cache DIR] [--refs-only] [--time-only] [--config PREFIX] "
+                                 "[--ref-step H] [--ref-cache DIR] [--refs-only] [--time-only] [--config PREFIX] [--preint-quality Q] "
                                  "[--from TABLE.md]\n");
             return 2;
         }
@@ -481,10 +483,10 @@ int main(int argc, char** argv) {
         const std::vector<Config> configs = {
             {"volio_shearwarp_ert0.99", render::Mode::shearwarp, 0.99},
             {"volio_shearwarp_ert1", render::Mode::shearwarp, 1.0},
-            {"volio_preint_ert0.99", render::Mode::preintegrated, 0.99},
+            {"volio_preint_ert0.99", render::Mode::preintegrated, 0.99, false, preint_quality},
             {"volio_preint_q1_ert0.99", render::Mode::preintegrated, 0.99, false, 1.0},
             {"volio_persp_shearwarp_ert0.99", render::Mode::shearwarp, 0.99, true},
-            {"volio_persp_preint_ert0.99", render::Mode::preintegrated, 0.99, true},
+            {"volio_persp_preint_ert0.99", render::Mode::preintegrated, 0.99, true, preint_quality},
         };
         // Every config renders the same view in turn (frames interleaved), so that a
         // change of the machine's load hits all of them alike.

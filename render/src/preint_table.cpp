@@ -5,6 +5,8 @@
 // length; colour is exact where it is constant over each half.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "shearwarp_common.h"
 
@@ -107,22 +109,51 @@ bool PreintTable::any_visible(float lo, float hi) const {
     return sum > 0;
 }
 
+namespace {
+
+// 1 - e^(-y) for y >= 0, branch-free so that the loop over the table
+// vectorises: 2^x by a degree-6 polynomial on [-1/2, 1/2] (relative error
+// below 3e-7), absolute error of the result below 4e-7.
+inline float one_minus_exp_neg(float y) {
+    const float x = std::min(y, 80.0f) * -1.44269504f;  // log2(e^-y)
+    const float n = (x + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
+    const float f = x - n;
+    float p = 1.5353362e-4f;
+    p = p * f + 1.3398874e-3f;
+    p = p * f + 9.6181291e-3f;
+    p = p * f + 5.5504109e-2f;
+    p = p * f + 2.4022651e-1f;
+    p = p * f + 6.9314718e-1f;
+    p = p * f + 1.0f;
+    std::int32_t bits;
+    std::memcpy(&bits, &p, 4);
+    bits += static_cast<std::int32_t>(n) << 23;  // n >= -116: no underflow below the normal range
+    float e;
+    std::memcpy(&e, &bits, 4);
+    return 1.0f - e;
+}
+
+}  // namespace
+
 void PreintTable::for_length(double k) {
     if (k == length && !rgba.empty()) return;
     length = k;
     const std::size_t cells = static_cast<std::size_t>(n) * n;
     rgba.resize(4 * cells);
+    // Once per view (the slab length changes with the view): no branches, no libm.
     const float half = static_cast<float>(0.5 * k);
+    const float* tp = tau.data();
+    const float* cp = colour.data();
+    float* op = rgba.data();
     for (std::size_t e = 0; e < cells; ++e) {
-        if (tau[2 * e] == 0 && tau[2 * e + 1] == 0) {  // most entries of a narrow TF
-            std::fill_n(&rgba[4 * e], 4, 0.0f);
-            continue;
-        }
-        const float a1 = -std::expm1(-half * tau[2 * e]), a2 = -std::expm1(-half * tau[2 * e + 1]);
-        const float* c = &colour[6 * e];
-        float* o = &rgba[4 * e];
-        for (int j = 0; j < 3; ++j) o[j] = c[j] * a1 + (1 - a1) * c[3 + j] * a2;
-        o[3] = 1 - (1 - a1) * (1 - a2);
+        const float a1 = one_minus_exp_neg(half * tp[2 * e]), a2 = one_minus_exp_neg(half * tp[2 * e + 1]);
+        const float* c = cp + 6 * e;
+        float* o = op + 4 * e;
+        const float t1 = (1 - a1) * a2;
+        o[0] = c[0] * a1 + t1 * c[3];
+        o[1] = c[1] * a1 + t1 * c[4];
+        o[2] = c[2] * a1 + t1 * c[5];
+        o[3] = a1 + t1;
     }
 }
 

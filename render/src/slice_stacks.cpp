@@ -2,6 +2,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "shearwarp_common.h"
 
 namespace volio::render {
@@ -255,13 +259,28 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
                 px[0] = px[1] = px[2] = px[3] = 0;
                 continue;
             }
-            const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+            const int x0 = static_cast<int>(x + 1) - 1, y0 = static_cast<int>(y + 1) - 1;  // floor: x > -1
+            const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+            if (x0 >= 0 && y0 >= 0 && x0 + 1 < im.w && y0 + 1 < im.h && (!fp || all_inside(x0, y0))) {
+                // Inside the image and the footprint: the plain bilinear sample.
+                const float* s0 = im.rgba.data() + (static_cast<std::size_t>(y0) * im.w + x0) * 4;
+                const float* s1 = s0 + static_cast<std::size_t>(im.w) * 4;
+                const float w00 = (1 - fy) * (1 - fx), w01 = (1 - fy) * fx, w10 = fy * (1 - fx), w11 = fy * fx;
+#if defined(__SSE2__)
+                const __m128 v = _mm_add_ps(
+                    _mm_add_ps(_mm_mul_ps(_mm_set1_ps(w00), _mm_loadu_ps(s0)), _mm_mul_ps(_mm_set1_ps(w01), _mm_loadu_ps(s0 + 4))),
+                    _mm_add_ps(_mm_mul_ps(_mm_set1_ps(w10), _mm_loadu_ps(s1)), _mm_mul_ps(_mm_set1_ps(w11), _mm_loadu_ps(s1 + 4))));
+                _mm_storeu_ps(px, v);
+#else
+                for (int k = 0; k < 4; ++k) px[k] = w00 * s0[k] + w01 * s0[4 + k] + w10 * s1[k] + w11 * s1[4 + k];
+#endif
+                continue;
+            }
             const Footprint* edge = fp && !all_inside(x0, y0) ? fp : nullptr;  // near the silhouette
             if (edge && !edge->inside(x, y)) {
                 px[0] = px[1] = px[2] = px[3] = 0;
                 continue;
             }
-            const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
             float acc[4] = {0, 0, 0, 0}, wsum = 0;
             bool dropped = false;
             for (int j = 0; j < 2; ++j) {

@@ -4,9 +4,14 @@
 // and the extinction-weighted mean colour. Opacity follows exactly for any slab
 // length; colour is exact where it is constant over each half.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "shearwarp_common.h"
 
@@ -115,7 +120,7 @@ namespace {
 // vectorises: 2^x by a degree-6 polynomial on [-1/2, 1/2] (relative error
 // below 3e-7), absolute error of the result below 4e-7.
 inline float one_minus_exp_neg(float y) {
-    const float x = std::min(y, 80.0f) * -1.44269504f;  // log2(e^-y)
+    const float x = (y < 80.0f ? y : 80.0f) * -1.44269504f;  // log2(e^-y)
     const float n = (x + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
     const float f = x - n;
     float p = 1.5353362e-4f;
@@ -125,17 +130,33 @@ inline float one_minus_exp_neg(float y) {
     p = p * f + 2.4022651e-1f;
     p = p * f + 6.9314718e-1f;
     p = p * f + 1.0f;
-    std::int32_t bits;
-    std::memcpy(&bits, &p, 4);
-    bits += static_cast<std::int32_t>(n) << 23;  // n >= -116: no underflow below the normal range
-    float e;
-    std::memcpy(&e, &bits, 4);
-    return 1.0f - e;
+    // n >= -116: no underflow below the normal range
+    const std::int32_t bits = std::bit_cast<std::int32_t>(p) + (static_cast<std::int32_t>(n) << 23);
+    return 1.0f - std::bit_cast<float>(bits);
 }
 
 }  // namespace
 
-void PreintTable::for_length(double k) {
+#if defined(__SSE2__)
+// The same for four values.
+inline __m128 one_minus_exp_neg4(__m128 y) {
+    const __m128 x = _mm_mul_ps(_mm_min_ps(y, _mm_set1_ps(80.0f)), _mm_set1_ps(-1.44269504f));
+    const __m128 magic = _mm_set1_ps(12582912.0f);
+    const __m128 n = _mm_sub_ps(_mm_add_ps(x, magic), magic);
+    const __m128 f = _mm_sub_ps(x, n);
+    __m128 p = _mm_set1_ps(1.5353362e-4f);
+    p = _mm_add_ps(_mm_mul_ps(p, f), _mm_set1_ps(1.3398874e-3f));
+    p = _mm_add_ps(_mm_mul_ps(p, f), _mm_set1_ps(9.6181291e-3f));
+    p = _mm_add_ps(_mm_mul_ps(p, f), _mm_set1_ps(5.5504109e-2f));
+    p = _mm_add_ps(_mm_mul_ps(p, f), _mm_set1_ps(2.4022651e-1f));
+    p = _mm_add_ps(_mm_mul_ps(p, f), _mm_set1_ps(6.9314718e-1f));
+    p = _mm_add_ps(_mm_mul_ps(p, f), _mm_set1_ps(1.0f));
+    const __m128i bits = _mm_add_epi32(_mm_castps_si128(p), _mm_slli_epi32(_mm_cvtps_epi32(n), 23));
+    return _mm_sub_ps(_mm_set1_ps(1.0f), _mm_castsi128_ps(bits));
+}
+#endif
+
+void PreintTable::for_length(double k, ThreadPool* pool) {
     if (k == length && !rgba.empty()) return;
     length = k;
     const std::size_t cells = static_cast<std::size_t>(n) * n;
@@ -145,16 +166,43 @@ void PreintTable::for_length(double k) {
     const float* tp = tau.data();
     const float* cp = colour.data();
     float* op = rgba.data();
-    for (std::size_t e = 0; e < cells; ++e) {
-        const float a1 = one_minus_exp_neg(half * tp[2 * e]), a2 = one_minus_exp_neg(half * tp[2 * e + 1]);
-        const float* c = cp + 6 * e;
-        float* o = op + 4 * e;
-        const float t1 = (1 - a1) * a2;
-        o[0] = c[0] * a1 + t1 * c[3];
-        o[1] = c[1] * a1 + t1 * c[4];
-        o[2] = c[2] * a1 + t1 * c[5];
-        o[3] = a1 + t1;
-    }
+    // Rows of the table in parallel (a multiple of 4 entries each for the SSE loop).
+    const int chunks = pool && n >= 64 ? 16 : 1;
+    auto part = [&](int chunk, int) {
+        const std::size_t begin = cells * chunk / chunks / 4 * 4;
+        const std::size_t end = chunk + 1 == chunks ? cells : cells * (chunk + 1) / chunks / 4 * 4;
+        std::size_t e = begin;
+#if defined(__SSE2__)
+        const __m128 h = _mm_set1_ps(half);
+        for (; e + 4 <= end; e += 4) {
+            const __m128 t01 = _mm_loadu_ps(tp + 2 * e), t23 = _mm_loadu_ps(tp + 2 * e + 4);
+            alignas(16) float a1[4], a2[4];
+            _mm_store_ps(a1, one_minus_exp_neg4(_mm_mul_ps(h, _mm_shuffle_ps(t01, t23, _MM_SHUFFLE(2, 0, 2, 0)))));
+            _mm_store_ps(a2, one_minus_exp_neg4(_mm_mul_ps(h, _mm_shuffle_ps(t01, t23, _MM_SHUFFLE(3, 1, 3, 1)))));
+            for (int i = 0; i < 4; ++i) {
+                const float* c = cp + 6 * (e + i);
+                float* o = op + 4 * (e + i);
+                const float t1 = (1 - a1[i]) * a2[i];
+                o[0] = c[0] * a1[i] + t1 * c[3];
+                o[1] = c[1] * a1[i] + t1 * c[4];
+                o[2] = c[2] * a1[i] + t1 * c[5];
+                o[3] = a1[i] + t1;
+            }
+        }
+#endif
+        for (; e < end; ++e) {
+            const float a1 = one_minus_exp_neg(half * tp[2 * e]), a2 = one_minus_exp_neg(half * tp[2 * e + 1]);
+            const float* c = cp + 6 * e;
+            float* o = op + 4 * e;
+            const float t1 = (1 - a1) * a2;
+            o[0] = c[0] * a1 + t1 * c[3];
+            o[1] = c[1] * a1 + t1 * c[4];
+            o[2] = c[2] * a1 + t1 * c[5];
+            o[3] = a1 + t1;
+        }
+    };
+    if (chunks > 1) pool->run(chunks, part);
+    else part(0, 0);
 }
 
 }  // namespace volio::render

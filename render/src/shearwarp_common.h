@@ -65,7 +65,7 @@ struct PreintTable {
     std::vector<float> rgba;    // n*n*4 for `length`
     double length = -1;         // slab length in units of d0 of `rgba`
 
-    void for_length(double k);
+    void for_length(double k, ThreadPool* pool = nullptr);  // once per view: over the pool's threads
     const float* entry(int i, int j) const { return rgba.data() + (static_cast<std::size_t>(i) * n + j) * 4; }
     // Is any opacity possible for front and back scalars both in [lo, hi]?
     bool any_visible(float lo, float hi) const;

@@ -172,6 +172,9 @@ inline void column(const Factor& fc, double a, int& ai, float& fa) {
 struct Scratch {
     std::vector<std::uint32_t> merged;  // voxel runs of the two rows
     std::vector<float> front;           // pre-integration: the buffer slice
+    std::vector<float> cur;             // pre-integration: this slice's samples
+    std::vector<float> col;             // one slice row blended along b (na values)
+    std::vector<float> inner;           // sub-slab inner samples: (sub - 1) x W
     std::vector<std::uint8_t> state;    // clip plane: 0 outside, 1 cut seen, 2 kept
 };
 
@@ -395,6 +398,61 @@ inline void preint_lookup(const PreintTable& tab, bool bilinear, float sf, float
     }
 }
 
+// out[x] for x in [x0, x1]: the row `col` (na values) linear at a = x / q + a0,
+// clamped to the slice.
+inline void lerp_row(const Factor& fc, const float* col, double a0, int x0, int x1, float* out) {
+    const double iq = 1.0 / fc.q, hi = fc.na - 1;
+    if (fc.na < 2) {
+        for (int x = x0; x <= x1; ++x) out[x] = col[0];
+        return;
+    }
+    for (int x = x0; x <= x1; ++x) {
+        const double a = std::clamp(x * iq + a0, 0.0, hi);
+        const int ai = std::min(static_cast<int>(a), fc.na - 2);
+        const float f = static_cast<float>(a - ai);
+        out[x] = col[ai] + f * (col[ai + 1] - col[ai]);
+    }
+}
+
+// Bilinear scalar samples of one slice row (voxel rows r0, r1 with weights w0, w1).
+inline void sample_row(const Factor& fc, const float* r0, const float* r1, float w0, float w1, double a0, int x0,
+                       int x1, std::vector<float>& col, float* out) {
+    col.resize(fc.na);
+    for (int a = 0; a < fc.na; ++a) col[a] = w0 * r0[a] + w1 * r1[a];
+    lerp_row(fc, col.data(), a0, x0, x1, out);
+}
+
+// The table's premultiplied RGBA for the slab (sf, sb) composited under px.
+inline void lookup_under(const PreintTable& tab, bool bilinear, float sf, float sb, float* px) {
+    const int n1 = tab.n - 1;
+    const float fi = std::clamp(sf, 0.0f, 1.0f) * n1, fj = std::clamp(sb, 0.0f, 1.0f) * n1;
+#if defined(__SSE2__)
+    __m128 c;
+    if (bilinear) {
+        const int i0 = std::min(static_cast<int>(fi), n1 - 1), j0 = std::min(static_cast<int>(fj), n1 - 1);
+        const float u = fi - i0, w = fj - j0;
+        const float* e00 = tab.entry(i0, j0);
+        const float* e10 = e00 + 4 * tab.n;
+        const __m128 W = _mm_set1_ps(w), U = _mm_set1_ps(u);
+        const __m128 a0 = _mm_loadu_ps(e00), a1 = _mm_loadu_ps(e00 + 4);
+        const __m128 b0 = _mm_loadu_ps(e10), b1 = _mm_loadu_ps(e10 + 4);
+        const __m128 ra = _mm_add_ps(a0, _mm_mul_ps(W, _mm_sub_ps(a1, a0)));
+        const __m128 rb = _mm_add_ps(b0, _mm_mul_ps(W, _mm_sub_ps(b1, b0)));
+        c = _mm_add_ps(ra, _mm_mul_ps(U, _mm_sub_ps(rb, ra)));
+    } else {
+        c = _mm_loadu_ps(tab.entry(static_cast<int>(fi + 0.5f), static_cast<int>(fj + 0.5f)));
+    }
+    if (!(_mm_cvtss_f32(_mm_shuffle_ps(c, c, 0xff)) > 0)) return;
+    const __m128 p = _mm_loadu_ps(px);
+    const __m128 t = _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(p, p, 0xff));
+    _mm_storeu_ps(px, _mm_add_ps(p, _mm_mul_ps(t, c)));
+#else
+    float c[4];
+    preint_lookup(tab, bilinear, sf, sb, c);
+    if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
+#endif
+}
+
 // Pre-integrated shear-warp: slabs between consecutive slices, the previous
 // slice's scalars kept per pixel (the buffer slice). A slab that crosses a side
 // face of the box counts for the part inside.
@@ -403,6 +461,7 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
     float* I = j.im.row(y);
     constexpr float none = -1.0f;
     sc.front.assign(fc.W, none);
+    sc.cur.resize(fc.W);
     const double iq = 1.0 / fc.q;
     const bool bilinear = j.o.preint_bilinear;
     int alo = 0, ahi = fc.W - 1;
@@ -445,79 +504,79 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             xi1 = static_cast<int>(std::floor((fc.na - 1 - std::max(prev.a0, rs.a0)) * fc.q + eps));
         }
         const bool any_slab = visible && u1 > u0 + 1e-9;
-        // Sub-slab i of `sub` samples both slices at row b(u), u = i / sub.
-        struct SubRow {
-            float u, fb;
-            const float *f0, *f1, *b0, *b1;
-        };
-        std::array<SubRow, max_sub + 1> subrows{};
-        for (int i = 1; any_slab && i < sub; ++i) {
-            SubRow& w = subrows[i];
-            w.u = static_cast<float>(i) / sub;
-            const double bu = std::clamp(prev.b + w.u * (rs.b - prev.b), 0.0, fc.nb - 1.0);
-            const int bi = fc.nb > 1 ? std::min(static_cast<int>(bu), fc.nb - 2) : 0;
-            w.fb = static_cast<float>(bu - bi);
-            w.f0 = s.row(prev_k, bi);
-            w.f1 = s.row(prev_k, bi + rs.bstep);
-            w.b0 = s.row(k, bi);
-            w.b1 = s.row(k, bi + rs.bstep);
+        // This slice's samples: the two voxel rows blended along b once, then
+        // linear along a per pixel.
+        sample_row(fc, r0, r1, wb0, wb1, rs.a0, x0, x1, sc.col, sc.cur.data());
+        // Sub-slab i of `sub` ends on the trilinear sample at u = i / sub of the
+        // slab: both slices bilinear at row b(u) and column a(u), mixed linearly.
+        if (any_slab && sub > 1) {
+            sc.inner.resize(static_cast<std::size_t>(sub - 1) * fc.W);
+            for (int i = 1; i < sub; ++i) {
+                const float u = static_cast<float>(i) / sub;
+                const double bu = std::clamp(prev.b + u * (rs.b - prev.b), 0.0, fc.nb - 1.0);
+                const int bi = fc.nb > 1 ? std::min(static_cast<int>(bu), fc.nb - 2) : 0;
+                const float fb = static_cast<float>(bu - bi);
+                const float* f0 = s.row(prev_k, bi);
+                const float* f1 = s.row(prev_k, bi + rs.bstep);
+                const float* b0 = s.row(k, bi);
+                const float* b1 = s.row(k, bi + rs.bstep);
+                sc.col.resize(fc.na);
+                for (int aa = 0; aa < fc.na; ++aa)
+                    sc.col[aa] = (1 - u) * ((1 - fb) * f0[aa] + fb * f1[aa]) + u * ((1 - fb) * b0[aa] + fb * b1[aa]);
+                lerp_row(fc, sc.col.data(), prev.a0 + u * (rs.a0 - prev.a0), x0, x1,
+                         sc.inner.data() + static_cast<std::size_t>(i - 1) * fc.W);
+            }
         }
-        // q = 1: one set of bilinear weights for the row, columns x + ia0 and x + ia0 + 1.
-        const bool fast = fc.q == 1 && fc.na > 1;
-        const int ia0 = static_cast<int>(std::floor(rs.a0));
-        const float fa0 = static_cast<float>(rs.a0 - ia0);
-        const float w00 = wb0 * (1 - fa0), w01 = wb0 * fa0, w10 = wb1 * (1 - fa0), w11 = wb1 * fa0;
-        const int fx0 = fast ? std::max(x0, -ia0) : x1 + 1, fx1 = fast ? std::min(x1, fc.na - 2 - ia0) : x1;
-        for (int x = x0; x <= x1; ++x) {
-            const double a = x * iq + rs.a0;
-            const float sb = x >= fx0 && x <= fx1
-                                 ? w00 * r0[x + ia0] + w01 * r0[x + ia0 + 1] + w10 * r1[x + ia0] + w11 * r1[x + ia0 + 1]
-                                 : scalar_at(fc, r0, r1, wb0, wb1, a);
-            const float sf = sc.front[x];
-            sc.front[x] = sb;
-            if (!any_slab || sf < 0 || x < alo || x > ahi) continue;
-            if ((sf < tab.visible_lo && sb < tab.visible_lo) || (sf > tab.visible_hi && sb > tab.visible_hi)) continue;
+        const float vlo = tab.visible_lo, vhi = tab.visible_hi;
+        const bool whole_b = u0 <= 1e-9 && u1 >= 1 - 1e-9;
+        const int sx0 = std::max(x0, alo), sx1 = std::min(x1, ahi);
+        for (int x = any_slab ? sx0 : sx1 + 1; x <= sx1; ++x) {
+            const float sf = sc.front[x], sb = sc.cur[x];
+            if (sf < 0) continue;
+            if ((sf < vlo && sb < vlo) || (sf > vhi && sb > vhi)) continue;
             float* px = I + 4 * x;
             if (px[3] >= j.ert) continue;
+            auto whole = [&] {  // the whole slab inside: its sub-slabs
+                if (sub == 1) {
+                    lookup_under(tab, bilinear, sf, sb, px);
+                    return;
+                }
+                float s_prev = sf;
+                for (int i = 1; i < sub; ++i) {
+                    const float s_i = sc.inner[static_cast<std::size_t>(i - 1) * fc.W + x];
+                    lookup_under(tab, bilinear, s_prev, s_i, px);
+                    s_prev = s_i;
+                }
+                lookup_under(tab, bilinear, s_prev, sb, px);
+            };
+            if (whole_b && x >= xi0 && x <= xi1) {  // the tight path
+                whole();
+                continue;
+            }
             double v0 = u0, v1 = u1;
             if (x < xi0 || x > xi1) {
-                const double af = x * iq + prev.a0;
+                const double a = x * iq + rs.a0, af = x * iq + prev.a0;
                 keep_inside(af, a - af, 0, fc.na - 1, v0, v1);
                 if (!(v1 > v0 + 1e-9)) continue;
             }
-            float c[4];
-            const bool whole = v0 <= 1e-9 && v1 >= 1 - 1e-9;
-            if (whole && sub > 1) {  // sub-slabs: trilinear samples between the slices
-                float s_prev = sf;
-                const double af = x * iq + prev.a0;
-                for (int i = 1; i <= sub; ++i) {
-                    float s_i = sb;
-                    if (i < sub) {
-                        const SubRow& w = subrows[i];
-                        const double au = af + w.u * (a - af);
-                        s_i = (1 - w.u) * scalar_at(fc, w.f0, w.f1, 1 - w.fb, w.fb, au) +
-                              w.u * scalar_at(fc, w.b0, w.b1, 1 - w.fb, w.fb, au);
-                    }
-                    preint_lookup(tab, bilinear, s_prev, s_i, c);
-                    s_prev = s_i;
-                    if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
-                }
+            if (v0 <= 1e-9 && v1 >= 1 - 1e-9) {
+                whole();
                 continue;
             }
-            if (whole) {
-                preint_lookup(tab, bilinear, sf, sb, c);
-            } else {
-                const float d = sb - sf;
-                preint_lookup(tab, bilinear, sf + static_cast<float>(v0) * d, sf + static_cast<float>(v1) * d, c);
-                if (c[3] > 0 && c[3] < 1) {  // the table is for a whole (sub-)slab: shorten it
-                    const double a2 = -std::expm1((v1 - v0) * sub * std::log1p(-static_cast<double>(c[3])));
-                    const float r = static_cast<float>(a2 / c[3]);
-                    for (float& e : c) e *= r;
-                }
+            float c[4];
+            // A slab cut by a side face: its scalar cut to the part inside, the
+            // table (made for a whole sub-slab) shortened to that length.
+            const float d = sb - sf;
+            preint_lookup(tab, bilinear, sf + static_cast<float>(v0) * d, sf + static_cast<float>(v1) * d, c);
+            if (c[3] > 0 && c[3] < 1) {
+                const double a2 = -std::expm1((v1 - v0) * sub * std::log1p(-static_cast<double>(c[3])));
+                const float r = static_cast<float>(a2 / c[3]);
+                for (float& e : c) e *= r;
             }
             if (c[3] <= 0) continue;
             composite_under(px, c[0], c[1], c[2], c[3]);
         }
+        if (x0 <= x1) std::copy(sc.cur.begin() + x0, sc.cur.begin() + x1 + 1, sc.front.begin() + x0);
         px0 = x0;
         px1 = x1;
         prev = rs;
@@ -565,7 +624,10 @@ void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y
 Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stacks) {
     const Field& f = stacks.field();
     const View view = make_view(o.camera, o.width, o.height, f);
-    const Factor fc = factor(f, view, o.quality);
+    // Quality 0 is the mode's default: 2 for pre-integration (with its 2 sub-slabs
+    // per slab, 40 dB on Marschner-Lobb 41^3 at 256^2, bench/RESULTS.md), else 1.
+    const double quality = o.quality > 0 ? o.quality : o.mode == Mode::preintegrated ? 2.0 : 1.0;
+    const Factor fc = factor(f, view, quality);
     Image img;
     img.width = o.width;
     img.height = o.height;
@@ -575,8 +637,8 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     im.reset(fc.W, fc.H);
     const Limits lim(f, fc, o);
     const float ert = o.ert_threshold >= 1 || !(o.ert_threshold > 0) ? 2.0f : static_cast<float>(o.ert_threshold);
-    // Pre-integration: quality q also cuts each slab into round(q / 2) sub-slabs.
-    const int sub = std::clamp(static_cast<int>(std::lround(fc.q / 2)), 1, max_sub);
+    // Pre-integration: quality q also cuts each slab into round(q) sub-slabs.
+    const int sub = std::clamp(static_cast<int>(std::lround(fc.q)), 1, max_sub);
     const Job job{f, fc, o, lim, im, ert, sub};
     ThreadPool& pool = stacks.pool();
     std::vector<Scratch> scratch(pool.size());
@@ -597,7 +659,7 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     } else if (o.mode == Mode::preintegrated) {
         const ScalarStack& s = stacks.scalars(fc.c);
         PreintTable& tab = stacks.preint(o.preint_table_size);
-        tab.for_length(fc.k_len / sub);
+        tab.for_length(fc.k_len / sub, &pool);
         rows([&](int y, Scratch& sc) { composite_preint(job, s, tab, y, sc); });
     } else {
         const ScalarStack& s = stacks.scalars(fc.c);

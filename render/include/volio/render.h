@@ -57,7 +57,9 @@ struct Options {
     bool empty_space_skipping = true;
     std::optional<ClipPlane> clip;
     std::optional<Probe> probe;
-    double quality = 1.0;      // intermediate-image / slice-count factor (shear-warp modes)
+    // Intermediate-image pixels per voxel (and sub-slabs per slab for preintegrated),
+    // 0.25..16; 0 = the mode's default: 2 for orthographic preintegrated, 1 otherwise.
+    double quality = 0;
     bool preint_bilinear = true;  // pre-integration table lookup: bilinear, else nearest
     int threads = 0;           // 0 = all cores
     // Reference integrator: step along each ray, in units of the smallest spacing

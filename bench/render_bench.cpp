@@ -479,11 +479,15 @@ int main(int argc, char** argv) {
             double ert;
             bool persp = false;
             double quality = 0;  // 0: the Options default
+            int threads = 0;     // 0: all cores
         };
         const std::vector<Config> configs = {
             {"volio_shearwarp_ert0.99", render::Mode::shearwarp, 0.99},
             {"volio_shearwarp_ert1", render::Mode::shearwarp, 1.0},
+            // one thread, like VolPack: the comparison a loaded machine does not skew
+            {"volio_shearwarp_1t_ert0.99", render::Mode::shearwarp, 0.99, false, 0, 1},
             {"volio_preint_ert0.99", render::Mode::preintegrated, 0.99, false, preint_quality},
+            {"volio_preint_1t_ert0.99", render::Mode::preintegrated, 0.99, false, preint_quality, 1},
             {"volio_preint_q1_ert0.99", render::Mode::preintegrated, 0.99, false, 1.0},
             {"volio_persp_shearwarp_ert0.99", render::Mode::shearwarp, 0.99, true},
             {"volio_persp_preint_ert0.99", render::Mode::preintegrated, 0.99, true, preint_quality},
@@ -507,6 +511,7 @@ int main(int argc, char** argv) {
             o.mode = c.mode;
             o.ert_threshold = c.ert;
             if (c.quality > 0) o.quality = c.quality;
+            o.threads = c.threads;
             if (c.persp) o.camera = persp_camera(ds.volume);
             render::Renderer* r = renderers.back().get();
             Runner run{Row{dname, c.name, ds.size}, [r, o, name = c.name](double az, double el, render::Image& out) mutable {
@@ -586,7 +591,8 @@ void draw_plot(const std::vector<Row>& rows, const std::string& path) {
         std::uint8_t r, g, b;
     };
     const Style styles[] = {{"volio_shearwarp_ert0.99", 60, 160, 255}, {"volio_shearwarp_ert1", 0, 90, 200},
-                            {"volio_preint_q1", 40, 130, 40},        {"volio_preint", 80, 220, 80},
+                            {"volio_shearwarp_1t", 150, 200, 255},
+                            {"volio_preint_q1", 40, 130, 40},         {"volio_preint_1t", 170, 240, 120},        {"volio_preint", 80, 220, 80},
                             {"volio_persp_shearwarp", 200, 110, 255}, {"volio_persp_preint", 80, 230, 220},          {"volpack_classified_op1.0", 255, 80, 60},
                             {"volpack_classified_op0.95", 255, 170, 40}};
     std::vector<std::string> panels;

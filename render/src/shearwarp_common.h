@@ -25,6 +25,15 @@ struct Permutation {
 };
 Permutation permutation_for(int principal_axis);
 
+// Large buffers that are written once right after allocation (the classified
+// stack): on Linux backed by transparent huge pages where the system allows
+// it, since first-touch page faults were a large part of the first image on
+// the virtual machines measured (bench/RESULTS.md).
+struct HugeFree {
+    void operator()(void* p) const;
+};
+void* allocate_huge(std::size_t bytes);  // never null (throws std::bad_alloc)
+
 // Pre-classified voxels of one permuted stack: premultiplied RGBA, 16 bits per
 // component (65535 = 1), opacity per unit length d0, and per row the runs of
 // non-transparent voxels (empty-space skipping).
@@ -32,7 +41,7 @@ struct ClassifiedStack {
     Permutation p;
     int na = 0, nb = 0, nc = 0;
     // [k][b][a][4]; not zero-filled first: classification writes every voxel.
-    std::unique_ptr<std::uint16_t[]> rgba;
+    std::unique_ptr<std::uint16_t[], HugeFree> rgba;
     std::vector<std::uint32_t> run_start;  // per row k * nb + b: index of its first run; nc * nb + 1 entries
     std::vector<std::uint32_t> runs;       // [begin, end) voxel index pairs
 

@@ -1,6 +1,12 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <new>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -9,6 +15,23 @@
 #include "shearwarp_common.h"
 
 namespace volio::render {
+
+void HugeFree::operator()(void* p) const { std::free(p); }
+
+void* allocate_huge(std::size_t bytes) {
+    constexpr std::size_t huge = std::size_t{2} << 20;
+    void* p = nullptr;
+#if defined(__linux__)
+    if (bytes >= huge) {
+        const std::size_t rounded = (bytes + huge - 1) / huge * huge;
+        p = std::aligned_alloc(huge, rounded);
+        if (p) madvise(p, rounded, MADV_HUGEPAGE);  // a hint: ignored where THP is off
+    }
+#endif
+    if (!p) p = std::malloc(bytes ? bytes : 1);
+    if (!p) throw std::bad_alloc();
+    return p;
+}
 
 Permutation permutation_for(int c) {
     if (c == 0) return {1, 2, 0};
@@ -82,7 +105,7 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
     st->nb = f.n[st->p.b];
     st->nc = f.n[st->p.c];
     const std::size_t rows = static_cast<std::size_t>(st->nc) * st->nb;
-    st->rgba.reset(new std::uint16_t[rows * st->na * 4]);
+    st->rgba.reset(static_cast<std::uint16_t*>(allocate_huge(rows * st->na * 4 * sizeof(std::uint16_t))));
     std::vector<std::vector<std::uint32_t>> slice_runs(st->nc);
     std::vector<std::uint32_t> row_runs(rows);  // per row: where its runs begin in its slice's list
     ClassifiedStack& s = *st;

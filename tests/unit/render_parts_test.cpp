@@ -2,6 +2,7 @@
 // the pre-integration table, the warp, the thread pool.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -30,7 +31,8 @@ TEST(RenderParts, CompositeSliceRowIsBilinearAndFrontToBack) {
     s.nc = 1;
     // Row 0: alpha 0, 0.5, 1 (grey = alpha, premultiplied); row 1: all alpha 0.
     const float row0[3] = {0.0f, 0.5f, 1.0f};
-    s.rgba.reset(new std::uint16_t[3 * 2 * 4]());
+    s.rgba.reset(static_cast<std::uint16_t*>(allocate_huge(3 * 2 * 4 * sizeof(std::uint16_t))));
+    std::fill_n(s.rgba.get(), 3 * 2 * 4, std::uint16_t{0});
     for (int a = 0; a < 3; ++a)
         for (int e = 0; e < 4; ++e) s.rgba[4 * a + e] = static_cast<std::uint16_t>(std::lround(row0[a] * 65535));
     OpacityCorrection none;

@@ -548,8 +548,11 @@ int main(int argc, char** argv) {
             run.row.first_ms = ms_since(t0);
             if (!run.prepare) run.row.preproc_ms = run.row.first_ms;  // volio: the first frame builds the caches
         }
+        // A config whose first image took over 300 ms renders every third view of
+        // the turntable (30 of 90: ml256's pre-integration would take minutes).
         for (int i = 0; i < turntable; ++i)
             for (Runner& run : runners) {
+                if (run.row.first_ms > 300 && i % 3 != 0) continue;
                 const auto t0 = Clock::now();
                 if (!run.render(2.0 * i, 0, img)) return 1;
                 run.ms.push_back(ms_since(t0));

@@ -99,4 +99,16 @@ TEST(RenderParts, ThreadPoolRunsEveryTaskOnce) {
     for (auto& h : hits) EXPECT_EQ(h.load(), 5);
 }
 
+// Back-to-back runs with fewer tasks than threads: a worker that wakes after
+// its run has ended must not run (or count) a task of the next one.
+TEST(RenderParts, ThreadPoolLateWorkersRunNothingTwice) {
+    ThreadPool pool(4);
+    for (int round = 0; round < 2000; ++round) {
+        const int tasks = 2 + round % 3;
+        std::vector<std::atomic<int>> hits(tasks);
+        pool.run(tasks, [&](int t, int) { ++hits[t]; });
+        for (auto& h : hits) ASSERT_EQ(h.load(), 1) << "round " << round;
+    }
+}
+
 }  // namespace

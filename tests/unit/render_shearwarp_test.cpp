@@ -58,11 +58,15 @@ TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
     const double sw = ml_rmse(marschner_lobb_tf(), Mode::shearwarp, 1);
     const double pre = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 1);
     const double pre4 = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 4);
-    std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, preintegrated q4 %.4f\n", sw, pre, pre4);
+    const double pre_default = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 0);  // quality 2
+    std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, q4 %.4f, default %.4f\n", sw, pre, pre4,
+                pre_default);
     EXPECT_LT(sw, 0.045);    // measured 0.0398
     EXPECT_LT(pre, 0.020);   // measured 0.0170
-    EXPECT_LT(pre4, 0.006);  // measured 0.0050 (0.0096 without the 2 sub-slabs)
-    EXPECT_LT(pre4, pre) << "a finer intermediate image helps";
+    EXPECT_LT(pre4, 0.005);  // measured 0.0043 (4 sub-slabs; 0.0050 with 2, 0.0096 without)
+    EXPECT_LT(pre_default, 0.0085);  // measured 0.0076 (quality 2: 2 sub-slabs)
+    EXPECT_LT(pre4, pre_default) << "a finer intermediate image helps";
+    EXPECT_LT(pre_default, pre);
 }
 
 TEST(RenderShearWarp, BlobAgainstTheReference) {
@@ -92,7 +96,7 @@ TEST(RenderShearWarp, ContinuousAcrossThePrincipalAxisSwitch) {
         auto b = r.render(view(m, 45.1, 0, 64, marschner_lobb_tf()));
         ASSERT_TRUE(a.ok() && b.ok());
         std::printf("az 44.9 vs 45.1 RMSE: mode %d %.4f (reference %.4f)\n", int(m), rmse(*a, *b), ref_step);
-        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0018, 0.0044, 0.0076
+        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0018, 0.0066 (quality 2), 0.0076
     }
 }
 
@@ -272,7 +276,7 @@ TEST(RenderShearWarp, ClipPlaneAndProbe) {
         auto img = r.render(o);
         ASSERT_TRUE(img.ok());
         std::printf("probe mode %d RMSE %.4f\n", int(m), rmse(*ref, *img));
-        EXPECT_LT(rmse(*ref, *img), 0.04);  // measured 0.0337 and 0.0294
+        EXPECT_LT(rmse(*ref, *img), 0.04);  // measured 0.0337 and 0.0251 (quality 2)
         // The top-left corner of the image is outside the probe (x < -5, y > 5).
         EXPECT_EQ(img->pixel(2, 2)[3], 0.0f);
     }
@@ -307,6 +311,25 @@ TEST(RenderShearWarp, EarlyRayTerminationAndThreads) {
     ASSERT_TRUE(off.ok() && on.ok() && one.ok());
     EXPECT_LT(max_abs_diff(*off, *on), 0.05 + 1e-6);
     EXPECT_EQ(on->rgba, one->rgba) << "threads do not change the image";
+}
+
+// Quality 0 is the mode's default: the very same image as quality 2 for
+// pre-integration, as quality 1 for the standard shear-warp and MIP.
+TEST(RenderShearWarp, QualityZeroIsTheModeDefault) {
+    const Volume ml = marschner_lobb(24);
+    Renderer r(ml);
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip}) {
+        Options o = view(m, 30, 20, 48, marschner_lobb_tf());
+        o.quality = 0;
+        auto dflt = r.render(o);
+        o.quality = m == Mode::preintegrated ? 2 : 1;
+        auto same = r.render(o);
+        o.quality = m == Mode::preintegrated ? 1 : 2;
+        auto other = r.render(o);
+        ASSERT_TRUE(dflt.ok() && same.ok() && other.ok());
+        EXPECT_EQ(dflt->rgba, same->rgba) << "mode " << int(m);
+        EXPECT_GT(rmse(*dflt, *other), 1e-4) << "mode " << int(m);
+    }
 }
 
 }  // namespace

@@ -406,12 +406,26 @@ inline void lerp_row(const Factor& fc, const float* col, double a0, int x0, int 
         for (int x = x0; x <= x1; ++x) out[x] = col[0];
         return;
     }
-    for (int x = x0; x <= x1; ++x) {
+    // Pixels whose a lies in [0, na - 1): no clamp, float positions (error ~1e-5 voxel).
+    const int in0 = std::max(x0, static_cast<int>(std::ceil(-a0 * fc.q))),
+              in1 = std::min(x1, static_cast<int>(std::ceil((hi - a0) * fc.q)) - 1);
+    auto clamped = [&](int x) {
         const double a = std::clamp(x * iq + a0, 0.0, hi);
         const int ai = std::min(static_cast<int>(a), fc.na - 2);
         const float f = static_cast<float>(a - ai);
         out[x] = col[ai] + f * (col[ai + 1] - col[ai]);
+    };
+    int x = x0;
+    for (; x <= x1 && x < in0; ++x) clamped(x);
+    const float fiq = static_cast<float>(iq), fa0 = static_cast<float>(a0 + in0 * iq);
+    for (; x <= in1; ++x) {
+        float a = fa0 + static_cast<float>(x - in0) * fiq;
+        a = std::clamp(a, 0.0f, static_cast<float>(hi));  // float rounding at the ends
+        const int ai = std::min(static_cast<int>(a), fc.na - 2);
+        const float f = a - static_cast<float>(ai);
+        out[x] = col[ai] + f * (col[ai + 1] - col[ai]);
     }
+    for (; x <= x1; ++x) clamped(x);
 }
 
 // Bilinear scalar samples of one slice row (voxel rows r0, r1 with weights w0, w1).

@@ -223,7 +223,7 @@ const Command& render_command() {
                                      "is cut away"},
             {"--clip-opaque", "", "draw the cut face opaque instead of removing it"},
             {"--probe", "X0,Y0,Z0,X1,Y1,Z1", "draw only this axis-aligned box (world mm)"},
-            {"--quality", "Q", "intermediate-image and slice-count factor (default 2 for preint, else 1)"},
+            {"--quality", "Q", "intermediate-image and slice-count factor (default 1.5 for preint, else 1)"},
             {"--preint-nearest", "", "pre-integration table lookup: nearest (default bilinear)"},
             {"--threads", "N", "threads (default 0: all cores)"},
             {"--no-clobber", "", "refuse to replace an existing output (exit 9)"},

@@ -638,9 +638,9 @@ void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y
 Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stacks) {
     const Field& f = stacks.field();
     const View view = make_view(o.camera, o.width, o.height, f);
-    // Quality 0 is the mode's default: 2 for pre-integration (with its 2 sub-slabs
-    // per slab, 40 dB on Marschner-Lobb 41^3 at 256^2, bench/RESULTS.md), else 1.
-    const double quality = o.quality > 0 ? o.quality : o.mode == Mode::preintegrated ? 2.0 : 1.0;
+    // Quality 0 is the mode's default: 1.5 for pre-integration (with its 2 sub-slabs
+    // per slab 41 dB on Marschner-Lobb 41^3 at 256^2, bench/RESULTS.md), else 1.
+    const double quality = o.quality > 0 ? o.quality : o.mode == Mode::preintegrated ? 1.5 : 1.0;
     const Factor fc = factor(f, view, quality);
     Image img;
     img.width = o.width;

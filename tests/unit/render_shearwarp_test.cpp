@@ -58,13 +58,13 @@ TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
     const double sw = ml_rmse(marschner_lobb_tf(), Mode::shearwarp, 1);
     const double pre = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 1);
     const double pre4 = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 4);
-    const double pre_default = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 0);  // quality 2
+    const double pre_default = ml_rmse(marschner_lobb_tf(), Mode::preintegrated, 0);  // quality 1.5
     std::printf("ml41 128^2 RMSE: shearwarp %.4f, preintegrated %.4f, q4 %.4f, default %.4f\n", sw, pre, pre4,
                 pre_default);
     EXPECT_LT(sw, 0.045);    // measured 0.0398
     EXPECT_LT(pre, 0.020);   // measured 0.0170
     EXPECT_LT(pre4, 0.005);  // measured 0.0043 (4 sub-slabs; 0.0050 with 2, 0.0096 without)
-    EXPECT_LT(pre_default, 0.0085);  // measured 0.0076 (quality 2: 2 sub-slabs)
+    EXPECT_LT(pre_default, 0.0106);  // measured 0.0097 (quality 1.5: 2 sub-slabs; quality 2: 0.0076)
     EXPECT_LT(pre4, pre_default) << "a finer intermediate image helps";
     EXPECT_LT(pre_default, pre);
 }
@@ -96,7 +96,7 @@ TEST(RenderShearWarp, ContinuousAcrossThePrincipalAxisSwitch) {
         auto b = r.render(view(m, 45.1, 0, 64, marschner_lobb_tf()));
         ASSERT_TRUE(a.ok() && b.ok());
         std::printf("az 44.9 vs 45.1 RMSE: mode %d %.4f (reference %.4f)\n", int(m), rmse(*a, *b), ref_step);
-        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0018, 0.0066 (quality 2), 0.0076
+        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0018, 0.0063 (quality 1.5), 0.0076
     }
 }
 
@@ -276,7 +276,7 @@ TEST(RenderShearWarp, ClipPlaneAndProbe) {
         auto img = r.render(o);
         ASSERT_TRUE(img.ok());
         std::printf("probe mode %d RMSE %.4f\n", int(m), rmse(*ref, *img));
-        EXPECT_LT(rmse(*ref, *img), 0.04);  // measured 0.0337 and 0.0251 (quality 2)
+        EXPECT_LT(rmse(*ref, *img), 0.04);  // measured 0.0337 and 0.0195 (quality 1.5)
         // The top-left corner of the image is outside the probe (x < -5, y > 5).
         EXPECT_EQ(img->pixel(2, 2)[3], 0.0f);
     }
@@ -313,7 +313,7 @@ TEST(RenderShearWarp, EarlyRayTerminationAndThreads) {
     EXPECT_EQ(on->rgba, one->rgba) << "threads do not change the image";
 }
 
-// Quality 0 is the mode's default: the very same image as quality 2 for
+// Quality 0 is the mode's default: the very same image as quality 1.5 for
 // pre-integration, as quality 1 for the standard shear-warp and MIP.
 TEST(RenderShearWarp, QualityZeroIsTheModeDefault) {
     const Volume ml = marschner_lobb(24);
@@ -322,7 +322,7 @@ TEST(RenderShearWarp, QualityZeroIsTheModeDefault) {
         Options o = view(m, 30, 20, 48, marschner_lobb_tf());
         o.quality = 0;
         auto dflt = r.render(o);
-        o.quality = m == Mode::preintegrated ? 2 : 1;
+        o.quality = m == Mode::preintegrated ? 1.5 : 1;
         auto same = r.render(o);
         o.quality = m == Mode::preintegrated ? 1 : 2;
         auto other = r.render(o);

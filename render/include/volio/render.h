@@ -58,7 +58,7 @@ struct Options {
     std::optional<ClipPlane> clip;
     std::optional<Probe> probe;
     // Intermediate-image pixels per voxel (and sub-slabs per slab for preintegrated),
-    // 0.25..16; 0 = the mode's default: 2 for orthographic preintegrated, 1 otherwise.
+    // 0.25..16; 0 = the mode's default: 1.5 for orthographic preintegrated, 1 otherwise.
     double quality = 0;
     bool preint_bilinear = true;  // pre-integration table lookup: bilinear, else nearest
     int threads = 0;           // 0 = all cores

@@ -550,8 +550,12 @@ int main(int argc, char** argv) {
         }
         // A config whose first image took over 300 ms renders every third view of
         // the turntable (30 of 90: ml256's pre-integration would take minutes).
+        // The config that renders first in a round follows a single-threaded one
+        // (VolPack): on the virtual machines measured its second thread often has
+        // to be woken first, so the order rotates from round to round.
         for (int i = 0; i < turntable; ++i)
-            for (Runner& run : runners) {
+            for (std::size_t n = 0; n < runners.size(); ++n) {
+                Runner& run = runners[(n + i) % runners.size()];
                 if (run.row.first_ms > 300 && i % 3 != 0) continue;
                 const auto t0 = Clock::now();
                 if (!run.render(2.0 * i, 0, img)) return 1;

@@ -66,7 +66,7 @@ struct Options {
     // (spec/render.md: 1/32 keeps every pixel within 1e-4 of the step halved;
     // steps are cut further where the scalar changes fast).
     double reference_step = 1.0 / 32;
-    int preint_table_size = 256;  // entries per axis of the pre-integration table
+    int preint_table_size = 128;  // entries per axis of the pre-integration table
 };
 
 // Premultiplied float RGBA, row 0 at the top, over a black background.

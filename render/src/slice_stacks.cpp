@@ -268,6 +268,15 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
         return y0 >= 0 && y0 + 1 < im.h && x0 >= span_lo[y0] && x0 + 1 <= span_hi[y0] && x0 >= span_lo[y0 + 1] &&
                x0 + 1 <= span_hi[y0 + 1];
     };
+    // All four neighbours left or right of both rows' spans: a cheap test that
+    // spares the exact one (Footprint::inside) for most pixels around the silhouette.
+    auto all_outside = [&](int x0, int y0) {
+        for (int yy = y0; yy <= y0 + 1; ++yy) {
+            if (yy < 0 || yy >= im.h || span_lo[yy] > span_hi[yy]) continue;
+            if (x0 + 1 >= span_lo[yy] && x0 <= span_hi[yy]) return false;
+        }
+        return true;
+    };
     pool.run(out.height, [&](int r, int) {
         for (int c = 0; c < out.width; ++c) {
             double x = m[0] * c + m[1] * r + m[2], y = m[3] * c + m[4] * r + m[5];
@@ -297,6 +306,10 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
 #else
                 for (int k = 0; k < 4; ++k) px[k] = w00 * s0[k] + w01 * s0[4 + k] + w10 * s1[k] + w11 * s1[4 + k];
 #endif
+                continue;
+            }
+            if (fp && all_outside(x0, y0)) {  // no neighbour's ray crosses the box: black
+                px[0] = px[1] = px[2] = px[3] = 0;
                 continue;
             }
             const Footprint* edge = fp && !all_inside(x0, y0) ? fp : nullptr;  // near the silhouette

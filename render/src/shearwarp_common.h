@@ -90,6 +90,9 @@ PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, 
 class OpacityCorrection {
 public:
     void set(double k);
+    // The table for k / 2 from the one for k: (1 - a)^(k/2) = sqrt((1 - a)^k),
+    // so ratio_half = ratio / (1 + sqrt(1 - a ratio)), without cancellation.
+    void set_half_of(const OpacityCorrection& full);
     float ratio(float alpha) const {
         float x = alpha * N;
         int i = std::min(static_cast<int>(x), N - 1);

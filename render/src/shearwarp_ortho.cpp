@@ -667,7 +667,7 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         const ClassifiedStack& s = stacks.classified(fc.c);
         OpacityCorrection full, half;
         full.set(fc.k_len);
-        half.set(0.5 * fc.k_len);
+        half.set_half_of(full);
         const Correction corr{full, half, fc.k_len};
         rows([&](int y, Scratch& sc) { composite_standard(job, s, corr, y, sc); });
     } else if (o.mode == Mode::preintegrated) {

@@ -202,11 +202,22 @@ PreintTable& SliceStacks::preint(int n) {
 }
 
 void OpacityCorrection::set(double k) {
+    // log(1 - i/N) does not depend on the view: computed once per process.
+    static const std::array<double, N> log_transmit = [] {
+        std::array<double, N> t{};
+        for (int i = 0; i < N; ++i) t[i] = std::log1p(-static_cast<double>(i) / N);
+        return t;
+    }();
     table_[0] = static_cast<float>(k);
+    for (int i = 1; i < N; ++i) table_[i] = static_cast<float>(-std::expm1(k * log_transmit[i]) * N / i);
+    table_[N] = 1.0f;
+}
+
+void OpacityCorrection::set_half_of(const OpacityCorrection& full) {
+    table_[0] = 0.5f * full.table_[0];
     for (int i = 1; i <= N; ++i) {
-        const double a = static_cast<double>(i) / N;
-        const double corrected = a >= 1 ? 1.0 : -std::expm1(k * std::log1p(-a));
-        table_[i] = static_cast<float>(corrected / a);
+        const double a = static_cast<double>(i) / N, r = full.table_[i];
+        table_[i] = static_cast<float>(r / (1 + std::sqrt(std::max(0.0, 1 - a * r))));
     }
 }
 
@@ -278,7 +289,29 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
         return true;
     };
     pool.run(out.height, [&](int r, int) {
-        for (int c = 0; c < out.width; ++c) {
+        int c_begin = 0, c_end = out.width;  // affine: the columns that can map into the image
+        if (affine) {
+            double lo = -1e300, hi = 1e300;
+            auto cut = [&](double slope, double at0, double limit) {  // -1 < at0 + slope c < limit
+                if (slope == 0) {
+                    if (!(at0 > -1 && at0 < limit)) hi = -1e300;
+                    return;
+                }
+                double c0 = (-1 - at0) / slope, c1 = (limit - at0) / slope;
+                if (c0 > c1) std::swap(c0, c1);
+                lo = std::max(lo, c0);
+                hi = std::min(hi, c1);
+            };
+            cut(m[0], m[1] * r + m[2], im.w);
+            cut(m[3], m[4] * r + m[5], im.h);
+            // one column of slack each side: the per-pixel test below stays exact
+            c_begin = hi < lo ? out.width : static_cast<int>(std::clamp(std::floor(lo) - 1, 0.0, double(out.width)));
+            c_end = hi < lo ? out.width : static_cast<int>(std::clamp(std::ceil(hi) + 2, 0.0, double(out.width)));
+            if (c_end < c_begin) c_end = c_begin;
+            std::fill(out.pixel(0, r), out.pixel(0, r) + 4 * c_begin, 0.0f);
+            std::fill(out.pixel(0, r) + 4 * c_end, out.pixel(0, r) + 4 * out.width, 0.0f);
+        }
+        for (int c = c_begin; c < c_end; ++c) {
             double x = m[0] * c + m[1] * r + m[2], y = m[3] * c + m[4] * r + m[5];
             if (!affine) {
                 const double w = m[6] * c + m[7] * r + m[8];

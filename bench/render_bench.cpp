@@ -27,6 +27,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -550,17 +551,22 @@ int main(int argc, char** argv) {
         }
         // A config whose first image took over 300 ms renders every third view of
         // the turntable (30 of 90: ml256's pre-integration would take minutes).
-        // The config that renders first in a round follows a single-threaded one
-        // (VolPack): on the virtual machines measured its second thread often has
-        // to be woken first, so the order rotates from round to round.
-        for (int i = 0; i < turntable; ++i)
-            for (std::size_t n = 0; n < runners.size(); ++n) {
-                Runner& run = runners[(n + i) % runners.size()];
+        // A config that renders right after a single-threaded one (VolPack) pays
+        // for waking the second core of the virtual machines measured (up to 2x
+        // on the brain), so the order is shuffled anew for every view (fixed seed).
+        std::mt19937 shuffle_rng(12345);
+        std::vector<std::size_t> order(runners.size());
+        for (std::size_t n = 0; n < order.size(); ++n) order[n] = n;
+        for (int i = 0; i < turntable; ++i) {
+            std::shuffle(order.begin(), order.end(), shuffle_rng);
+            for (std::size_t n : order) {
+                Runner& run = runners[n];
                 if (run.row.first_ms > 300 && i % 3 != 0) continue;
                 const auto t0 = Clock::now();
                 if (!run.render(2.0 * i, 0, img)) return 1;
                 run.ms.push_back(ms_since(t0));
             }
+        }
         for (Runner& run : runners) {
             run.row.ms = median(run.ms);
             run.row.frames = int(run.ms.size());

@@ -25,6 +25,15 @@ struct Permutation {
 };
 Permutation permutation_for(int principal_axis);
 
+// Large buffers that are written once right after allocation (the classified
+// stack): on Linux backed by transparent huge pages where the system allows
+// it, since first-touch page faults were a large part of the first image on
+// the virtual machines measured (bench/RESULTS.md).
+struct HugeFree {
+    void operator()(void* p) const;
+};
+void* allocate_huge(std::size_t bytes);  // never null (throws std::bad_alloc)
+
 // Pre-classified voxels of one permuted stack: premultiplied RGBA, 16 bits per
 // component (65535 = 1), opacity per unit length d0, and per row the runs of
 // non-transparent voxels (empty-space skipping).
@@ -32,7 +41,7 @@ struct ClassifiedStack {
     Permutation p;
     int na = 0, nb = 0, nc = 0;
     // [k][b][a][4]; not zero-filled first: classification writes every voxel.
-    std::unique_ptr<std::uint16_t[]> rgba;
+    std::unique_ptr<std::uint16_t[], HugeFree> rgba;
     std::vector<std::uint32_t> run_start;  // per row k * nb + b: index of its first run; nc * nb + 1 entries
     std::vector<std::uint32_t> runs;       // [begin, end) voxel index pairs
 
@@ -65,7 +74,7 @@ struct PreintTable {
     std::vector<float> rgba;    // n*n*4 for `length`
     double length = -1;         // slab length in units of d0 of `rgba`
 
-    void for_length(double k);
+    void for_length(double k, ThreadPool* pool = nullptr);  // once per view: over the pool's threads
     const float* entry(int i, int j) const { return rgba.data() + (static_cast<std::size_t>(i) * n + j) * 4; }
     // Is any opacity possible for front and back scalars both in [lo, hi]?
     bool any_visible(float lo, float hi) const;
@@ -81,6 +90,9 @@ PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, 
 class OpacityCorrection {
 public:
     void set(double k);
+    // The table for k / 2 from the one for k: (1 - a)^(k/2) = sqrt((1 - a)^k),
+    // so ratio_half = ratio / (1 + sqrt(1 - a ratio)), without cancellation.
+    void set_half_of(const OpacityCorrection& full);
     float ratio(float alpha) const {
         float x = alpha * N;
         int i = std::min(static_cast<int>(x), N - 1);
@@ -146,7 +158,8 @@ public:
     // Makes the field for the options' frame and channel and drops what a new
     // transfer function or frame invalidates.
     Status prepare(const Options& o);
-    const Field& field() const { return *field_; }
+    const Field& field() const { return *field_; }  // geometry; t may still be empty
+    const Field& values();                           // the field with t (and rgb) filled
     const TransferFunction& tf() const { return tf_; }
 
     const TfTable& classify_table();  // 4096 entries: classification of voxels

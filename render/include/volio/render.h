@@ -57,14 +57,16 @@ struct Options {
     bool empty_space_skipping = true;
     std::optional<ClipPlane> clip;
     std::optional<Probe> probe;
-    double quality = 1.0;      // intermediate-image / slice-count factor (shear-warp modes)
+    // Intermediate-image pixels per voxel (and sub-slabs per slab for preintegrated),
+    // 0.25..16; 0 = the mode's default: 1.5 for orthographic preintegrated, 1 otherwise.
+    double quality = 0;
     bool preint_bilinear = true;  // pre-integration table lookup: bilinear, else nearest
     int threads = 0;           // 0 = all cores
     // Reference integrator: step along each ray, in units of the smallest spacing
     // (spec/render.md: 1/32 keeps every pixel within 1e-4 of the step halved;
     // steps are cut further where the scalar changes fast).
     double reference_step = 1.0 / 32;
-    int preint_table_size = 256;  // entries per axis of the pre-integration table
+    int preint_table_size = 128;  // entries per axis of the pre-integration table
 };
 
 // Premultiplied float RGBA, row 0 at the top, over a black background.

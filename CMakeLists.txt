@@ -26,8 +26,10 @@ target_compile_options(volio_warnings INTERFACE
 
 if(VOLIO_SANITIZE)
   # ASan instrumentation makes GCC's flow analysis report false "maybe
-  # uninitialized" inside the standard library; keep them as warnings there.
-  target_compile_options(volio_warnings INTERFACE -Wno-error=maybe-uninitialized)
+  # uninitialized" and "stringop-overflow" (a memset of 2^64 - 2 bytes after
+  # a vector's resize(size() - 1)) inside the standard library; keep them as
+  # warnings there.
+  target_compile_options(volio_warnings INTERFACE -Wno-error=maybe-uninitialized -Wno-error=stringop-overflow)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()

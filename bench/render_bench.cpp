@@ -190,7 +190,7 @@ public:
     // Classification (run-length encoded, three axis copies): VolPack's preprocessing.
     bool classify() { return check(vpClassifyVolume(vpc_)); }
 
-    bool render(double az_deg, double el_deg, int W, render::Image& out) {
+    bool render(double az_deg, double el_deg, int W) {
         const double az = az_deg * M_PI / 180, el = el_deg * M_PI / 180;
         const double d[3] = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
         const double r[3] = {std::cos(az), 0, -std::sin(az)};
@@ -212,11 +212,15 @@ public:
         vpWindow(vpc_, VP_PARALLEL, -w + h, w + h, -w + h, w + h, -2, 2);
         img_.resize(std::size_t(W) * W * 4);
         vpSetImage(vpc_, img_.data(), W, W, W * 4, VP_RGBA);
-        if (!check(vpRenderClassifiedVolume(vpc_))) return false;
+        return check(vpRenderClassifiedVolume(vpc_));
+    }
+
+    // The last image as premultiplied float RGBA (outside the timed render:
+    // VolPack's own output is 8-bit).
+    void image(int W, render::Image& out) const {
         out.width = out.height = W;
         out.rgba.resize(img_.size());
         for (std::size_t i = 0; i < img_.size(); ++i) out.rgba[i] = img_[i] / 255.0f;
-        return true;
     }
 
 private:
@@ -497,7 +501,8 @@ int main(int argc, char** argv) {
         // change of the machine's load hits all of them alike.
         struct Runner {
             Row row;
-            std::function<bool(double, double, render::Image&)> render;
+            std::function<bool(double, double)> render;     // one frame (what is timed)
+            std::function<void(render::Image&)> image;     // that frame as float RGBA
             std::function<bool()> prepare;  // VolPack: classification (timed into the first image)
             bool persp = false;
             std::vector<double> ms;
@@ -515,17 +520,19 @@ int main(int argc, char** argv) {
             o.threads = c.threads;
             if (c.persp) o.camera = persp_camera(ds.volume);
             render::Renderer* r = renderers.back().get();
-            Runner run{Row{dname, c.name, ds.size}, [r, o, name = c.name](double az, double el, render::Image& out) mutable {
+            // Each config renders into its own image, reusing it from frame to frame.
+            auto own = std::make_shared<render::Image>();
+            Runner run{Row{dname, c.name, ds.size},
+                       [r, o, own, name = c.name](double az, double el) mutable {
                            o.camera.azimuth_deg = az;
                            o.camera.elevation_deg = el;
-                           auto img = r->render(o);
-                           if (!img) {
-                               std::fprintf(stderr, "%s: %s\n", name.c_str(), img.error().to_string().c_str());
+                           if (Status st = r->render(o, *own); !st) {
+                               std::fprintf(stderr, "%s: %s\n", name.c_str(), st.error().to_string().c_str());
                                return false;
                            }
-                           out = std::move(*img);
                            return true;
-                       }, {}, c.persp, {}};
+                       },
+                       [own](render::Image& out) { out = *own; }, {}, c.persp, {}};
             runners.push_back(std::move(run));
         }
         if (ds.volume.spec.type == SampleType::u8)
@@ -536,8 +543,9 @@ int main(int argc, char** argv) {
                 VolPack* vp = volpacks.back().get();
                 const int W = ds.size;
                 Runner run{Row{dname, name, ds.size},
-                           [vp, W](double az, double el, render::Image& out) { return vp->render(az, el, W, out); },
-                           [vp] { return vp->classify(); }, false, {}};
+                           [vp, W](double az, double el) { return vp->render(az, el, W); },
+                           [vp, W](render::Image& out) { vp->image(W, out); }, [vp] { return vp->classify(); }, false,
+                           {}};
                 runners.push_back(std::move(run));
             }
         render::Image img;
@@ -545,7 +553,7 @@ int main(int argc, char** argv) {
             const auto t0 = Clock::now();
             if (run.prepare && !run.prepare()) return 1;
             run.row.preproc_ms = ms_since(t0);
-            if (!run.render(0, 0, img)) return 1;
+            if (!run.render(0, 0)) return 1;
             run.row.first_ms = ms_since(t0);
             if (!run.prepare) run.row.preproc_ms = run.row.first_ms;  // volio: the first frame builds the caches
         }
@@ -563,7 +571,7 @@ int main(int argc, char** argv) {
                 Runner& run = runners[n];
                 if (run.row.first_ms > 300 && i % 3 != 0) continue;
                 const auto t0 = Clock::now();
-                if (!run.render(2.0 * i, 0, img)) return 1;
+                if (!run.render(2.0 * i, 0)) return 1;
                 run.ms.push_back(ms_since(t0));
             }
         }
@@ -573,7 +581,8 @@ int main(int argc, char** argv) {
             if (!time_only) {
                 std::vector<render::Image> imgs;
                 for (auto [az, el] : run.persp ? ds.persp_views : ds.error_views) {
-                    if (!run.render(az, el, img)) return 1;
+                    if (!run.render(az, el)) return 1;
+                    run.image(img);
                     imgs.push_back(img);
                 }
                 add_error(run.row, imgs, run.persp ? prefs : refs);

@@ -60,4 +60,13 @@ Result<Image> Renderer::render(const Options& o) {
     return usage("unknown render mode");
 }
 
+Status Renderer::render(const Options& o, Image& out) {
+    cache_->stacks.keep_image(std::move(out.rgba));
+    out = Image{};
+    auto img = render(o);
+    if (!img) return img.take_error();
+    out = std::move(*img);
+    return Status::success();
+}
+
 }  // namespace volio::render

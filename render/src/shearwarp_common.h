@@ -169,6 +169,13 @@ public:
     PreintTable& preint(int n);
     ThreadPool& pool() { return *pool_; }
     Intermediate& intermediate() { return intermediate_; }
+    // Output pixels: n zeros, in the memory of the last image handed back.
+    std::vector<float> take_image(std::size_t n) {
+        std::vector<float> v = std::move(spare_image_);
+        v.assign(n, 0.0f);
+        return v;
+    }
+    void keep_image(std::vector<float>&& v) { spare_image_ = std::move(v); }
 
 private:
     const Volume& volume_;
@@ -181,6 +188,7 @@ private:
     std::unique_ptr<PreintTable> preint_;
     std::unique_ptr<ThreadPool> pool_;
     Intermediate intermediate_;
+    std::vector<float> spare_image_;
 };
 
 }  // namespace volio::render

@@ -645,7 +645,7 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     Image img;
     img.width = o.width;
     img.height = o.height;
-    img.rgba.assign(static_cast<std::size_t>(o.width) * o.height * 4, 0.0f);
+    img.rgba = stacks.take_image(static_cast<std::size_t>(o.width) * o.height * 4);
     if (fc.nc < 2 && o.mode != Mode::mip) return img;  // a flat box holds no segment of any ray
     Intermediate& im = stacks.intermediate();
     im.reset(fc.W, fc.H);

@@ -69,6 +69,33 @@ TEST(RenderShearWarp, MarschnerLobbAgainstTheReference) {
     EXPECT_LT(pre_default, pre);
 }
 
+TEST(RenderShearWarp, RenderIntoReusesTheImage) {
+    // render(o, out) gives exactly render(o)'s pixels, and a turntable through
+    // it keeps drawing into the same memory.
+    const Volume blob = gaussian_blob(24);
+    render::Renderer r(blob);
+    render::Options o;
+    o.tf = blob_tf();
+    o.width = o.height = 48;
+    render::Image out;
+    for (double az : {0.0, 10.0, 50.0, 95.0}) {
+        o.camera.azimuth_deg = az;
+        auto fresh = r.render(o);
+        ASSERT_TRUE(fresh.ok());
+        ASSERT_TRUE(r.render(o, out).ok());
+        EXPECT_EQ(out.width, 48);
+        EXPECT_EQ(out.height, 48);
+        EXPECT_EQ(out.rgba, fresh->rgba) << az;
+    }
+    ASSERT_TRUE(r.render(o, out).ok());
+    const float* again = out.rgba.data();
+    ASSERT_TRUE(r.render(o, out).ok());
+    EXPECT_EQ(out.rgba.data(), again);  // same memory, frame after frame
+    o.width = 0;
+    EXPECT_FALSE(r.render(o, out).ok());
+    EXPECT_TRUE(out.rgba.empty());
+}
+
 TEST(RenderShearWarp, BlobAgainstTheReference) {
     const Volume blob = gaussian_blob(32);
     const double sw = mode_rmse(blob, blob_tf(), Mode::shearwarp, 1);

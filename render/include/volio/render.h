@@ -88,6 +88,9 @@ public:
     Renderer& operator=(const Renderer&) = delete;
 
     Result<Image> render(const Options& options);
+    // The same into `out`, reusing its memory: a turntable then allocates and
+    // faults in no new image per frame. On failure `out` is empty.
+    Status render(const Options& options, Image& out);
 
 private:
     struct Cache;

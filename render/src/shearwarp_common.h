@@ -169,10 +169,12 @@ public:
     PreintTable& preint(int n);
     ThreadPool& pool() { return *pool_; }
     Intermediate& intermediate() { return intermediate_; }
-    // Output pixels: n zeros, in the memory of the last image handed back.
-    std::vector<float> take_image(std::size_t n) {
+    // Output pixels in the memory of the last image handed back: n zeros, or
+    // (`zero` false, for a warp that writes every pixel) n values of no meaning.
+    std::vector<float> take_image(std::size_t n, bool zero = true) {
         std::vector<float> v = std::move(spare_image_);
-        v.assign(n, 0.0f);
+        if (zero) v.assign(n, 0.0f);
+        else v.resize(n);
         return v;
     }
     void keep_image(std::vector<float>&& v) { spare_image_ = std::move(v); }

@@ -645,8 +645,10 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     Image img;
     img.width = o.width;
     img.height = o.height;
-    img.rgba = stacks.take_image(static_cast<std::size_t>(o.width) * o.height * 4);
-    if (fc.nc < 2 && o.mode != Mode::mip) return img;  // a flat box holds no segment of any ray
+    // The warp (affine here) writes every output pixel.
+    const bool flat = fc.nc < 2 && o.mode != Mode::mip;  // a flat box holds no segment of any ray
+    img.rgba = stacks.take_image(static_cast<std::size_t>(o.width) * o.height * 4, flat);
+    if (flat) return img;
     Intermediate& im = stacks.intermediate();
     im.reset(fc.W, fc.H);
     const Limits lim(f, fc, o);

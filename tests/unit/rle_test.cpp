@@ -211,25 +211,30 @@ TEST(Rle, DecoderTakesTheStreamInPieces) {
 
 namespace {
 
-// The word-at-a-time 8-bit encoder gives the same bytes as the generic one
-// (symbol size 1 through the generic path is reached with a 1-byte symbol
-// disguised as no fast path: compare against a reference written here).
-std::vector<std::byte> reference_encode(const std::vector<std::byte>& p) {
+// The word-at-a-time encoders (8-bit, and the 16-bit literal scan of
+// encode_impl<2>) give the same bytes as this plain reference, written here
+// over symbols of type T stored in host order.
+template <class T>
+std::vector<std::byte> reference_encode(const std::vector<T>& p) {
     std::vector<std::byte> out;
+    auto put = [&](const T& v) {
+        const auto* b = reinterpret_cast<const std::byte*>(&v);
+        out.insert(out.end(), b, b + sizeof(T));
+    };
     std::size_t i = 0, n = p.size();
     while (i < n) {
         std::size_t run = 1;
         while (i + run < n && run < 129 && p[i + run] == p[i]) ++run;
         if (run >= 2) {
             out.push_back(std::byte(126 + run));
-            out.push_back(p[i]);
+            put(p[i]);
             i += run;
             continue;
         }
         std::size_t len = 1;
         while (i + len < n && len < 128 && !(i + len + 1 < n && p[i + len] == p[i + len + 1])) ++len;
         out.push_back(std::byte(len - 1));
-        out.insert(out.end(), p.begin() + static_cast<long>(i), p.begin() + static_cast<long>(i + len));
+        for (std::size_t k = i; k < i + len; ++k) put(p[k]);
         i += len;
     }
     return out;
@@ -263,34 +268,6 @@ TEST(Rle, FastByteEncoderMatchesTheReference) {
 
 namespace {
 
-// The same reference for 16-bit symbols (the word-at-a-time literal scan of encode_impl<2>).
-std::vector<std::byte> reference_encode16(const std::vector<std::uint16_t>& p) {
-    std::vector<std::byte> out;
-    auto put = [&](std::uint16_t v) {
-        std::byte b[2];
-        std::memcpy(b, &v, 2);
-        out.push_back(b[0]);
-        out.push_back(b[1]);
-    };
-    std::size_t i = 0, n = p.size();
-    while (i < n) {
-        std::size_t run = 1;
-        while (i + run < n && run < 129 && p[i + run] == p[i]) ++run;
-        if (run >= 2) {
-            out.push_back(std::byte(126 + run));
-            put(p[i]);
-            i += run;
-            continue;
-        }
-        std::size_t len = 1;
-        while (i + len < n && len < 128 && !(i + len + 1 < n && p[i + len] == p[i + len + 1])) ++len;
-        out.push_back(std::byte(len - 1));
-        for (std::size_t k = i; k < i + len; ++k) put(p[k]);
-        i += len;
-    }
-    return out;
-}
-
 TEST(Rle, FastWordEncoderMatchesTheReference) {
     std::uint32_t state = 999;
     auto rnd = [&] { return state = state * 1664525u + 1013904223u; };
@@ -309,7 +286,7 @@ TEST(Rle, FastWordEncoderMatchesTheReference) {
         if (!in.empty()) std::memcpy(bytes.data(), in.data(), bytes.size());
         auto fast = volio::rle::encode(bytes, 2, bytes.size() * 2 + 16);
         ASSERT_TRUE(fast.has_value());
-        ASSERT_EQ(*fast, reference_encode16(in)) << "trial " << trial << " n " << n;
+        ASSERT_EQ(*fast, reference_encode(in)) << "trial " << trial << " n " << n;
         std::vector<std::byte> back(bytes.size());
         std::size_t bad = 0;
         ASSERT_FALSE(volio::rle::decode(*fast, 2, back, bad).has_value());

@@ -4,6 +4,7 @@
 #include <limits>
 #include <vector>
 
+#include "cut_face.h"
 #include "view.h"
 
 namespace volio::render {
@@ -11,55 +12,6 @@ namespace volio::render {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
-
-// Shrinks [t0, t1] to the part of the ray inside the slab lo <= o + t d <= hi.
-void clip_slab(double o, double d, double lo, double hi, double& t0, double& t1) {
-    if (d == 0) {
-        if (o < lo || o > hi) t1 = -inf;
-        return;
-    }
-    double a = (lo - o) / d, b = (hi - o) / d;
-    if (a > b) std::swap(a, b);
-    t0 = std::max(t0, a);
-    t1 = std::min(t1, b);
-}
-
-struct Sampler {
-    const Field& f;
-    // Trilinear t (and data colour) at voxel coordinate q, which lies in the box.
-    double scalar(const double q[3], double rgb[3]) const {
-        int i0[3];
-        double w[3];
-        for (int a = 0; a < 3; ++a) {
-            if (f.n[a] == 1) {
-                i0[a] = 0;
-                w[a] = 0;
-                continue;
-            }
-            double x = std::clamp(q[a], 0.0, static_cast<double>(f.n[a] - 1));
-            int i = std::min(static_cast<int>(x), f.n[a] - 2);
-            i0[a] = i;
-            w[a] = x - i;
-        }
-        const int dx = f.n[0] > 1 ? 1 : 0;
-        const std::size_t dy = f.n[1] > 1 ? f.n[0] : 0;
-        const std::size_t dz = f.n[2] > 1 ? static_cast<std::size_t>(f.n[0]) * f.n[1] : 0;
-        const std::size_t base = f.index(i0[0], i0[1], i0[2]);
-        const std::size_t idx[8] = {base,      base + dx,      base + dy,      base + dy + dx,
-                                    base + dz, base + dz + dx, base + dz + dy, base + dz + dy + dx};
-        double wt[8];
-        for (int c = 0; c < 8; ++c)
-            wt[c] = ((c & 1) ? w[0] : 1 - w[0]) * ((c & 2) ? w[1] : 1 - w[1]) * ((c & 4) ? w[2] : 1 - w[2]);
-        double s = 0;
-        for (int c = 0; c < 8; ++c) s += wt[c] * f.t[idx[c]];
-        if (rgb && f.data_colour) {
-            rgb[0] = rgb[1] = rgb[2] = 0;
-            for (int c = 0; c < 8; ++c)
-                for (int k = 0; k < 3; ++k) rgb[k] += wt[c] * f.rgb[3 * idx[c] + k];
-        }
-        return s;
-    }
-};
 
 }  // namespace
 
@@ -71,7 +23,6 @@ Result<Image> render_reference(const Field& f, const TfTable& fine, const Option
     img.height = o.height;
     img.rgba.assign(static_cast<std::size_t>(o.width) * o.height * 4, 0.0f);
     const double step = (o.reference_step > 0 && std::isfinite(o.reference_step) ? o.reference_step : 1.0 / 32) * f.d0;
-    const Sampler smp{f};
     // Total variation of the transfer function up to each entry: where a step
     // crosses much of it, the step is cut into sub-steps (steep transfer functions).
     std::vector<double> variation(fine.n, 0.0);
@@ -87,42 +38,21 @@ Result<Image> render_reference(const Field& f, const TfTable& fine, const Option
         return variation[i] + (x - i) * (variation[i + 1] - variation[i]);
     };
     const double per_variation = 16.0 / (step / f.d0);  // sub-steps per unit of variation
-    V3 blo, bhi;  // the domain: the box of voxel centres, cut to the probe
-    for (int a = 0; a < 3; ++a) {
-        blo[a] = f.world(a, 0);
-        bhi[a] = f.world(a, f.n[a] - 1);
-        if (o.probe) {
-            blo[a] = std::max(blo[a], std::min(o.probe->min[a], o.probe->max[a]));
-            bhi[a] = std::min(bhi[a], std::max(o.probe->min[a], o.probe->max[a]));
-        }
-    }
+    V3 blo, bhi;
+    drawn_box(f, o, blo, bhi);
 
     pool.run(o.height, [&](int row, int) {
         for (int c = 0; c < o.width; ++c) {
-            V3 org, dir;
-            double t0, t1 = inf;
-            view.ray(c, row, org, dir, t0);
-            for (int a = 0; a < 3; ++a) clip_slab(org[a], dir[a], blo[a], bhi[a], t0, t1);
-            if (!(t1 > t0)) continue;
-            // Clip plane: keep dot(n, x) <= offset. `face` is where the ray enters the kept side.
-            double face = -inf;
-            if (o.clip) {
-                const V3 n = o.clip->normal;
-                const double nd = dot(n, dir), rest = o.clip->offset - dot(n, org);
-                if (nd == 0) {
-                    if (rest < 0) continue;
-                } else if (nd > 0) {
-                    t1 = std::min(t1, rest / nd);
-                } else if (rest / nd > t0) {
-                    t0 = rest / nd;
-                    face = t0;
-                }
-                if (!(t1 > t0)) continue;
-            }
+            const RaySpan span = ray_span(view, c, row, blo, bhi, o.clip);
+            if (!span.drawn()) continue;
+            const V3& org = span.org;
+            const V3& dir = span.dir;
+            double t0 = span.t0, t1 = span.t1;
+            const double face = span.face;
             auto at = [&](double t, double rgb[3]) {
                 double q[3];
                 for (int a = 0; a < 3; ++a) q[a] = f.voxel(a, org[a] + t * dir[a]);
-                return smp.scalar(q, rgb);
+                return trilinear(f, q, rgb);
             };
             double acc[3] = {0, 0, 0}, T = 1;
             if (mip) {

@@ -8,6 +8,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "cut_face.h"
 #include "view.h"
 
 namespace volio::render {
@@ -175,7 +176,6 @@ struct Scratch {
     std::vector<float> cur;             // pre-integration: this slice's samples
     std::vector<float> col;             // one slice row blended along b (na values)
     std::vector<float> inner;           // sub-slab inner samples: (sub - 1) x W
-    std::vector<std::uint8_t> state;    // clip plane: 0 outside, 1 cut seen, 2 kept
 };
 
 // Union of the runs of two rows (sorted, disjoint) into `out`, dilated by one
@@ -275,8 +275,6 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
     const Factor& fc = j.fc;
     float* I = j.im.row(y);
     int alo = 0, ahi = fc.W - 1;  // pixels not yet opaque (early ray termination)
-    const bool clip_face = j.o.clip && j.o.clip->opaque;
-    if (clip_face) sc.state.assign(fc.W, 0);
     const double iq = 1.0 / fc.q, half_sa = 0.5 * std::abs(fc.sa);
     for (int n = 0; n < fc.nc; ++n) {
         const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
@@ -292,9 +290,6 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
         const int xi1 = static_cast<int>(std::floor((fc.na - 1 - half_sa - rs.a0) * fc.q + eps));
         int x0 = std::max(rs.x0, alo), x1 = std::min(rs.x1, ahi), cut0, cut1;
         j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
-        if (clip_face)
-            for (int x = std::max(cut0, 0); x <= cut1; ++x)
-                if (sc.state[x] == 0) sc.state[x] = 1;
         if (x0 > x1) continue;
         const std::uint16_t* r0 = s.row(k, rs.bi);
         const std::uint16_t* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na * 4;
@@ -303,12 +298,12 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
         else sc.merged.assign({0u, static_cast<std::uint32_t>(s.na)});
         const float wb1 = rs.fb, wb0 = 1 - rs.fb, scale = 1.0f / 65535.0f;
         const int astep = fc.na > 1 ? 4 : 0;
-        // The fast path: q = 1, no cut face, a whole (or half) segment per sample,
+        // The fast path: q = 1, a whole (or half) segment per sample,
         // both columns inside the slice.
         const OpacityCorrection* row_table = std::abs(row_frac - 1) < 1e-9     ? &corr.full
                                              : std::abs(row_frac - 0.5) < 1e-9 ? &corr.half
                                                                                : nullptr;
-        const bool fast = fc.q == 1 && !clip_face && row_table && fc.na > 1;
+        const bool fast = fc.q == 1 && row_table && fc.na > 1;
         const int ia0 = static_cast<int>(std::floor(rs.a0));
         const float fa0 = static_cast<float>(rs.a0 - ia0);
         const int fxi0 = std::max(xi0, -ia0), fxi1 = std::min(xi1, fc.na - 2 - ia0);
@@ -330,13 +325,6 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
                 for (int e = 0; e < 4; ++e)
                     c[e] = (w00 * v0[e] + w01 * v0[astep + e] + w10 * v1[e] + w11 * v1[astep + e]) * scale;
                 if (c[3] <= 0) return;
-                if (clip_face && sc.state[x] == 1) {  // the cut face: opaque, the sample's colour
-                    sc.state[x] = 2;
-                    const float inv = 1.0f / c[3];
-                    composite_under(px, c[0] * inv, c[1] * inv, c[2] * inv, 1.0f);
-                    return;
-                }
-                if (clip_face) sc.state[x] = 2;
                 double frac = row_frac;
                 if (x < xi0 || x > xi1) {  // the segment crosses a side face along a
                     double v0u = u0, v1u = u1;
@@ -362,9 +350,6 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
             for (int x = std::max(fhi + 1, lo); x <= hi; ++x)
                 if (I[4 * x + 3] < j.ert) generic(x);
         }
-        if (clip_face)  // transparent kept samples also end the cut part of the ray
-            for (int x = x0; x <= x1; ++x)
-                if (sc.state[x] == 1) sc.state[x] = 2;
         while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
         while (ahi >= alo && I[4 * ahi + 3] >= j.ert) --ahi;
         if (alo > ahi) break;
@@ -692,6 +677,10 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     fp.nb = fc.nb;
     fp.nc = fc.nc;
     warp(im, fc.warp, img, pool, o.probe || o.mode == Mode::mip ? nullptr : &fp);
+    // The opaque cut face per output pixel, as the reference draws it: its edge
+    // is a discontinuity that pre-classified slices and the warp would blur.
+    if (o.clip && o.clip->opaque && o.mode != Mode::mip)
+        draw_cut_face(stacks.values(), stacks.fine_table(), view, o, img, pool);
     return img;
 }
 

@@ -283,18 +283,24 @@ TEST(RenderShearWarp, MaximumIntensityProjection) {
 TEST(RenderShearWarp, ClipPlaneAndProbe) {
     const Volume ml = marschner_lobb(32);
     Renderer r(ml);
-    for (bool opaque : {false, true}) {
-        Options o = view(Mode::reference, 30, 20, 48, marschner_lobb_tf());
-        o.clip = ClipPlane{{1, 0, 0.5}, 2.0, opaque};
-        auto ref = r.render(o);
-        o.mode = Mode::shearwarp;
-        auto img = r.render(o);
-        ASSERT_TRUE(ref.ok() && img.ok());
-        auto full = r.render(view(Mode::shearwarp, 30, 20, 48, marschner_lobb_tf()));
-        std::printf("clip opaque=%d RMSE %.4f (unclipped differs by %.4f)\n", opaque, rmse(*ref, *img), rmse(*full, *img));
-        EXPECT_LT(rmse(*ref, *img), opaque ? 0.13 : 0.055);  // measured 0.1215 and 0.0464
-        EXPECT_GT(rmse(*full, *img), 0.2);
-    }
+    // The opaque face is drawn per output pixel after the warp (cut_face.h), as
+    // the reference draws it: 0.1215 when shearwarp drew it from its slices.
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated})
+        for (bool opaque : {false, true}) {
+            Options o = view(Mode::reference, 30, 20, 48, marschner_lobb_tf());
+            o.clip = ClipPlane{{1, 0, 0.5}, 2.0, opaque};
+            auto ref = r.render(o);
+            o.mode = m;
+            auto img = r.render(o);
+            ASSERT_TRUE(ref.ok() && img.ok());
+            auto full = r.render(view(m, 30, 20, 48, marschner_lobb_tf()));
+            std::printf("clip mode %d opaque=%d RMSE %.4f (unclipped differs by %.4f)\n", int(m), opaque,
+                        rmse(*ref, *img), rmse(*full, *img));
+            // measured: shearwarp 0.0466 removed, 0.0354 opaque; preintegrated 0.0286, 0.0117
+            const double limit = m == Mode::shearwarp ? (opaque ? 0.041 : 0.054) : (opaque ? 0.0135 : 0.033);
+            EXPECT_LT(rmse(*ref, *img), limit) << int(m) << " " << opaque;
+            EXPECT_GT(rmse(*full, *img), 0.2);
+        }
     Options o = view(Mode::reference, 30, 20, 48, marschner_lobb_tf());
     o.probe = Probe{{-5, -20, -20}, {20, 5, 20}};
     auto ref = r.render(o);

@@ -18,7 +18,10 @@ add_test(NAME fuzz_codecs_replay_corpus
          COMMAND fuzz_codecs_replay ${CMAKE_CURRENT_LIST_DIR}/corpus_codecs)
 set_tests_properties(fuzz_codecs_replay_corpus PROPERTIES TIMEOUT 300)
 # The shared Virvo corpus too, when it is there (valid files of every format).
-if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}")
+# Not in the sanitizer build: there every reader forced onto each of its 30 MB
+# took three minutes, and the conformance suites decode the same files under
+# the sanitizers anyway.
+if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}" AND NOT VOLIO_SANITIZE)
   add_test(NAME fuzz_replay_shared_corpus COMMAND fuzz_replay ${VOLIO_CORPUS_DIR})
   set_tests_properties(fuzz_replay_shared_corpus PROPERTIES TIMEOUT 300)
 endif()

@@ -311,8 +311,12 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
             std::fill(out.pixel(0, r), out.pixel(0, r) + 4 * c_begin, 0.0f);
             std::fill(out.pixel(0, r) + 4 * c_end, out.pixel(0, r) + 4 * out.width, 0.0f);
         }
-        for (int c = c_begin; c < c_end; ++c) {
-            double x = m[0] * c + m[1] * r + m[2], y = m[3] * c + m[4] * r + m[5];
+        // Affine: x and y step by (m[0], m[3]) per column (sums of a few hundred
+        // exact-enough doubles, far below a pixel's 1e-6).
+        const double xr = m[1] * r + m[2], yr = m[4] * r + m[5];
+        double xa = m[0] * c_begin + xr, ya = m[3] * c_begin + yr;
+        for (int c = c_begin; c < c_end; ++c, xa += m[0], ya += m[3]) {
+            double x = xa, y = ya;
             if (!affine) {
                 const double w = m[6] * c + m[7] * r + m[8];
                 if (!(w > 0)) continue;

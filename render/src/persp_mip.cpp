@@ -93,14 +93,8 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
                 const double dn = depth[static_cast<std::size_t>(n)];
                 for (int u = ta.first; u <= ta.last; ++u) {
                     if (clip && !(dn >= sc.clip.lo[u] && dn <= sc.clip.hi[u])) continue;
-                    const std::size_t pu = static_cast<std::size_t>(u - ta.first);
-                    const int cnt = ta.count[pu];
-                    float value = 0, coverage = 0;
-                    const float* wu = ta.weight.data() + pu * ta.stride;
-                    for (int t = 0; t < cnt; ++t) {
-                        value += wu[t] * sc.row[ta.start[pu] + t];
-                        coverage += wu[t];
-                    }
+                    float coverage = 0;
+                    const float value = ta.sum(u, sc.row.data(), coverage);
                     coverage *= coverage_b;
                     // A footprint mostly outside the volume: no sample (as pre-integration).
                     if (!(coverage >= 0.5f)) continue;
@@ -108,17 +102,7 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
                     sc.best[u] = std::max(sc.best[u], std::clamp(t, 0.0f, 1.0f));
                 }
             }
-            float* im = out.row(v);
-            for (int u = 0; u < g.width; ++u) {
-                if (sc.best[u] < 0) continue;
-                float e[4];
-                lut.lookup(sc.best[u], e);
-                float* px = im + 4 * u;
-                px[0] = e[0] * e[3];
-                px[1] = e[1] * e[3];
-                px[2] = e[2] * e[3];
-                px[3] = e[3];
-            }
+            lut.classify_maxima(sc.best.data(), g.width, out.row(v));
         }
     });
 }

@@ -227,14 +227,8 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
                 const float coverage_b = blend_rows(stack.t + (row0 + static_cast<std::size_t>(j0)) * na, na, wv, rows,
                                                     lo, hi, sc.row.data());
                 for (int u = u_lo; u <= u_hi; ++u) {
-                    const std::size_t pu = static_cast<std::size_t>(u - ta.first);
-                    const int cnt = ta.count[pu];
-                    float value = 0, coverage = 0;
-                    const float* wu = ta.weight.data() + pu * ta.stride;
-                    for (int t = 0; t < cnt; ++t) {
-                        value += wu[t] * sc.row[ta.start[pu] + t];
-                        coverage += wu[t];
-                    }
+                    float coverage = 0;
+                    const float value = ta.sum(u, sc.row.data(), coverage);
                     coverage *= coverage_b;
                     // A footprint mostly outside the volume: the ray is outside.
                     if (!(coverage >= 0.5f)) {

@@ -5,7 +5,7 @@
 namespace volio::render::persp {
 
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
-                                 ThreadPool& pool, Intermediate& intermediate,
+                                 ThreadPool& pool, Intermediate& intermediate, std::vector<float> pixels,
                                  const PreintSource* preint, const FaceSource* face) {
     const Camera& cam = options.camera;
     // A negative distance puts the eye beyond the origin, still looking along
@@ -21,6 +21,7 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     Image img;
     img.width = options.width;
     img.height = options.height;
+    img.rgba = std::move(pixels);
     img.rgba.assign(static_cast<std::size_t>(options.width) * options.height * 4, 0.0f);
     const Factorization f = factorize(spec, cam, options.probe);
     if (options.clip) {

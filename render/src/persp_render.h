@@ -4,6 +4,8 @@
 // the renderer's cached stacks; tests feed it stacks with known answers.
 #pragma once
 
+#include <vector>
+
 #include <functional>
 
 #include "persp_composite.h"
@@ -39,8 +41,9 @@ inline constexpr double near_plane_depth = 0.0;
 // quality, early ray termination, clip plane and probe.
 // With `preint` set, the pre-integrated or MIP mode (its stacks and tables); else `stacks`.
 // `face` draws the clip plane's opaque cut face (not in MIP, as the reference).
+// `pixels` is the memory the image takes (the caller's, reused between frames).
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
-                                 ThreadPool& pool, Intermediate& intermediate,
+                                 ThreadPool& pool, Intermediate& intermediate, std::vector<float> pixels,
                                  const PreintSource* preint = nullptr,
                                  const FaceSource* face = nullptr);
 

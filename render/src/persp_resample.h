@@ -27,6 +27,19 @@ struct Taps {
     std::vector<int> count;    // per pixel: how many voxels (0: none)
     std::vector<float> weight; // per pixel: `stride` weights, the first `count` used
     bool empty() const { return last < first; }
+    // Pixel u's weighted sum of row[start ..]; `coverage` receives its weights' sum.
+    float sum(int u, const float* row, float& coverage) const {
+        const std::size_t pu = static_cast<std::size_t>(u - first);
+        const float* w = weight.data() + pu * stride;
+        const float* v = row + start[pu];
+        float value = 0;
+        coverage = 0;
+        for (int t = 0; t < count[pu]; ++t) {
+            value += w[t] * v[t];
+            coverage += w[t];
+        }
+        return value;
+    }
 };
 
 // Pixel u samples voxel coordinate x = offset + scale * u of an axis of

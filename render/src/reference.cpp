@@ -16,11 +16,12 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 Result<Image> render_reference(const Field& f, const TfTable& fine, const Options& o, ThreadPool& pool,
-                               bool mip) {
+                               bool mip, std::vector<float> pixels) {
     const View view = make_view(o.camera, o.width, o.height, f);
     Image img;
     img.width = o.width;
     img.height = o.height;
+    img.rgba = std::move(pixels);
     img.rgba.assign(static_cast<std::size_t>(o.width) * o.height * 4, 0.0f);
     const double step = (o.reference_step > 0 && std::isfinite(o.reference_step) ? o.reference_step : 1.0 / 32) * f.d0;
     // Total variation of the transfer function up to each entry: where a step

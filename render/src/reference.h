@@ -2,6 +2,8 @@
 // (midpoint rule), orthographic and perspective. Slow on purpose.
 #pragma once
 
+#include <vector>
+
 #include "field.h"
 #include "tf_table.h"
 #include "thread_pool.h"
@@ -9,8 +11,9 @@
 
 namespace volio::render {
 
-// `fine` is the transfer function sampled densely (linear between entries).
+// `fine` is the transfer function sampled densely (linear between entries);
+// `pixels` the memory the image takes (the caller's, reused between frames).
 Result<Image> render_reference(const Field& f, const TfTable& fine, const Options& o, ThreadPool& pool,
-                               bool mip);
+                               bool mip, std::vector<float> pixels = {});
 
 }  // namespace volio::render

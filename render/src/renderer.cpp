@@ -50,7 +50,8 @@ Result<Image> Renderer::render(const Options& o) {
     switch (o.mode) {
         case Mode::reference:
         case Mode::reference_mip:
-            return render_reference(st.values(), st.fine_table(), o, st.pool(), o.mode == Mode::reference_mip);
+            return render_reference(st.values(), st.fine_table(), o, st.pool(), o.mode == Mode::reference_mip,
+                                    st.take_image(0));
         case Mode::shearwarp:
         case Mode::preintegrated:
         case Mode::mip:

@@ -170,7 +170,8 @@ public:
     ThreadPool& pool() { return *pool_; }
     Intermediate& intermediate() { return intermediate_; }
     // Output pixels in the memory of the last image handed back: n zeros, or
-    // (`zero` false, for a warp that writes every pixel) n values of no meaning.
+    // (`zero` false, for a warp that writes every pixel) n values of no meaning;
+    // take_image(0): the memory alone, for a renderer that sizes it itself.
     std::vector<float> take_image(std::size_t n, bool zero = true) {
         std::vector<float> v = std::move(spare_image_);
         if (zero) v.assign(n, 0.0f);

@@ -606,16 +606,7 @@ void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y
         for (int x = x0; x <= x1; ++x)
             sc.front[x] = std::max(sc.front[x], scalar_at(fc, r0, r1, wb0, wb1, x * iq + rs.a0));
     }
-    for (int x = 0; x < fc.W; ++x) {
-        if (sc.front[x] < 0) continue;
-        float e[4];
-        lut.lookup(sc.front[x], e);
-        float* px = I + 4 * x;
-        px[0] = e[0] * e[3];
-        px[1] = e[1] * e[3];
-        px[2] = e[2] * e[3];
-        px[3] = e[3];
-    }
+    lut.classify_maxima(sc.front.data(), fc.W, I);
 }
 
 }  // namespace

@@ -46,9 +46,11 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
         if (!pre.mip) pre.table = &stacks.preint(o.preint_table_size);
         pre.lut = &stacks.classify_table();
         pre.bilinear = o.preint_bilinear;
-        return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), &pre, &face);
+        return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), stacks.take_image(0), &pre,
+                                         &face);
     }
-    return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), nullptr, &face);
+    return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), stacks.take_image(0),
+                                     nullptr, &face);
 }
 
 }  // namespace volio::render

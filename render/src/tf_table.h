@@ -24,6 +24,20 @@ struct TfTable {
         const float* e = rgba.data() + 4 * i;
         for (int c = 0; c < 4; ++c) out[c] = e[c] + f * (e[c + 4] - e[c]);
     }
+    // Maximum-intensity images: each pixel's largest scalar (`best`, < 0 where
+    // no ray sample fell) classified once as premultiplied (c * alpha, alpha)
+    // into the n RGBA pixels at `px`; pixels without a sample are left alone.
+    void classify_maxima(const float* best, int n_pixels, float* px) const {
+        for (int x = 0; x < n_pixels; ++x, px += 4) {
+            if (best[x] < 0) continue;
+            float e[4];
+            lookup(best[x], e);
+            px[0] = e[0] * e[3];
+            px[1] = e[1] * e[3];
+            px[2] = e[2] * e[3];
+            px[3] = e[3];
+        }
+    }
     float alpha(float t) const {
         float x = std::clamp(t, 0.0f, 1.0f) * static_cast<float>(n - 1);
         int i = std::min(static_cast<int>(x), n - 2);

@@ -425,7 +425,7 @@ TEST(PerspSkipping, RowRangesDoNotChangeTheImage) {
                 pre.table = &stacks.preint(o.preint_table_size);
                 pre.lut = &stacks.classify_table();
                 const persp::StackSource none_classified = [](int) { return persp::StackView{}; };
-                auto r = persp::render_perspective(ml.spec, o, none_classified, stacks.pool(), stacks.intermediate(), &pre);
+                auto r = persp::render_perspective(ml.spec, o, none_classified, stacks.pool(), stacks.intermediate(), {}, &pre);
                 ASSERT_TRUE(r.ok());
                 img[ranges] = std::move(r.value());
             }

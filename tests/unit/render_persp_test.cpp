@@ -335,7 +335,7 @@ Options persp_options(const Camera& cam, int size) {
 Result<Image> render_stack(const Spec& s, const Options& o, const UniformStack& stack) {
     ThreadPool pool(2);
     Intermediate im;
-    return render_perspective(s, o, stack.source(), pool, im);
+    return render_perspective(s, o, stack.source(), pool, im, {});
 }
 
 TEST(PerspComposite, UniformVolumeMatchesTheClosedForm) {

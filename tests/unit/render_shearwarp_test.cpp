@@ -87,10 +87,20 @@ TEST(RenderShearWarp, RenderIntoReusesTheImage) {
         EXPECT_EQ(out.height, 48);
         EXPECT_EQ(out.rgba, fresh->rgba) << az;
     }
-    ASSERT_TRUE(r.render(o, out).ok());
-    const float* again = out.rgba.data();
-    ASSERT_TRUE(r.render(o, out).ok());
-    EXPECT_EQ(out.rgba.data(), again);  // same memory, frame after frame
+    // Same memory, frame after frame, in every mode (perspective and the reference too).
+    for (Mode m : {Mode::shearwarp, Mode::preintegrated, Mode::mip, Mode::reference})
+        for (bool persp : {false, true}) {
+            o.mode = m;
+            if (persp) o.camera.distance = 200.0;
+            else o.camera.distance.reset();
+            ASSERT_TRUE(r.render(o, out).ok());
+            const float* again = out.rgba.data();
+            ASSERT_TRUE(r.render(o, out).ok());
+            EXPECT_EQ(out.rgba.data(), again) << int(m) << " " << persp;
+            auto fresh = r.render(o);
+            ASSERT_TRUE(fresh.ok());
+            EXPECT_EQ(out.rgba, fresh->rgba) << int(m) << " " << persp;
+        }
     o.width = 0;
     EXPECT_FALSE(r.render(o, out).ok());
     EXPECT_TRUE(out.rgba.empty());

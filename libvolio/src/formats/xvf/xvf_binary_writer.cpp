@@ -210,13 +210,13 @@ public:
         const bool is_signed_type = s.type == SampleType::i8 || s.type == SampleType::i16;
         const bool convert = is_signed_type || (bpc > 1 && endian::host_is_little);
         // Scratch buffers reused for every frame and never zero-filled. The RLE
-        // output is a FrameBuffer too: only the pages the encoder writes are ever
-        // touched (peak memory stays near the volume's), and large ones take
-        // 2 MiB pages, one fault each instead of 512 (a 157 MB CT frame: 38000).
+        // output of a frame encoded whole is a FrameBuffer too, made when a frame
+        // first needs it (streamed frames do not): only the pages the encoder
+        // writes are ever touched (peak memory stays near the volume's), and
+        // large ones take 2 MiB pages, one fault each instead of 512.
         FrameBuffer tmp(convert ? static_cast<std::size_t>(frame_bytes) : 0);
         const std::uint64_t max_rle = std::min<std::uint64_t>(frame_bytes - 1, 0xffffffffu);
-        FrameBuffer rle_buf(rle_ ? static_cast<std::size_t>(max_rle) : 0);
-        const std::span<std::byte> rle_out = rle_buf.bytes();
+        FrameBuffer rle_buf;  // made when a frame first needs it (not for streamed frames)
         for (std::uint64_t f = 0; f < s.frames; ++f) {
             std::span<const std::byte> data = v.frames[f].bytes();
             if (data.size() != frame_bytes)
@@ -251,10 +251,12 @@ public:
                     VOLIO_TRY(out.truncate(len_at + len.size()));  // the prefix stays 0
                     VOLIO_TRY(out.write(data));
                     continue;
-                } else if (auto n = rle::encode_into(data, bpv, rle_out)) {
+                }
+                if (rle_buf.size() == 0) rle_buf = FrameBuffer(static_cast<std::size_t>(max_rle));
+                if (auto n = rle::encode_into(data, bpv, rle_buf.bytes())) {
                     endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
                     VOLIO_TRY(out.write(len));
-                    VOLIO_TRY(out.write(rle_out.first(*n)));
+                    VOLIO_TRY(out.write(rle_buf.bytes().first(*n)));
                     continue;
                 }
                 VOLIO_TRY(out.write(len));  // 0: a raw frame follows

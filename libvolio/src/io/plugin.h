@@ -4,9 +4,10 @@
 //                      (plugins/oiio/oiio_plugin.h, a C interface); linked in,
 //                      its ~260 shared libraries made every run start in most
 //                      of a second.
-//   libvolio-dicom.so  the DICOM reader (DCMTK, OpenJPEG, libxml2, ICU: ~12 ms
-//                      of dynamic linking at every start).
-//   libvolio-tiff.so   the TIFF reader and writer (libtiff and its codecs: ~5 ms).
+//   libvolio-dicom.so  the DICOM reader (DCMTK, OpenJPEG, libxml2, ICU) and
+//   libvolio-tiff.so   the TIFF reader and writer (libtiff and its codecs):
+//                      linked in, these two made every start take 18.3 ms of
+//                      CPU instead of 3.6 (bench/RESULTS.md).
 // The format plugins are built from libvolio/src/formats/{dicom,tiff} with a
 // private copy of the library code they use (nothing of it is exported), and
 // export one factory per reader or writer (plugin_entry.h). They are C++

@@ -149,18 +149,6 @@ inline bool in_box(const Factorization& f, const Vec3& at) {
     return true;
 }
 
-// 2^x for x <= 0 (relative error below 1e-7; 0 below -126). Inline, and the
-// integer part by truncation (x - 1/2 < 0 truncates to round-to-nearest):
-// std::nearbyint is a library call without SSE4.1, 15% of a frame.
-inline float exp2_negative(float x) {
-    if (!(x > -126.0f)) return 0.0f;
-    const int xi = static_cast<int>(x - 0.5f);
-    const float f = x - static_cast<float>(xi);  // in [-1/2, 1/2]
-    const float p =
-        1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
-    return p * std::bit_cast<float>(static_cast<std::uint32_t>(xi + 127) << 23);
-}
-
 // The warp for shearwarp_common.h's warp(): output pixel -> intermediate pixel.
 std::array<double, 9> warp_coefficients(const Mat3& warp);
 

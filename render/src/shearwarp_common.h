@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -84,6 +85,28 @@ struct PreintTable {
     float visible_lo = 2, visible_hi = -1;
 };
 PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n);
+
+// 2^x for x <= 0 (relative error below 1e-7; 0 below -126). Inline, and the
+// integer part by truncation (x - 1/2 < 0 truncates to round-to-nearest):
+// std::nearbyint is a library call without SSE4.1, 15% of a frame.
+inline float exp2_negative(float x) {
+    if (!(x > -126.0f)) return 0.0f;
+    const int xi = static_cast<int>(x - 0.5f);
+    const float f = x - static_cast<float>(xi);  // in [-1/2, 1/2]
+    const float p =
+        1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
+    return p * std::bit_cast<float>(static_cast<std::uint32_t>(xi + 127) << 23);
+}
+
+// 1 - 2^x for x <= 0 to a relative 4e-7: near 0 from the series of -expm1
+// (1 - exp2_negative(x) would lose the digits there to cancellation).
+inline float one_minus_exp2(float x) {
+    const float y = x * 0.69314718f;
+    const float series =
+        -y * (1.0f + y * (0.5f + y * (1.0f / 6 + y * (1.0f / 24 + y * (1.0f / 120 + y * (1.0f / 720 + y * (1.0f / 5040)))))));
+    const float direct = 1.0f - exp2_negative(x);
+    return x > -0.5f ? series : direct;
+}
 
 // alpha' / alpha for alpha' = 1 - (1 - alpha)^k (opacity correction for a
 // segment k unit lengths long); colour scales by the same ratio.

@@ -1,8 +1,41 @@
 #include "thread_pool.h"
 
 #include <algorithm>
+#include <chrono>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace volio::render {
+
+namespace {
+
+// A frame of a small volume is two runs (composite, warp) of 0.1 ms each and
+// the next frame follows at once: waking a sleeping thread costs tens of
+// microseconds on a virtual machine, so a thread that ran out of work spins
+// this long before it sleeps (as OpenMP's and TBB's workers do).
+constexpr auto spin_time = std::chrono::microseconds(200);
+
+inline void cpu_relax() {
+#if defined(__SSE2__)
+    _mm_pause();
+#endif
+}
+
+// Spins until `ready()` or spin_time has passed; true when ready.
+template <class Ready>
+bool spin_until(Ready&& ready) {
+    const auto end = std::chrono::steady_clock::now() + spin_time;
+    for (;;) {
+        for (int i = 0; i < 64; ++i) {
+            if (ready()) return true;
+            cpu_relax();
+        }
+        if (std::chrono::steady_clock::now() >= end) return ready();
+    }
+}
+
+}  // namespace
 
 int resolve_threads(int requested) {
     if (requested > 0) return std::min(requested, 256);
@@ -42,6 +75,7 @@ void ThreadPool::work(int worker) {
     for (;;) {
         const std::function<void(int, int)>* job;
         int tasks;
+        spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; });
         {
             std::unique_lock lock(mu_);
             wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
@@ -72,6 +106,7 @@ void ThreadPool::run(int tasks, const std::function<void(int, int)>& job) {
     }
     wake_.notify_all();
     drain(generation, job, tasks, 0);
+    if (spin_until([&] { return completed_.load(std::memory_order_acquire) == tasks; })) return;
     std::unique_lock lock(mu_);
     done_.wait(lock, [&] { return completed_.load(std::memory_order_acquire) == tasks; });
 }

@@ -39,7 +39,8 @@ private:
     // cannot claim a task of the next run with the old job.
     std::atomic<std::uint64_t> ticket_{0};
     std::atomic<int> completed_{0};
-    std::uint32_t generation_ = 0;
+    // Written under mu_, read without it by workers spinning before they sleep.
+    std::atomic<std::uint32_t> generation_{0};
     bool stop_ = false;
 };
 

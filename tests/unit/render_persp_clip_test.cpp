@@ -94,21 +94,36 @@ TEST(PerspClipGeometry, KeptDepthsFollowThePlane) {
     EXPECT_NEAR(box.hi, 125, 1e-9);
 }
 
-// The per-ray opacity correction's 2^x (inline, integer part by truncation).
+// The opacity corrections' 2^x (inline, integer part by truncation).
 TEST(PerspComposite, Exp2NegativeIsAccurate) {
     double worst = 0;
     for (int i = 0; i < 126000; ++i) {  // x in (-126, 0]; below: 0
         const float x = -static_cast<float>(i) / 1000.0f;
         const double want = std::exp2(static_cast<double>(x));
-        worst = std::max(worst, std::abs(persp::exp2_negative(x) - want) / want);
+        worst = std::max(worst, std::abs(exp2_negative(x) - want) / want);
     }
     std::printf("exp2_negative: worst relative error %.3g\n", worst);
     EXPECT_LT(worst, 1e-6);  // measured 2.2e-7
-    EXPECT_EQ(persp::exp2_negative(0.0f), 1.0f);
-    EXPECT_EQ(persp::exp2_negative(-1.0f), 0.5f);
-    EXPECT_EQ(persp::exp2_negative(-200.0f), 0.0f);
-    EXPECT_EQ(persp::exp2_negative(-std::numeric_limits<float>::infinity()), 0.0f);
-    EXPECT_EQ(persp::exp2_negative(std::numeric_limits<float>::quiet_NaN()), 0.0f);
+    EXPECT_EQ(exp2_negative(0.0f), 1.0f);
+    EXPECT_EQ(exp2_negative(-1.0f), 0.5f);
+    EXPECT_EQ(exp2_negative(-200.0f), 0.0f);
+    EXPECT_EQ(exp2_negative(-std::numeric_limits<float>::infinity()), 0.0f);
+    EXPECT_EQ(exp2_negative(std::numeric_limits<float>::quiet_NaN()), 0.0f);
+}
+
+// The opacity-correction tables' 1 - 2^x, near 0 (tiny opacities) included.
+TEST(PerspComposite, OneMinusExp2IsAccurate) {
+    double worst = 0;
+    for (int i = 1; i < 200000; ++i) {  // x from -1e-7 down to about -126
+        const float x = -1e-7f * std::pow(1.0001f, static_cast<float>(i));
+        if (x < -126.0f) break;
+        const double want = -std::expm1(static_cast<double>(x) * std::log(2.0));
+        worst = std::max(worst, std::abs(one_minus_exp2(x) - want) / want);
+    }
+    std::printf("one_minus_exp2: worst relative error %.3g\n", worst);
+    EXPECT_LT(worst, 5e-7);
+    EXPECT_EQ(one_minus_exp2(0.0f), 0.0f);
+    EXPECT_EQ(one_minus_exp2(-200.0f), 1.0f);
 }
 
 // --- The clip plane against the reference ---

@@ -10,6 +10,11 @@ target_include_directories(volio_render
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(volio_render PUBLIC volio Threads::Threads PRIVATE $<BUILD_INTERFACE:volio_warnings>)
 target_compile_features(volio_render PUBLIC cxx_std_20)
+# The renderer never reads errno or the floating-point exception flags: without
+# them the compiler may inline sqrt and turn float selects into vector code
+# (the per-frame opacity tables, render/src/slice_stacks.cpp). Results are the
+# same bits; this is not -ffast-math.
+target_compile_options(volio_render PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)
 
 install(TARGETS volio_render EXPORT volioTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

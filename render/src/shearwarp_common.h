@@ -90,12 +90,15 @@ PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, 
 // integer part by truncation (x - 1/2 < 0 truncates to round-to-nearest):
 // std::nearbyint is a library call without SSE4.1, 15% of a frame.
 inline float exp2_negative(float x) {
-    if (!(x > -126.0f)) return 0.0f;
-    const int xi = static_cast<int>(x - 0.5f);
-    const float f = x - static_cast<float>(xi);  // in [-1/2, 1/2]
+    // Branch-free (selects), so that loops over it vectorise.
+    const bool in_range = x > -126.0f;  // false for NaN
+    const float xc = in_range ? x : 0.0f;
+    const int xi = static_cast<int>(xc - 0.5f);
+    const float f = xc - static_cast<float>(xi);  // in [-1/2, 1/2]
     const float p =
         1.0f + f * (0.69314718f + f * (0.24022651f + f * (0.05550411f + f * (0.00961813f + f * (0.00133336f + f * 0.00015404f)))));
-    return p * std::bit_cast<float>(static_cast<std::uint32_t>(xi + 127) << 23);
+    const float v = p * std::bit_cast<float>(static_cast<std::uint32_t>(xi + 127) << 23);
+    return in_range ? v : 0.0f;
 }
 
 // 1 - 2^x for x <= 0 to a relative 4e-7: near 0 from the series of -expm1

@@ -133,50 +133,75 @@ struct Warp {
         for (int k = 0; k < 4; ++k) px[k] = acc[k] * norm;
     }
 
-    // Output pixels [c0, c1) of row r; out points at pixel c0.
+    // The plain bilinear sample of an interior cell.
+    void interior_pixel(int x0, int y0, float fx, float fy, float* out) const {
+        const float* s0 = src + (static_cast<std::size_t>(y0) * w + x0) * 4;
+        const float* s1 = s0 + static_cast<std::size_t>(w) * 4;
+#if defined(__SSE2__)
+        const __m128 a = _mm_loadu_ps(s0), b = _mm_loadu_ps(s1);
+        const __m128 vx = _mm_set1_ps(fx);
+        const __m128 top = _mm_add_ps(a, _mm_mul_ps(vx, _mm_sub_ps(_mm_loadu_ps(s0 + 4), a)));
+        const __m128 bot = _mm_add_ps(b, _mm_mul_ps(vx, _mm_sub_ps(_mm_loadu_ps(s1 + 4), b)));
+        _mm_storeu_ps(out, _mm_add_ps(top, _mm_mul_ps(_mm_set1_ps(fy), _mm_sub_ps(bot, top))));
+#else
+        for (int k = 0; k < 4; ++k) {
+            const float top = s0[k] + fx * (s0[4 + k] - s0[k]), bot = s1[k] + fx * (s1[4 + k] - s1[k]);
+            out[k] = top + fy * (bot - top);
+        }
+#endif
+    }
+
+    void pixel(double x, double y, int x0, int y0, float* out) const {
+        const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+        const std::uint8_t kind = cells[static_cast<std::size_t>(y0 + 1) * (w + 1) + x0 + 1];
+        if (kind == interior) interior_pixel(x0, y0, fx, fy, out);
+        else if (kind == black) out[0] = out[1] = out[2] = out[3] = 0;
+        else edge_pixel(x, y, x0, y0, fx, fy, out);
+    }
+
+    // Output pixels [c0, c1) of row r of a projective warp; out points at pixel c0.
     void row(int r, int c0, int c1, float* out) const {
-        const double xr = m[1] * r + m[2], yr = m[4] * r + m[5];
-        const double wr = m[7] * r + m[8];
-        const std::uint8_t* cell = cells.data();
-        const int stride = w + 1;
+        const double xr = m[1] * r + m[2], yr = m[4] * r + m[5], wr = m[7] * r + m[8];
         for (int c = c0; c < c1; ++c, out += 4) {
-            double x = xr + m[0] * c, y = yr + m[3] * c;
-            if (!affine) {
-                const double wc = m[6] * c + wr;
-                if (!(wc > 0)) {  // behind the eye
-                    out[0] = out[1] = out[2] = out[3] = 0;
-                    continue;
-                }
-                x /= wc;
-                y /= wc;
+            const double wc = m[6] * c + wr;
+            if (!(wc > 0)) {  // behind the eye
+                out[0] = out[1] = out[2] = out[3] = 0;
+                continue;
             }
+            const double x = (xr + m[0] * c) / wc, y = (yr + m[3] * c) / wc;
             if (!(x > -1 && y > -1 && x < w && y < h)) {
                 out[0] = out[1] = out[2] = out[3] = 0;
                 continue;
             }
-            const int x0 = static_cast<int>(x + 1) - 1, y0 = static_cast<int>(y + 1) - 1;  // floor: x > -1
-            const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-            const std::uint8_t kind = cell[(y0 + 1) * stride + x0 + 1];
-            if (kind == interior) {
-                const float* s0 = src + (static_cast<std::size_t>(y0) * w + x0) * 4;
-                const float* s1 = s0 + static_cast<std::size_t>(w) * 4;
-#if defined(__SSE2__)
-                const __m128 a = _mm_loadu_ps(s0), b = _mm_loadu_ps(s1);
-                const __m128 vx = _mm_set1_ps(fx);
-                const __m128 top = _mm_add_ps(a, _mm_mul_ps(vx, _mm_sub_ps(_mm_loadu_ps(s0 + 4), a)));
-                const __m128 bot = _mm_add_ps(b, _mm_mul_ps(vx, _mm_sub_ps(_mm_loadu_ps(s1 + 4), b)));
-                _mm_storeu_ps(out, _mm_add_ps(top, _mm_mul_ps(_mm_set1_ps(fy), _mm_sub_ps(bot, top))));
-#else
-                for (int k = 0; k < 4; ++k) {
-                    const float top = s0[k] + fx * (s0[4 + k] - s0[k]), bot = s1[k] + fx * (s1[4 + k] - s1[k]);
-                    out[k] = top + fy * (bot - top);
-                }
-#endif
-            } else if (kind == black) {
+            pixel(x, y, static_cast<int>(x + 1) - 1, static_cast<int>(y + 1) - 1, out);  // floor: x > -1
+        }
+    }
+
+    // The same for an affine warp, with x + 1 and y + 1 stepped in 32.32 fixed
+    // point: no float-integer conversions per pixel (the rounding of the step
+    // adds up to 1e-7 pixel over 1000 columns).
+    void row_affine(int r, int c0, int c1, float* out) const {
+        constexpr double one = 4294967296.0;  // 2^32
+        const double x_start = m[1] * r + m[2] + m[0] * c0 + 1, y_start = m[4] * r + m[5] + m[3] * c0 + 1;
+        // columns() keeps every pixel within a pixel of the image: no overflow.
+        std::int64_t X = std::llround(x_start * one), Y = std::llround(y_start * one);
+        const std::int64_t dX = std::llround(m[0] * one), dY = std::llround(m[3] * one);
+        const std::int64_t Xend = static_cast<std::int64_t>(w + 1) << 32, Yend = static_cast<std::int64_t>(h + 1) << 32;
+        const std::uint8_t* cell = cells.data();
+        const std::size_t stride = static_cast<std::size_t>(w) + 1;
+        constexpr float frac = 1.0f / 16777216.0f;  // 2^-24: the top 24 bits of the fraction
+        for (int c = c0; c < c1; ++c, out += 4, X += dX, Y += dY) {
+            if (!(X > 0 && Y > 0 && X < Xend && Y < Yend)) {  // outside (-1, w) x (-1, h)
                 out[0] = out[1] = out[2] = out[3] = 0;
-            } else {
-                edge_pixel(x, y, x0, y0, fx, fy, out);
+                continue;
             }
+            const int cx = static_cast<int>(X >> 32), cy = static_cast<int>(Y >> 32);  // x0 + 1, y0 + 1
+            const float fx = static_cast<float>(static_cast<std::int32_t>((X & 0xffffffff) >> 8)) * frac;
+            const float fy = static_cast<float>(static_cast<std::int32_t>((Y & 0xffffffff) >> 8)) * frac;
+            const std::uint8_t kind = cell[cy * stride + cx];
+            if (kind == interior) interior_pixel(cx - 1, cy - 1, fx, fy, out);
+            else if (kind == black) out[0] = out[1] = out[2] = out[3] = 0;
+            else edge_pixel(static_cast<double>(X) / one - 1, static_cast<double>(Y) / one - 1, cx - 1, cy - 1, fx, fy, out);
         }
     }
 
@@ -214,15 +239,22 @@ void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, Th
     wp.affine = m[6] == 0 && m[7] == 0 && m[8] == 1;
     wp.fp = fp;
     wp.classify_cells();
-    pool.run(out.height, [&](int r, int) {
-        float* row = out.pixel(0, r);
-        int c_begin = 0, c_end = out.width;
-        if (wp.affine) {
-            wp.columns(r, out.width, c_begin, c_end);
-            std::fill(row, row + 4 * c_begin, 0.0f);
-            std::fill(row + 4 * c_end, row + 4 * out.width, 0.0f);
+    // Blocks of rows, about 8 per thread: a task claimed is two atomic
+    // operations on a line every thread writes, ~0.1 us each on 2 cores.
+    const int rows_per_task = std::max(1, out.height / (8 * pool.size()));
+    const int tasks = (out.height + rows_per_task - 1) / rows_per_task;
+    pool.run(tasks, [&](int t, int) {
+        for (int r = t * rows_per_task; r < std::min(out.height, (t + 1) * rows_per_task); ++r) {
+            float* row = out.pixel(0, r);
+            int c_begin = 0, c_end = out.width;
+            if (wp.affine) {
+                wp.columns(r, out.width, c_begin, c_end);
+                std::fill(row, row + 4 * c_begin, 0.0f);
+                std::fill(row + 4 * c_end, row + 4 * out.width, 0.0f);
+            }
+            if (wp.affine) wp.row_affine(r, c_begin, c_end, row + 4 * c_begin);
+            else wp.row(r, c_begin, c_end, row + 4 * c_begin);
         }
-        wp.row(r, c_begin, c_end, row + 4 * c_begin);
     });
 }
 

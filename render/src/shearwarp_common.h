@@ -215,7 +215,7 @@ private:
     std::array<std::unique_ptr<ClassifiedStack>, 3> classified_;
     std::array<std::unique_ptr<ScalarStack>, 3> scalars_;
     std::unique_ptr<PreintTable> preint_;
-    std::unique_ptr<ThreadPool> pool_;
+    ThreadPool* pool_ = nullptr;  // the process's pool for the options' thread count
     Intermediate intermediate_;
     std::vector<float> spare_image_;
 };

@@ -36,8 +36,7 @@ Permutation permutation_for(int c) {
 }
 
 Status SliceStacks::prepare(const Options& o) {
-    if (!pool_ || pool_->size() != resolve_threads(o.threads))
-        pool_ = std::make_unique<ThreadPool>(resolve_threads(o.threads));
+    pool_ = &ThreadPool::shared(resolve_threads(o.threads));
     const bool same_field = field_ && field_->frame == o.frame && field_->channel == o.channel;
     if (!same_field) {
         auto f = make_field(volume_, o.frame, o.channel, false);  // t only when a mode needs it

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #if defined(__SSE2__)
 #include <immintrin.h>
 #endif
@@ -40,6 +41,16 @@ bool spin_until(Ready&& ready) {
 int resolve_threads(int requested) {
     if (requested > 0) return std::min(requested, 256);
     return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+ThreadPool& ThreadPool::shared(int threads) {
+    static std::mutex mu;
+    static std::vector<std::unique_ptr<ThreadPool>> pools;
+    std::lock_guard lock(mu);
+    for (auto& p : pools)
+        if (p->size() == threads) return *p;
+    pools.push_back(std::make_unique<ThreadPool>(threads));
+    return *pools.back();
 }
 
 ThreadPool::ThreadPool(int threads) {
@@ -95,6 +106,7 @@ void ThreadPool::run(int tasks, const std::function<void(int, int)>& job) {
         for (int t = 0; t < tasks; ++t) job(t, 0);
         return;
     }
+    std::lock_guard turn(run_mu_);
     std::uint32_t generation;
     {
         std::lock_guard lock(mu_);

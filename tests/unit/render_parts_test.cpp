@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "shearwarp_common.h"
 
@@ -109,6 +110,34 @@ TEST(RenderParts, ThreadPoolLateWorkersRunNothingTwice) {
         pool.run(tasks, [&](int t, int) { ++hits[t]; });
         for (auto& h : hits) ASSERT_EQ(h.load(), 1) << "round " << round;
     }
+}
+
+// The process's pool serves renderers on several threads: their runs take
+// turns, each task of each run runs once, with its own worker numbers.
+TEST(RenderParts, SharedThreadPoolTakesRunsFromSeveralThreads) {
+    ThreadPool& pool = ThreadPool::shared(2);
+    EXPECT_EQ(&pool, &ThreadPool::shared(2));
+    EXPECT_EQ(ThreadPool::shared(3).size(), 3);
+    std::atomic<int> bad{0};
+    auto caller = [&] {
+        for (int round = 0; round < 300; ++round) {
+            const int tasks = 1 + round % 7;
+            std::vector<std::atomic<int>> hits(tasks);
+            std::vector<std::atomic<int>> busy(pool.size());
+            pool.run(tasks, [&](int t, int w) {
+                if (busy[w]++ != 0) ++bad;  // two tasks of one run on one worker number at once
+                ++hits[t];
+                --busy[w];
+            });
+            for (auto& h : hits)
+                if (h.load() != 1) ++bad;
+        }
+    };
+    std::thread a(caller), b(caller);
+    caller();
+    a.join();
+    b.join();
+    EXPECT_EQ(bad.load(), 0);
 }
 
 }  // namespace

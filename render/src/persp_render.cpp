@@ -22,7 +22,8 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     img.width = options.width;
     img.height = options.height;
     img.rgba = std::move(pixels);
-    img.rgba.assign(static_cast<std::size_t>(options.width) * options.height * 4, 0.0f);
+    resize_prefaulted(img.rgba, static_cast<std::size_t>(options.width) * options.height * 4);
+    std::fill(img.rgba.begin(), img.rgba.end(), 0.0f);
     const Factorization f = factorize(spec, cam, options.probe);
     if (options.clip) {
         const auto& n = options.clip->normal;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cut_face.h"
+#include "memory.h"
 #include "view.h"
 
 namespace volio::render {
@@ -22,7 +23,8 @@ Result<Image> render_reference(const Field& f, const TfTable& fine, const Option
     img.width = o.width;
     img.height = o.height;
     img.rgba = std::move(pixels);
-    img.rgba.assign(static_cast<std::size_t>(o.width) * o.height * 4, 0.0f);
+    resize_prefaulted(img.rgba, static_cast<std::size_t>(o.width) * o.height * 4);
+    std::fill(img.rgba.begin(), img.rgba.end(), 0.0f);
     const double step = (o.reference_step > 0 && std::isfinite(o.reference_step) ? o.reference_step : 1.0 / 32) * f.d0;
     // Total variation of the transfer function up to each entry: where a step
     // crosses much of it, the step is cut into sub-steps (steep transfer functions).

@@ -4,6 +4,7 @@
 // the intermediate image, the 2-D warp and the thread pool. Internal header.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "field.h"
+#include "memory.h"
 #include "tf_table.h"
 #include "thread_pool.h"
 #include "volio/render.h"
@@ -25,15 +27,6 @@ struct Permutation {
     int a = 0, b = 1, c = 2;
 };
 Permutation permutation_for(int principal_axis);
-
-// Large buffers that are written once right after allocation (the classified
-// stack): on Linux backed by transparent huge pages where the system allows
-// it, since first-touch page faults were a large part of the first image on
-// the virtual machines measured (bench/RESULTS.md).
-struct HugeFree {
-    void operator()(void* p) const;
-};
-void* allocate_huge(std::size_t bytes);  // never null (throws std::bad_alloc)
 
 // Pre-classified voxels of one permuted stack: premultiplied RGBA, 16 bits per
 // component (65535 = 1), opacity per unit length d0, and per row the runs of
@@ -200,8 +193,8 @@ public:
     // take_image(0): the memory alone, for a renderer that sizes it itself.
     std::vector<float> take_image(std::size_t n, bool zero = true) {
         std::vector<float> v = std::move(spare_image_);
-        if (zero) v.assign(n, 0.0f);
-        else v.resize(n);
+        resize_prefaulted(v, n);
+        if (zero) std::fill(v.begin(), v.end(), 0.0f);
         return v;
     }
     void keep_image(std::vector<float>&& v) { spare_image_ = std::move(v); }

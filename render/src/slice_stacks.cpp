@@ -1,33 +1,10 @@
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
-#include <new>
-
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 #include "shearwarp_common.h"
 
 namespace volio::render {
-
-void HugeFree::operator()(void* p) const { std::free(p); }
-
-void* allocate_huge(std::size_t bytes) {
-    constexpr std::size_t huge = std::size_t{2} << 20;
-    void* p = nullptr;
-#if defined(__linux__)
-    if (bytes >= huge) {
-        const std::size_t rounded = (bytes + huge - 1) / huge * huge;
-        p = std::aligned_alloc(huge, rounded);
-        if (p) madvise(p, rounded, MADV_HUGEPAGE);  // a hint: ignored where THP is off
-    }
-#endif
-    if (!p) p = std::malloc(bytes ? bytes : 1);
-    if (!p) throw std::bad_alloc();
-    return p;
-}
 
 Permutation permutation_for(int c) {
     if (c == 0) return {1, 2, 0};
@@ -223,7 +200,8 @@ void OpacityCorrection::set_half_of(const OpacityCorrection& full) {
 void Intermediate::reset(int width, int height) {
     w = width;
     h = height;
-    rgba.assign(static_cast<std::size_t>(w) * h * 4, 0.0f);
+    resize_prefaulted(rgba, static_cast<std::size_t>(w) * h * 4);
+    std::fill(rgba.begin(), rgba.end(), 0.0f);
 }
 
 }  // namespace volio::render

@@ -112,6 +112,26 @@ TEST(RenderParts, ThreadPoolLateWorkersRunNothingTwice) {
     }
 }
 
+// Image memory: grown (and faulted in) only when it does not fit, else reused.
+TEST(RenderParts, ResizePrefaultedReusesMemoryThatFits) {
+    std::vector<float> v;
+    resize_prefaulted(v, 300000);  // 1.2 MB: faulted in by one call
+    ASSERT_EQ(v.size(), 300000u);
+    std::fill(v.begin(), v.end(), 2.0f);
+    const float* before = v.data();
+    resize_prefaulted(v, 1000);
+    EXPECT_EQ(v.size(), 1000u);
+    EXPECT_EQ(v.data(), before);
+    resize_prefaulted(v, 300000);
+    EXPECT_EQ(v.data(), before);
+    EXPECT_EQ(v[0], 2.0f);  // the memory is handed back as it was
+    resize_prefaulted(v, 600000);
+    EXPECT_EQ(v.size(), 600000u);
+    prefault(v.data() + 1, 4097);  // unaligned and short: a no-op
+    v[599999] = 1.0f;
+    EXPECT_EQ(v[599999], 1.0f);
+}
+
 // The process's pool serves renderers on several threads: their runs take
 // turns, each task of each run runs once, with its own worker numbers.
 TEST(RenderParts, SharedThreadPoolTakesRunsFromSeveralThreads) {

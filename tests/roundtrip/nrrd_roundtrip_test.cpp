@@ -120,6 +120,33 @@ TEST(NrrdRoundTrip, DetachedNamesItsDataRelativeToTheHeader) {
     EXPECT_FALSE(w->configure({{"encoding", "zrl"}}).ok());
 }
 
+// --no-clobber covers both files of a detached Nrrd, and a refusal leaves
+// nothing behind: neither file is touched or created.
+TEST(NrrdRoundTrip, DetachedNoClobberGuardsHeaderAndData) {
+    TempDir tmp;
+    const volio::Volume v = pattern_volume(4, 3, 2, 1, 1, SampleType::u8, 5);
+    volio::WriteOptions keep;
+    keep.no_clobber = true;
+    std::ofstream(tmp / "a.raw") << "precious";
+    auto st = volio::write(v, (tmp / "a.nhdr").string(), keep);
+    ASSERT_FALSE(st.ok());
+    EXPECT_NE(st.error().file.find("a.raw"), std::string::npos) << st.error().to_string();
+    EXPECT_EQ(slurp(tmp / "a.raw"), "precious");
+    EXPECT_FALSE(fs::exists(tmp / "a.nhdr"));
+    std::ofstream(tmp / "b.nhdr") << "NRRD0004\n";
+    ASSERT_FALSE(volio::write(v, (tmp / "b.nhdr").string(), keep).ok());
+    EXPECT_EQ(slurp(tmp / "b.nhdr"), "NRRD0004\n");
+    EXPECT_FALSE(fs::exists(tmp / "b.raw"));
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(tmp.path())) files += e.is_regular_file();
+    EXPECT_EQ(files, 2);  // a.raw, b.nhdr: no temporaries
+    // Without --no-clobber both are replaced, and the pair reads back.
+    ASSERT_TRUE(volio::write(v, (tmp / "a.nhdr").string()).ok());
+    auto back = volio::read((tmp / "a.nhdr").string());
+    ASSERT_TRUE(back.ok()) << back.error().to_string();
+    EXPECT_TRUE(same_voxels(v, *back));
+}
+
 TEST(NrrdRoundTrip, TeemUnuReadsWhatVolioWrote) {
     if (std::system("teem-unu about > /dev/null 2>&1") != 0)
         GTEST_SKIP() << "teem-unu not installed (Debian package teem-apps); skipping";

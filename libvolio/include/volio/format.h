@@ -101,10 +101,11 @@ public:
     // What of `spec` this writer will not store, in words ("transfer functions (2)",
     // "orientation"), so that a converter can say so. Empty: nothing is lost.
     virtual std::vector<std::string> drops(const Spec& spec) const;
-    // Formats that store a volume as several files (PNM: one per slice) write to
-    // the destination path themselves, all or nothing; volio::write() then calls
-    // write_files() instead of write(). The default: one file through a Sink.
-    virtual bool writes_files(const Spec&) const { return false; }
+    // Formats that store a volume as several files (PNM: one per slice; a
+    // detached Nrrd: header and data) write to the destination path themselves,
+    // all or nothing; volio::write() then calls write_files() instead of write().
+    // The default: one file through a Sink.
+    virtual bool writes_files(const Spec&, const std::string& /*path*/) const { return false; }
     virtual Status write_files(const Volume& volume, const std::string& path, bool no_clobber);
 };
 

@@ -328,7 +328,7 @@ Status write(const Volume& volume, const std::string& path, const WriteOptions& 
         e.file = path;
         return e;
     }
-    if (writer->writes_files(volume.spec)) return writer->write_files(volume, path, opts.no_clobber);
+    if (writer->writes_files(volume.spec, path)) return writer->write_files(volume, path, opts.no_clobber);
     auto file = AtomicFile::create(path, opts.no_clobber);
     if (!file) return file.take_error();
     VOLIO_TRY(writer->write(volume, **file));

@@ -1,12 +1,13 @@
 // Writing Nrrd: NRRD0005, axes [channels] x y z [time], space directions and
 // origin from the model's geometry, the kept comments and key/value pairs.
 // Attached (.nrrd) by default; detached (.nhdr, or the option detached=1) puts
-// the data in a file next to the header, named relative to it, written
-// atomically and committed before the header is.
+// the data in a file next to the header, named relative to it: both written to
+// temporaries, the data committed first, all or nothing (write_files).
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 #include "codecs/endian.h"
 #include "formats/nrrd/nrrd_data.h"
@@ -125,34 +126,45 @@ public:
     }
 
     Status write(const Volume& v, Sink& out) override {
-        const Spec& s = v.spec;
-        std::string name = out.name();
-        std::string lname = name;
-        for (char& c : lname) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-        const bool detached = detached_ || (lname.size() > 5 && lname.compare(lname.size() - 5, 5, ".nhdr") == 0);
+        if (detached(out.name()))
+            return make_error(Errc::unsupported, out.name(), std::nullopt,
+                              "a detached Nrrd is two files (header and data): write it to a path");
+        VOLIO_TRY(out.write(header(v.spec, "")));
+        return write_data(v, out);
+    }
 
-        std::string data_name;
-        if (detached) {
-            auto* file = dynamic_cast<AtomicFile*>(&out);
-            if (!file)
-                return make_error(Errc::unsupported, name, std::nullopt,
-                                  "a detached Nrrd needs a file to write to (its data file goes next to the header)");
-            std::string stem = base_name(name);
-            if (auto dot = stem.find_last_of('.'); dot != std::string::npos && dot > 0) stem.resize(dot);
-            data_name = stem + (encoding_ == Encoding::gzip ? ".raw.gz" : encoding_ == Encoding::bzip2 ? ".raw.bz2"
-                                                            : encoding_ == Encoding::raw ? ".raw" : ".txt");
-            // The data first, committed before the header names it.
-            auto data = AtomicFile::create(parent_dir(name) + "/" + data_name, false);
-            if (!data) return data.take_error();
-            VOLIO_TRY(write_data(v, **data));
-            VOLIO_TRY((*data)->commit());
+    bool writes_files(const Spec&, const std::string& path) const override { return detached(path); }
+
+    // The data file next to the header, then the header; a failure removes
+    // both, and --no-clobber refuses if either exists.
+    Status write_files(const Volume& v, const std::string& path, bool no_clobber) override {
+        std::string stem = base_name(path);
+        if (auto dot = stem.find_last_of('.'); dot != std::string::npos && dot > 0) stem.resize(dot);
+        const std::string data_name = stem + (encoding_ == Encoding::gzip    ? ".raw.gz"
+                                              : encoding_ == Encoding::bzip2 ? ".raw.bz2"
+                                              : encoding_ == Encoding::raw   ? ".raw"
+                                                                             : ".txt");
+        auto data = AtomicFile::create(parent_dir(path) + "/" + data_name, no_clobber);
+        if (!data) return data.take_error();
+        auto head = AtomicFile::create(path, no_clobber);
+        if (!head) return head.take_error();
+        VOLIO_TRY(write_data(v, **data));
+        VOLIO_TRY((*head)->write(header(v.spec, data_name)));
+        VOLIO_TRY((*data)->commit());
+        if (Status st = (*head)->commit(); !st) {
+            std::remove((*data)->name().c_str());
+            return st;
         }
-        VOLIO_TRY(out.write(header(s, data_name)));
-        if (!detached) VOLIO_TRY(write_data(v, out));
         return Status::success();
     }
 
 private:
+    bool detached(const std::string& name) const {
+        std::string lname = name;
+        for (char& c : lname) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        return detached_ || (lname.size() > 5 && lname.compare(lname.size() - 5, 5, ".nhdr") == 0);
+    }
+
     std::string header(const Spec& s, const std::string& data_name) const {
         const bool channels = s.channel_count() > 1, frames = s.frames > 1;
         const std::size_t ss = sample_size(s.type);

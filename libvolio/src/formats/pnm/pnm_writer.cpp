@@ -100,7 +100,7 @@ public:
         return Status::success();
     }
 
-    bool writes_files(const Spec& s) const override { return s.dims[2] > 1; }
+    bool writes_files(const Spec& s, const std::string&) const override { return s.dims[2] > 1; }
 
     // Every slice to a temporary first; only when all are written are they
     // renamed into place, so a failure leaves no partial series behind.

@@ -140,6 +140,35 @@ TEST(Rle, PartsAreOneStreamCutWhereTheSizeSays) {
     }
 }
 
+// With a prepare step each part is converted on its encoding thread: the code
+// equals that of the input converted whole beforehand.
+TEST(Rle, PartsPreparedOnTheEncoderEqualTheConvertedInput) {
+    std::vector<std::byte> in(6 * 900001);  // 5.2 MiB of 6-byte symbols: 6 parts
+    std::uint32_t state = 3;
+    for (std::size_t i = 0; i < in.size(); ++i)
+        in[i] = (i / 999) % 9 ? std::byte(i / 5000) : std::byte((state = state * 1664525u + 1013904223u) >> 24);
+    std::vector<std::byte> swapped = in;
+    for (std::size_t i = 0; i + 1 < swapped.size(); i += 2) std::swap(swapped[i], swapped[i + 1]);
+    std::optional<std::size_t> want_total;
+    const auto want = parts_of(swapped, 6, in.size(), want_total);
+    ASSERT_TRUE(want_total.has_value());
+    std::vector<std::vector<std::byte>> got;
+    const auto total = volio::rle::encode_parts(
+        in, 6, in.size(),
+        [&](std::span<const std::byte> piece) {
+            got.emplace_back(piece.begin(), piece.end());
+            return true;
+        },
+        [](std::span<const std::byte> part, std::byte* out) {
+            for (std::size_t i = 0; i + 1 < part.size(); i += 2) {
+                out[i] = part[i + 1];
+                out[i + 1] = part[i];
+            }
+        });
+    EXPECT_EQ(total, want_total);
+    EXPECT_EQ(got, want);
+}
+
 TEST(Rle, PartsStopWhenTheCodeGrowsTooLargeOrEmitFails) {
     std::vector<std::byte> noise(std::size_t{8} << 20);
     std::uint32_t state = 7;

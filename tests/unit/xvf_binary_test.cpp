@@ -306,6 +306,45 @@ TEST(XvfBinary, BigFramesAreEncodedInParts) {
     EXPECT_EQ(bad_file.error().message, mem_st.error().message);
 }
 
+// Frames of 16-bit and signed samples are turned big-endian (and offset) a part
+// at a time, not copied whole first: the bytes are exactly those of the whole
+// frame converted, RLE-coded part by part, stored raw, or stored uncompressed.
+TEST(XvfBinary, BigSignedFramesAreConvertedAPartAtATime) {
+    Volume v = test::pattern_volume(256, 128, 24, 1, 3, SampleType::i16, 9);  // 4.5 MiB, 6-byte voxels
+    auto* p = reinterpret_cast<std::int16_t*>(v.frames[0].bytes().data());
+    const std::size_t n = v.frames[0].bytes().size() / 2;
+    for (std::size_t i = 0; i < n; ++i) p[i] = static_cast<std::int16_t>((i / 700) % 2 ? -3000 + int(i % 7) : int(i / 4000));
+    // The frame as the file holds it: big-endian, offset by 32768.
+    Bytes want(2 * n);
+    for (std::size_t i = 0; i < n; ++i) endian::store_be16(want.data() + 2 * i, static_cast<std::uint16_t>(p[i] + 32768));
+    Bytes file = write_xvf(v, {{"compression", "rle"}});
+    const std::uint32_t len0 = be32(file, 72);
+    ASSERT_GT(len0, 0u);
+    Bytes code;
+    const std::size_t part = rle::kPartBytes / 6 * 6;
+    for (std::size_t b = 0; b < want.size(); b += part) {
+        auto alone = rle::encode(std::span(want).subspan(b, std::min(part, want.size() - b)), 6, want.size());
+        ASSERT_TRUE(alone.has_value());
+        code.insert(code.end(), alone->begin(), alone->end());
+    }
+    ASSERT_EQ(len0, code.size());
+    EXPECT_TRUE(std::equal(code.begin(), code.end(), file.begin() + 76));
+    EXPECT_TRUE(test::same_voxels(v, read_xvf(file)));
+    // Uncompressed: the converted bytes themselves.
+    Bytes raw = write_xvf(v, {{"compression", "none"}});
+    ASSERT_GE(raw.size(), 72 + want.size());
+    EXPECT_TRUE(std::equal(want.begin(), want.end(), raw.begin() + 72));
+    EXPECT_TRUE(test::same_voxels(v, read_xvf(raw)));
+    // Noise: the streamed code outgrows the frame and it is stored raw, converted.
+    std::uint32_t state = 5;
+    for (std::size_t i = 0; i < n; ++i) p[i] = static_cast<std::int16_t>((state = state * 1664525u + 1013904223u) >> 16);
+    for (std::size_t i = 0; i < n; ++i) endian::store_be16(want.data() + 2 * i, static_cast<std::uint16_t>(p[i] + 32768));
+    Bytes noisy = write_xvf(v, {{"compression", "rle"}});
+    EXPECT_EQ(be32(noisy, 72), 0u);
+    EXPECT_TRUE(std::equal(want.begin(), want.end(), noisy.begin() + 76));
+    EXPECT_TRUE(test::same_voxels(v, read_xvf(noisy)));
+}
+
 TEST(XvfBinary, BigIncompressibleFrameFallsBackToRawInAFile) {
     // Streamed parts grow past the frame's size: the file is cut back and the
     // frame stored raw (length prefix 0), in a real file (AtomicFile).

@@ -231,7 +231,8 @@ std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_
 
 std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
                                         std::size_t max_out,
-                                        const std::function<bool(std::span<const std::byte>)>& emit) {
+                                        const std::function<bool(std::span<const std::byte>)>& emit,
+                                        const PreparePart& prepare) {
     if (symbol_size == 0 || in.size() % symbol_size != 0) return std::nullopt;
     const std::size_t part_bytes = std::max<std::size_t>(kPartBytes / symbol_size, 1) * symbol_size;
     const std::size_t parts = (in.size() + part_bytes - 1) / part_bytes;
@@ -243,10 +244,11 @@ std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size
     // little. Plain new[] of the worst-case size: only the pages the code
     // takes are ever touched.
     const std::size_t cap = part_bytes + part_bytes / symbol_size + 1;
-    std::vector<std::unique_ptr<std::byte[]>> buffers(threads + 2);
+    std::vector<std::unique_ptr<std::byte[]>> buffers(threads + 2), inputs(prepare ? threads + 2 : 0);
     std::vector<std::size_t> free_buffers;
     for (std::size_t b = 0; b < buffers.size(); ++b) {
         buffers[b].reset(new std::byte[cap]);
+        if (prepare) inputs[b].reset(new std::byte[part_bytes]);
         free_buffers.push_back(b);
     }
     struct Done {
@@ -266,7 +268,12 @@ std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size
         const std::size_t p = next_take++, b = free_buffers.back();
         free_buffers.pop_back();
         lock.unlock();
-        auto n = encode_into(part_of(p), symbol_size, {buffers[b].get(), cap});
+        std::span<const std::byte> part = part_of(p);
+        if (prepare) {
+            prepare(part, inputs[b].get());
+            part = {inputs[b].get(), part.size()};
+        }
+        auto n = encode_into(part, symbol_size, {buffers[b].get(), cap});
         lock.lock();
         done[p] = {b, n, true};
         cv.notify_all();

@@ -25,11 +25,16 @@ std::optional<std::size_t> encode_into(std::span<const std::byte> in, std::size_
 // on the sizes; the parts' codes in order are one stream of `in` (a run across
 // a cut becomes two packets). Returns the total code size; nullopt when the
 // code grows past `max_out` bytes (store raw then) or when `emit` returns
-// false, after which nothing more is emitted.
+// false, after which nothing more is emitted. With `prepare`, each part is
+// first passed through it into a part-sized scratch of the encoding thread
+// (prepare(part, scratch): same size) and the scratch is encoded: a byte
+// order or sign conversion costs a few parts of memory, not a copy of `in`.
 constexpr std::size_t kPartBytes = std::size_t{1} << 20;
+using PreparePart = std::function<void(std::span<const std::byte>, std::byte*)>;
 std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size_t symbol_size,
                                         std::size_t max_out,
-                                        const std::function<bool(std::span<const std::byte>)>& emit);
+                                        const std::function<bool(std::span<const std::byte>)>& emit,
+                                        const PreparePart& prepare = {});
 
 // The same into a new vector; nullopt when larger than `max_out` bytes.
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,

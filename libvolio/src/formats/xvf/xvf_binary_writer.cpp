@@ -209,12 +209,33 @@ public:
         // Frames: big-endian, signed types offset to unsigned.
         const bool is_signed_type = s.type == SampleType::i8 || s.type == SampleType::i16;
         const bool convert = is_signed_type || (bpc > 1 && endian::host_is_little);
-        // Scratch buffers reused for every frame and never zero-filled. The RLE
-        // output of a frame encoded whole is a FrameBuffer too, made when a frame
-        // first needs it (streamed frames do not): only the pages the encoder
-        // writes are ever touched (peak memory stays near the volume's), and
-        // large ones take 2 MiB pages, one fault each instead of 512.
-        FrameBuffer tmp(convert ? static_cast<std::size_t>(frame_bytes) : 0);
+        const std::size_t sign_byte = bpc == 1 ? 0 : (endian::host_is_little ? 1 : 0);
+        // src -> dst (same size, whole samples) in the file's byte order and offset.
+        auto to_file_order = [&](std::span<const std::byte> src, std::byte* dst) {
+            std::memcpy(dst, src.data(), src.size());
+            if (is_signed_type)
+                for (std::size_t i = sign_byte; i < src.size(); i += bpc) dst[i] ^= std::byte{0x80};
+            if (bpc > 1) endian::host_to_big({dst, src.size()}, bpc);
+        };
+        // Scratch buffers reused for every frame and never zero-filled. A frame
+        // to convert is converted whole only when it is small or the output
+        // cannot seek; big ones a part at a time (peak memory stays near the
+        // volume's instead of twice it for 16-bit data). The RLE output of a
+        // frame encoded whole is a FrameBuffer too, made when a frame first needs
+        // it (streamed frames do not): only the pages the encoder writes are ever
+        // touched, and large ones take 2 MiB pages, one fault each instead of 512.
+        const bool streamed = frame_bytes >= kPartedFrom && (out.seekable() || !rle_);
+        FrameBuffer tmp(convert ? static_cast<std::size_t>(streamed ? rle::kPartBytes : frame_bytes) : 0);
+        // `data` to the output as the file holds it.
+        auto write_frame_bytes = [&](std::span<const std::byte> data) -> Status {
+            if (!convert) return out.write(data);
+            for (std::size_t at = 0; at < data.size(); at += tmp.size()) {
+                const auto piece = data.subspan(at, std::min(tmp.size(), data.size() - at));
+                to_file_order(piece, tmp.data());
+                VOLIO_TRY(out.write(tmp.bytes().first(piece.size())));
+            }
+            return Status::success();
+        };
         const std::uint64_t max_rle = std::min<std::uint64_t>(frame_bytes - 1, 0xffffffffu);
         FrameBuffer rle_buf;  // made when a frame first needs it (not for streamed frames)
         for (std::uint64_t f = 0; f < s.frames; ++f) {
@@ -222,45 +243,44 @@ public:
             if (data.size() != frame_bytes)
                 return make_error(Errc::internal, out.name(), std::nullopt,
                                   "frame " + std::to_string(f) + " buffer has the wrong size");
-            if (convert) {
-                std::memcpy(tmp.data(), data.data(), frame_bytes);
-                if (is_signed_type) {
-                    const std::size_t hi = bpc == 1 ? 0 : (endian::host_is_little ? 1 : 0);
-                    for (std::size_t i = hi; i < tmp.size(); i += bpc) tmp.data()[i] ^= std::byte{0x80};
+            if (!rle_) {
+                VOLIO_TRY(write_frame_bytes(data));
+                continue;
+            }
+            std::array<std::byte, 4> len{};
+            if (streamed) {
+                const std::uint64_t len_at = out.written();
+                VOLIO_TRY(out.write(len));  // 0 for now: a raw frame if the code is not smaller
+                Status wrote;
+                auto n = rle::encode_parts(
+                    data, bpv, static_cast<std::size_t>(max_rle),
+                    [&](std::span<const std::byte> piece) {
+                        wrote = out.write(piece);
+                        return wrote.ok();
+                    },
+                    convert ? rle::PreparePart(to_file_order) : rle::PreparePart{});
+                if (!wrote) return wrote;
+                if (n) {
+                    endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
+                    VOLIO_TRY(out.overwrite(len_at, len));
+                    continue;
                 }
-                if (bpc > 1) endian::host_to_big(tmp.bytes(), bpc);
+                VOLIO_TRY(out.truncate(len_at + len.size()));  // the prefix stays 0
+                VOLIO_TRY(write_frame_bytes(data));
+                continue;
+            }
+            if (convert) {
+                to_file_order(data, tmp.data());
                 data = tmp.bytes();
             }
-            if (rle_) {
-                std::array<std::byte, 4> len{};
-                if (data.size() >= kPartedFrom && out.seekable()) {
-                    const std::uint64_t len_at = out.written();
-                    VOLIO_TRY(out.write(len));  // 0 for now: a raw frame if the code is not smaller
-                    Status wrote;
-                    auto n = rle::encode_parts(data, bpv, static_cast<std::size_t>(max_rle),
-                                               [&](std::span<const std::byte> piece) {
-                                                   wrote = out.write(piece);
-                                                   return wrote.ok();
-                                               });
-                    if (!wrote) return wrote;
-                    if (n) {
-                        endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
-                        VOLIO_TRY(out.overwrite(len_at, len));
-                        continue;
-                    }
-                    VOLIO_TRY(out.truncate(len_at + len.size()));  // the prefix stays 0
-                    VOLIO_TRY(out.write(data));
-                    continue;
-                }
-                if (rle_buf.size() == 0) rle_buf = FrameBuffer(static_cast<std::size_t>(max_rle));
-                if (auto n = rle::encode_into(data, bpv, rle_buf.bytes())) {
-                    endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
-                    VOLIO_TRY(out.write(len));
-                    VOLIO_TRY(out.write(rle_buf.bytes().first(*n)));
-                    continue;
-                }
-                VOLIO_TRY(out.write(len));  // 0: a raw frame follows
+            if (rle_buf.size() == 0) rle_buf = FrameBuffer(static_cast<std::size_t>(max_rle));
+            if (auto n = rle::encode_into(data, bpv, rle_buf.bytes())) {
+                endian::store_be32(len.data(), static_cast<std::uint32_t>(*n));
+                VOLIO_TRY(out.write(len));
+                VOLIO_TRY(out.write(rle_buf.bytes().first(*n)));
+                continue;
             }
+            VOLIO_TRY(out.write(len));  // 0: a raw frame follows
             VOLIO_TRY(out.write(data));
         }
 

@@ -1,9 +1,14 @@
-// volio thumb: a PNG preview of one volume, or a contact sheet of many. Reads
-// one time step only, chooses a transfer function (the file's, --tf, a preset
-// or one from the histogram) and renders with the fast shear-warp by default.
+// volio thumb: a PNG preview of one volume, a contact sheet of many, or one
+// PNG per input into a folder (-o DIR/). Reads one time step only, chooses a
+// transfer function (the file's, --tf, a preset or one from the histogram) and
+// renders with the fast shear-warp by default.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -27,6 +32,7 @@ constexpr int kLabelHeight = 12;  // the strip under each contact-sheet cell
 
 struct Thumb {
     std::string path;
+    std::string output;  // -o DIR/: the PNG written for this input
     std::optional<Error> error;
     std::string tf_source;
     double load_ms = 0, render_ms = 0;
@@ -110,7 +116,33 @@ Json thumb_json(const Thumb& t) {
     j.set("tf", t.error ? Json() : Json(t.tf_source));
     j.set("load_ms", t.load_ms);
     j.set("render_ms", t.render_ms);
+    if (!t.output.empty()) j.set("output", t.error ? Json() : Json(t.output));
     return j;
+}
+
+// -o DIR/ (or an existing folder): one PNG per input, named after it.
+bool is_folder_target(const std::string& out) {
+    std::error_code ec;
+    return !out.empty() && (out.back() == '/' || std::filesystem::is_directory(out, ec));
+}
+
+// DIR/NAME.png for each input: NAME is its file (or folder) name without the
+// last extension. Two inputs of one name are a usage error, before any work.
+Result<std::vector<std::string>> folder_outputs(const std::string& dir, const std::vector<std::string>& inputs) {
+    std::vector<std::string> outs;
+    std::map<std::string, std::string> taken;
+    for (const std::string& in : inputs) {
+        std::filesystem::path p(in);
+        if (!p.has_filename()) p = p.parent_path();  // "scans/ct/" -> ct
+        std::string name = p.stem().string();
+        if (name.empty() || name == "." || name == "..") name = "volume";
+        const std::string out = (std::filesystem::path(dir) / (name + ".png")).string();
+        if (auto [it, fresh] = taken.emplace(out, in); !fresh)
+            return usage_error(cat(printable(it->second), " and ", printable(in), " would both write ",
+                                   printable(out), ": give them separate -o folders"));
+        outs.push_back(out);
+    }
+    return outs;
 }
 
 int run(const Command& cmd, const Args& args) {
@@ -118,12 +150,28 @@ int run(const Command& cmd, const Args& args) {
     if (!read) return report(cmd.name, read.error());
     if (!args.has("-o")) return report(cmd.name, usage_error("missing -o OUT.png"));
     const std::string out_path = args.arg("-o");
-    auto png = is_png_path(out_path);
-    if (!png) return report(cmd.name, png.error());
-    if (!*png) return report(cmd.name, usage_error("thumb writes PNG (-o OUT.png); `volio render` writes float images"));
     const bool sheet = args.has("--sheet");
-    if (args.positional.size() > 1 && !sheet)
-        return report(cmd.name, usage_error("several inputs make one contact sheet: add --sheet"));
+    const bool to_folder = is_folder_target(out_path);
+    std::vector<std::string> outputs;
+    if (to_folder) {
+        if (sheet) return report(cmd.name, usage_error("--sheet writes one PNG: -o OUT.png, not a folder"));
+        auto outs = folder_outputs(out_path, args.positional);
+        if (!outs) return report(cmd.name, outs.error());
+        outputs = std::move(*outs);
+        std::error_code ec;
+        std::filesystem::create_directories(out_path, ec);
+        if (ec)
+            return report(cmd.name, make_error(Errc::output_failed, out_path, std::nullopt,
+                                               cat("cannot make the output folder: ", ec.message())));
+    } else {
+        auto png = is_png_path(out_path);
+        if (!png) return report(cmd.name, png.error());
+        if (!*png)
+            return report(cmd.name, usage_error("thumb writes PNG (-o OUT.png); `volio render` writes float images"));
+        if (args.positional.size() > 1 && !sheet)
+            return report(cmd.name, usage_error("several inputs make one contact sheet (add --sheet) or one PNG "
+                                                "each into a folder (-o DIR/)"));
+    }
 
     auto opts = view_from(args, render::Mode::shearwarp, 30, 20);
     if (!opts) return report(cmd.name, opts.error());
@@ -144,23 +192,43 @@ int run(const Command& cmd, const Args& args) {
     const auto t0 = Clock::now();
     int status = 0;
     std::vector<Thumb> thumbs;
-    for (const std::string& path : args.positional) {
-        thumbs.push_back(make_thumb(path, args, *read, *opts));
-        if (thumbs.back().error) keep_first_failure(status, report(cmd.name, *thumbs.back().error));
+    const std::size_t n = args.positional.size();
+    const bool progress = to_folder && n > 1 && ::isatty(2) != 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (progress) std::fprintf(stderr, "\rthumb %zu/%zu", i + 1, n);
+        Thumb t = make_thumb(args.positional[i], args, *read, *opts);
+        if (to_folder) {
+            t.output = outputs[i];
+            if (!t.error)
+                if (Status st = write_png(t.image, t.output, args.has("--no-clobber")); !st) t.error = st.take_error();
+            t.image = Rgb8{};  // a folder of thumbnails holds one image at a time
+        }
+        if (t.error) {
+            if (progress) std::fputc('\n', stderr);
+            keep_first_failure(status, report(cmd.name, *t.error));
+        }
+        thumbs.push_back(std::move(t));
     }
-    // One input: nothing to write when it failed. A sheet shows the failures as cells.
-    if (!sheet && status != 0) return status;
-    const Rgb8 image = sheet ? contact_sheet(thumbs, static_cast<int>(size)) : thumbs.front().image;
-    if (Status st = write_png(image, out_path, args.has("--no-clobber")); !st)
-        return report(cmd.name, st.error());
+    if (progress) std::fputc('\n', stderr);
+    int width = static_cast<int>(size), height = static_cast<int>(size);
+    if (!to_folder) {
+        // One input: nothing to write when it failed. A sheet shows the failures as cells.
+        if (!sheet && status != 0) return status;
+        const Rgb8 image = sheet ? contact_sheet(thumbs, static_cast<int>(size)) : thumbs.front().image;
+        if (Status st = write_png(image, out_path, args.has("--no-clobber")); !st)
+            return report(cmd.name, st.error());
+        width = image.width;
+        height = image.height;
+    }
     if (args.has("--json")) {
         Json j = Json::object();
         j.set("schema", "volio-thumb/1");
         j.set("output", out_path);
-        j.set("width", image.width);
-        j.set("height", image.height);
+        j.set("width", width);
+        j.set("height", height);
         j.set("mode", std::string(mode_name(opts->mode)));
         j.set("sheet", sheet);
+        j.set("folder", to_folder);
         Json inputs = Json::array();
         for (const Thumb& t : thumbs) inputs.push(thumb_json(t));
         j.set("inputs", std::move(inputs));
@@ -176,7 +244,8 @@ int run(const Command& cmd, const Args& args) {
 const Command& thumb_command() {
     static std::vector<OptionSpec> options = [] {
         std::vector<OptionSpec> o = {
-            {"-o", "OUT.png", "the PNG to write (8-bit RGB over black)"},
+            {"-o", "OUT.png", "the PNG to write (8-bit RGB over black); a folder (DIR/,\n"
+                              "made if missing) takes one PNG per input, DIR/NAME.png"},
             {"--size", "N", "N x N pixels per image (default 256)"},
             {"--sheet", "", "several inputs: one contact sheet, a grid of thumbnails\n"
                             "with the file names under them"},
@@ -193,9 +262,9 @@ const Command& thumb_command() {
     }();
     static const Command c{
         .name = "thumb",
-        .synopsis = "IN... -o OUT.png [--size N] [--view AZ,EL] [--persp D,F]\n"
+        .synopsis = "IN... -o OUT.png|DIR/ [--size N] [--view AZ,EL] [--persp D,F]\n"
                     "                   [--tf FILE | --preset NAME] [--mode M] [--frame N] [--sheet]",
-        .summary = "draw a PNG preview of a volume (or a contact sheet of several)",
+        .summary = "draw a PNG preview of a volume (a contact sheet of several, or one each)",
         .description =
             "Reads one time step of IN (--frame, default 0), classifies it with a transfer\n"
             "function and renders it (spec/render.md) into an N x N PNG, 8-bit RGB over\n"
@@ -204,7 +273,11 @@ const Command& thumb_command() {
             "99th percentile of the non-background values). The default view is azimuth 30,\n"
             "elevation 20, orthographic, in shear-warp mode. With --sheet, every IN becomes\n"
             "one cell of a grid with its file name underneath; an input that cannot be read\n"
-            "is reported, shown as ERROR, and decides the exit status.",
+            "is reported, shown as ERROR, and decides the exit status. With -o DIR/, each IN\n"
+            "becomes DIR/NAME.png (NAME: its file name without the extension), in one\n"
+            "process (OpenImageIO loads once: ~10 ms a file instead of ~0.9 s a call); a\n"
+            "failed input is reported, the others are still written, and the first failure\n"
+            "decides the exit status.",
         .options = options,
         .min_positional = 1,
         .max_positional = SIZE_MAX,

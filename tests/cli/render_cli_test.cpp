@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include <dlfcn.h>
@@ -129,6 +130,39 @@ TEST(ThumbCli, ContactSheetGridAndLabels) {
     p = read_picture(out);
     EXPECT_EQ(p.width, 64);
     EXPECT_EQ(p.height, 88);
+}
+
+// -o DIR/: one PNG per input, named after it, the same bytes as one call each;
+// a bad input is reported and the others are still written.
+TEST(ThumbCli, OnePngPerInputIntoAFolder) {
+    TempDir dir;
+    const std::string a = write_volume(dir, "a.rvf", ball());
+    const std::string b = write_volume(dir, "b.rvf", ball(16));
+    const std::string bad = (dir / "bad.rvf").string();
+    std::ofstream(bad) << "junk";
+    const std::string single = (dir / "single.png").string();
+    ASSERT_EQ(run_cli({"thumb", b, "-o", single, "--size", "40"}).exit_code, 0);
+    const std::string folder = (dir / "thumbs").string() + "/";
+    auto r = run_cli({"thumb", a, bad, b, "-o", folder, "--size", "40", "--json"});
+    EXPECT_EQ(r.exit_code, 5) << r.err;  // the bad input's error (corrupt) decides
+    EXPECT_TRUE(contains(r.err, "bad.rvf")) << r.err;
+    EXPECT_EQ(read_picture((dir / "thumbs" / "a.png").string()).width, 40);
+    EXPECT_EQ(read_file_bytes(dir / "thumbs" / "b.png"), read_file_bytes(single));
+    EXPECT_FALSE(fs::exists(dir / "thumbs" / "bad.png"));
+    VOLIO_PARSE_JSON(j, r.out);
+    EXPECT_TRUE(j["folder"].b);
+    ASSERT_EQ(j["inputs"].size(), 3u);
+    EXPECT_EQ(j["inputs"][0]["output"].str, (dir / "thumbs" / "a.png").string());
+    EXPECT_TRUE(j["inputs"][1]["output"].is_null());
+    EXPECT_FALSE(j["inputs"][1]["ok"].b);
+    // An existing folder needs no slash; --no-clobber per file; name clashes
+    // and --sheet into a folder are usage errors before any work.
+    EXPECT_EQ(run_cli({"thumb", a, "-o", (dir / "thumbs").string(), "--no-clobber"}).exit_code, 9);
+    fs::create_directories(dir / "other");
+    const std::string a2 = write_volume(dir, "other/a.rvf", ball());
+    EXPECT_EQ(run_cli({"thumb", a, a2, "-o", (dir / "clash").string() + "/"}).exit_code, 2);
+    EXPECT_FALSE(fs::exists(dir / "clash"));
+    EXPECT_EQ(run_cli({"thumb", "--sheet", a, b, "-o", folder}).exit_code, 2);
 }
 
 TEST(ThumbCli, UsageAndInputErrors) {

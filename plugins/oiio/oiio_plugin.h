@@ -22,6 +22,15 @@ enum { VOLIO_OIIO_U8 = 0, VOLIO_OIIO_F32 = 1, VOLIO_OIIO_U16 = 2, VOLIO_OIIO_OTH
 int volio_oiio_write(const char* path, int width, int height, int channels, int type, const void* pixels,
                      char* err, std::size_t err_len);
 
+// Encodes an image in memory as the file type `format` names ("png"), channels
+// interleaved, row 0 at the top, samples VOLIO_OIIO_U8 or _U16 (host order);
+// 2 or 4 channels: the last is alpha, stored as given with
+// VOLIO_OIIO_UNASSOCIATED. On success *out is a buffer of *out_len bytes that
+// the caller frees with volio_oiio_free.
+int volio_oiio_encode(const char* format, int width, int height, int channels, int type, const void* pixels,
+                      unsigned char** out, std::size_t* out_len, char* err, std::size_t err_len);
+void volio_oiio_free(void* p);
+
 // Reads an image as float (integers scaled to 0..1), channels interleaved, row 0
 // at the top. Sets the size, channel count and whether the file holds float32;
 // returns 0 when `pixels` (room for `capacity` floats) received them, 2 when it

@@ -2,7 +2,12 @@
 // its tests reading them back). See oiio_plugin.h for why this is a plugin.
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <string>
+#include <vector>
+
+#include <OpenImageIO/filesystem.h>
 
 #include <OpenImageIO/imageio.h>
 
@@ -50,6 +55,51 @@ extern "C" int volio_oiio_write(const char* path, int width, int height, int cha
         return 1;
     }
 }
+
+extern "C" int volio_oiio_encode(const char* format, int width, int height, int channels, int type_code,
+                                 const void* pixels, unsigned char** out_bytes, std::size_t* out_len, char* err,
+                                 std::size_t err_len) {
+    try {
+        std::vector<unsigned char> buf;
+        OIIO::Filesystem::IOVecOutput proxy(buf);
+        // The name only picks the writer: nothing is written to a file.
+        const std::string name = std::string("volio-memory.") + format;
+        auto out = OIIO::ImageOutput::create(name, &proxy);
+        if (!out || !out->supports("ioproxy")) {
+            set_error(err, err_len, std::string("OpenImageIO cannot write ") + format + " to memory: " + OIIO::geterror());
+            return 1;
+        }
+        const bool unassociated = (type_code & VOLIO_OIIO_UNASSOCIATED) != 0;
+        type_code &= ~VOLIO_OIIO_UNASSOCIATED;
+        const OIIO::TypeDesc type = type_code == VOLIO_OIIO_U16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
+        OIIO::ImageSpec spec(width, height, channels, type);
+        if (channels == 2 || channels == 4) spec.alpha_channel = channels - 1;
+        if (unassociated) spec.attribute("oiio:UnassociatedAlpha", 1);
+        if (!out->open(name, spec)) {
+            set_error(err, err_len, "cannot encode: " + out->geterror());
+            return 1;
+        }
+        const bool wrote = out->write_image(type, pixels);
+        const bool closed = out->close();
+        if (!wrote || !closed) {
+            set_error(err, err_len, "cannot encode: " + out->geterror());
+            return 1;
+        }
+        *out_len = buf.size();
+        *out_bytes = static_cast<unsigned char*>(std::malloc(buf.size() ? buf.size() : 1));
+        if (!*out_bytes) {
+            set_error(err, err_len, "out of memory");
+            return 1;
+        }
+        std::memcpy(*out_bytes, buf.data(), buf.size());
+        return 0;
+    } catch (const std::exception& e) {
+        set_error(err, err_len, std::string("OpenImageIO: ") + e.what());
+        return 1;
+    }
+}
+
+extern "C" void volio_oiio_free(void* p) { std::free(p); }
 
 extern "C" int volio_oiio_read(const char* path, float* pixels, std::size_t capacity, int* width, int* height,
                                int* channels, int* is_float, char* err, std::size_t err_len) {

@@ -176,6 +176,24 @@ TEST(PnmRoundTrip, MaxvalKeptAndOneSliceIsOneFile) {
     EXPECT_EQ(back->spec.channels[0].range.max, 4095);
 }
 
+// A printf pattern names the slices as it would read them back; a bad one is
+// a usage error before any file is made.
+TEST(PnmRoundTrip, PatternNamesTheSlices) {
+    TempDir d;
+    const volio::Volume v = volio::test::pattern_volume(5, 4, 11, 1, 1, volio::SampleType::u8);
+    ASSERT_TRUE(volio::write(v, (d / "p%02d.pgm").string()).ok());
+    EXPECT_TRUE(fs::exists(d / "p00.pgm"));
+    EXPECT_TRUE(fs::exists(d / "p10.pgm"));
+    auto back = volio::read((d / "p%02d.pgm").string());
+    ASSERT_TRUE(back.ok()) << back.error().to_string();
+    EXPECT_TRUE(volio::test::same_voxels(v, *back));
+    TempDir e;
+    auto bad = volio::write(v, (e / "q%s.pgm").string());
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, volio::Errc::usage);
+    EXPECT_TRUE(fs::is_empty(e.path()));
+}
+
 TEST(PnmRoundTrip, StreamOfImagesThroughASink) {
     volio::Volume v = volio::test::pattern_volume(6, 5, 4, 1, 3, volio::SampleType::u16);
     auto w = volio::find_format("pnm")->make_writer();

@@ -3,7 +3,10 @@
 // refused by name; memory sources by magic number.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -146,6 +149,82 @@ TEST(ImageStack, BrokenAndMisnamedFiles) {
     ASSERT_FALSE(t.ok());
     EXPECT_EQ(t.error().code, volio::Errc::corrupt) << t.error().to_string();
     EXPECT_NE(t.error().message.find("not a readable png image"), std::string::npos) << t.error().to_string();
+}
+
+}  // namespace
+
+// --- Writing: one PNG per slice ---
+
+namespace {
+
+namespace fs = std::filesystem;
+using volio::test::TempDir;
+
+std::vector<std::string> files_in(const fs::path& dir) {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// Every sample type and channel count a PNG holds comes back voxel for voxel
+// (alpha as stored, not premultiplied), named stack-0.png ... by default.
+TEST(ImageStackWrite, PngStacksRoundTripExactly) {
+    struct Case {
+        volio::SampleType type;
+        std::uint32_t channels;
+    };
+    for (Case c : {Case{volio::SampleType::u8, 1}, Case{volio::SampleType::u8, 2}, Case{volio::SampleType::u16, 3},
+                   Case{volio::SampleType::u8, 4}, Case{volio::SampleType::u16, 4}}) {
+        TempDir tmp;
+        const volio::Volume v = volio::test::pattern_volume(9, 7, 12, 1, c.channels, c.type, 3);
+        const std::string path = (tmp / "stack.png").string();
+        ASSERT_TRUE(volio::write(v, path).ok()) << c.channels;
+        std::vector<std::string> want;
+        for (int z = 0; z < 12; ++z) want.push_back("stack-" + std::string(z < 10 ? "0" : "") + std::to_string(z) + ".png");
+        EXPECT_EQ(files_in(tmp.path()), want);
+        auto back = volio::read((tmp / "stack-00.png").string());
+        ASSERT_TRUE(back.ok()) << back.error().to_string();
+        EXPECT_TRUE(volio::test::same_voxels(v, *back)) << c.channels << " channels";
+    }
+}
+
+// A printf pattern names the slices; one slice is the path itself.
+TEST(ImageStackWrite, PatternNamesAndASingleSlice) {
+    TempDir tmp;
+    const volio::Volume v = volio::test::pattern_volume(5, 4, 3, 1, 1, volio::SampleType::u8, 1);
+    ASSERT_TRUE(volio::write(v, (tmp / "cut%03d.png").string()).ok());
+    EXPECT_EQ(files_in(tmp.path()), (std::vector<std::string>{"cut000.png", "cut001.png", "cut002.png"}));
+    auto back = volio::read((tmp / "cut%03d.png").string());
+    ASSERT_TRUE(back.ok()) << back.error().to_string();
+    EXPECT_TRUE(volio::test::same_voxels(v, *back));
+    TempDir one;
+    const volio::Volume flat = volio::test::pattern_volume(5, 4, 1, 1, 3, volio::SampleType::u16, 2);
+    ASSERT_TRUE(volio::write(flat, (one / "flat.png").string()).ok());
+    EXPECT_EQ(files_in(one.path()), (std::vector<std::string>{"flat.png"}));
+}
+
+// All or nothing: a slice that may not be replaced (--no-clobber) stops the
+// whole stack before any file is renamed into place; types a PNG cannot hold
+// and other extensions are refused up front.
+TEST(ImageStackWrite, NoClobberLeavesNothingAndRefusals) {
+    TempDir tmp;
+    const volio::Volume v = volio::test::pattern_volume(5, 4, 3, 1, 1, volio::SampleType::u8, 1);
+    { std::ofstream(tmp / "s-2.png") << "precious"; }
+    volio::WriteOptions keep;
+    keep.no_clobber = true;
+    auto st = volio::write(v, (tmp / "s.png").string(), keep);
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, volio::Errc::output_exists);
+    EXPECT_EQ(files_in(tmp.path()), (std::vector<std::string>{"s-2.png"}));
+    auto jpg = volio::write(v, (tmp / "s.jpg").string());
+    ASSERT_FALSE(jpg.ok());
+    EXPECT_EQ(jpg.error().code, volio::Errc::unsupported);
+    const volio::Volume f = volio::test::pattern_volume(5, 4, 3, 1, 1, volio::SampleType::f32, 1);
+    auto fl = volio::write(f, (tmp / "f.png").string());
+    ASSERT_FALSE(fl.ok());
+    EXPECT_EQ(fl.error().code, volio::Errc::unsupported);
+    EXPECT_EQ(files_in(tmp.path()), (std::vector<std::string>{"s-2.png"}));
 }
 
 }  // namespace

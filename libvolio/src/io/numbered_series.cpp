@@ -173,18 +173,16 @@ bool is_pattern(std::string_view path) {
     return base.find('%') != std::string_view::npos;
 }
 
-Result<Series> from_pattern(const std::string& pattern, std::uint64_t max_files) {
-    const std::string folder = folder_of(pattern);
+Result<Pattern> parse_pattern(const std::string& pattern) {
+    Pattern pt;
+    pt.folder = folder_of(pattern);
     const std::string base = base_of(pattern);
-    if (folder.find('%') != std::string::npos)
+    if (pt.folder.find('%') != std::string::npos)
         return make_error(Errc::usage, pattern, std::nullopt,
                           "a series pattern may hold % only in the file name, not in its folder");
-    std::string prefix, suffix;
-    bool have_conv = false;
-    std::size_t width = 0;
-    bool zero_pad = false;
+    bool have_conv = false, zero_pad = false;
     for (std::size_t i = 0; i < base.size(); ++i) {
-        std::string& lit = have_conv ? suffix : prefix;
+        std::string& lit = have_conv ? pt.suffix : pt.prefix;
         if (base[i] != '%') {
             lit += base[i];
             continue;
@@ -198,8 +196,8 @@ Result<Series> from_pattern(const std::string& pattern, std::uint64_t max_files)
         if (j < base.size() && base[j] == '0') { zero_pad = true; ++j; }
         std::size_t digits_begin = j;
         while (j < base.size() && std::isdigit(static_cast<unsigned char>(base[j])) && j - digits_begin < 2)
-            width = width * 10 + static_cast<std::size_t>(base[j++] - '0');
-        const bool bad_width = width > 0 && !zero_pad;  // "%3d" pads with spaces
+            pt.width = pt.width * 10 + static_cast<std::size_t>(base[j++] - '0');
+        const bool bad_width = pt.width > 0 && !zero_pad;  // "%3d" pads with spaces
         if (have_conv || j >= base.size() || base[j] != 'd' || bad_width)
             return make_error(Errc::usage, pattern, std::nullopt,
                               "a series pattern holds exactly one %d or %0Nd (and %% for a percent "
@@ -210,6 +208,37 @@ Result<Series> from_pattern(const std::string& pattern, std::uint64_t max_files)
     }
     if (!have_conv)
         return make_error(Errc::usage, pattern, std::nullopt, "a series pattern needs one %d or %0Nd");
+    pt.base = base;
+    return pt;
+}
+
+Result<std::string> slice_path(const std::string& path, std::uint64_t z, std::uint64_t count) {
+    if (is_pattern(path)) {
+        auto pt = parse_pattern(path);
+        if (!pt) return pt.take_error();
+        std::string digits = std::to_string(z);
+        if (digits.size() < pt->width) digits.insert(0, pt->width - digits.size(), '0');
+        return join(pt->folder, pt->prefix + digits + pt->suffix);
+    }
+    if (count <= 1) return path;
+    const std::size_t width = std::to_string(count - 1).size();
+    std::string digits = std::to_string(z);
+    digits.insert(0, width - digits.size(), '0');
+    auto slash = path.find_last_of('/');
+    auto dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot == slash + 1)
+        return path + "-" + digits;
+    return path.substr(0, dot) + "-" + digits + path.substr(dot);
+}
+
+Result<Series> from_pattern(const std::string& pattern, std::uint64_t max_files) {
+    auto pt = parse_pattern(pattern);
+    if (!pt) return pt.take_error();
+    const std::string& folder = pt->folder;
+    const std::string& base = pt->base;
+    const std::string& prefix = pt->prefix;
+    const std::string& suffix = pt->suffix;
+    const std::size_t width = pt->width;
     auto entries = list_files(folder, std::max<std::uint64_t>(max_files, 1) * 16);
     if (!entries) return entries.take_error();
     std::vector<Entry> members;

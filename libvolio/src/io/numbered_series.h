@@ -47,6 +47,20 @@ Result<Series> from_pattern(const std::string& pattern, std::uint64_t max_files)
 Result<Series> from_folder(const std::string& folder, const ExtensionFilter& accept,
                            std::uint64_t max_files);
 
+// A printf pattern taken apart: files are folder/prefix + number (at least
+// `width` digits, zero-padded) + suffix.
+struct Pattern {
+    std::string folder, base, prefix, suffix;
+    std::size_t width = 0;
+};
+Result<Pattern> parse_pattern(const std::string& pattern);
+
+// Where a writer of one file per slice puts slice z of `count`: a printf
+// pattern's file for z ("cut%03d.png" -> cut007.png); else the path itself for
+// one slice, and for several "stack.pgm" -> stack-0.pgm ... stack-9.pgm, the
+// number zero-padded to the width of the last (Virvo's naming).
+Result<std::string> slice_path(const std::string& path, std::uint64_t z, std::uint64_t count);
+
 // The lower-case extension of a file name, without the dot ("" when none).
 std::string extension_of(std::string_view file_name);
 // Is `path` a printf pattern the way from_pattern() reads them?

@@ -1,7 +1,7 @@
 // 2-D image stacks through OpenImageIO: a numbered series of PNG, JPEG, BMP,
 // TGA, SGI, GIF or WebP images (or one of them) is a volume, one image per
 // slice. PGM/PPM, TIFF, Nrrd and DICOM have readers of their own and are not
-// taken here. spec/imagestack.md is the description.
+// taken here; stacks are written as PNG. spec/imagestack.md is the description.
 #pragma once
 
 #include <memory>
@@ -22,5 +22,6 @@ bool takes_extension(std::string_view ext);
 int sniff(std::span<const std::byte> head, std::uint64_t size);
 int sniff_path(const std::string& path);
 std::unique_ptr<Reader> make_reader();
+std::unique_ptr<Writer> make_writer();  // PNG, one per slice (imagestack_writer.cpp)
 
 }  // namespace volio::imagestack

@@ -74,8 +74,8 @@ extern const FormatInfo imagestack_format{
     .sniff = imagestack::sniff,
     .sniff_path = imagestack::sniff_path,
     .make_reader = imagestack::make_reader,
-    .make_writer = nullptr,
-    .holds = "read only: uint8 or uint16 images of 1 to 4 channels, one per slice; one time step",
+    .make_writer = imagestack::make_writer,
+    .holds = "uint8 or uint16 images of 1 to 4 channels, one per slice; one time step; written as PNG only",
 };
 
 }  // namespace volio

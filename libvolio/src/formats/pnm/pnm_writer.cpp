@@ -1,6 +1,7 @@
 // PNM writer: binary P5 (grey) or P6 (RGB), 8- or 16-bit (big-endian).
 // To a path: one file per slice, as Virvo's WriteVolume does (stack.pgm ->
-// stack-0.pgm, stack-1.pgm ...), the whole set atomically. To a bare sink: the
+// stack-0.pgm, stack-1.pgm ...) or as a printf pattern names them
+// (series::slice_path), the whole set atomically. To a bare sink: the
 // slices as one stream of concatenated images (Netpbm allows that).
 #include <algorithm>
 #include <cstdio>
@@ -55,16 +56,6 @@ Status write_slice(const Volume& v, std::uint64_t z, std::uint32_t maxval, Sink&
     return out.write(scratch);
 }
 
-std::string slice_name(const std::string& path, std::uint64_t z, std::uint64_t count) {
-    const std::size_t width = std::to_string(count - 1).size();
-    std::string digits = std::to_string(z);
-    digits.insert(0, width - digits.size(), '0');
-    auto slash = path.find_last_of('/');
-    auto dot = path.find_last_of('.');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot == slash + 1)
-        return path + "-" + digits;
-    return path.substr(0, dot) + "-" + digits + path.substr(dot);
-}
 
 class PnmWriter final : public Writer {
 public:
@@ -100,12 +91,15 @@ public:
         return Status::success();
     }
 
-    bool writes_files(const Spec& s, const std::string&) const override { return s.dims[2] > 1; }
+    bool writes_files(const Spec& s, const std::string& path) const override {
+        return s.dims[2] > 1 || series::is_pattern(path);
+    }
 
     // Every slice to a temporary first; only when all are written are they
     // renamed into place, so a failure leaves no partial series behind.
     Status write_files(const Volume& v, const std::string& path, bool no_clobber) override {
         const std::string ext = series::extension_of(path);
+        if (series::is_pattern(path)) VOLIO_TRY(series::parse_pattern(path));  // a bad pattern before any file
         if (v.spec.channel_count() == 3 && ext == "pgm")
             return make_error(Errc::unsupported, path, std::nullopt,
                               "3 channels make PPM images; name the output .ppm (or .pnm)");
@@ -117,7 +111,9 @@ public:
         std::vector<std::unique_ptr<AtomicFile>> files;
         std::vector<std::byte> scratch;
         for (std::uint64_t z = 0; z < nz; ++z) {
-            auto f = AtomicFile::create(slice_name(path, z, nz), no_clobber);
+            auto name = series::slice_path(path, z, nz);
+            if (!name) return name.take_error();
+            auto f = AtomicFile::create(*name, no_clobber);
             if (!f) return f.take_error();
             VOLIO_TRY(write_slice(v, z, maxval, **f, scratch));
             files.push_back(std::move(*f));

@@ -21,6 +21,38 @@ void set_error(char* err, std::size_t len, const std::string& what) {
 
 }  // namespace
 
+namespace {
+
+// Opens `out` as `name`, writes the image and closes it; false with the reason in err.
+bool write_through(OIIO::ImageOutput& out, const std::string& name, int width, int height, int channels,
+                   int type_code, const void* pixels, char* err, std::size_t err_len) {
+    const bool unassociated = (type_code & VOLIO_OIIO_UNASSOCIATED) != 0;
+    type_code &= ~VOLIO_OIIO_UNASSOCIATED;
+    const bool is_float = type_code == VOLIO_OIIO_F32;
+    const OIIO::TypeDesc type = is_float                        ? OIIO::TypeDesc::FLOAT
+                                : type_code == VOLIO_OIIO_U16 ? OIIO::TypeDesc::UINT16
+                                                              : OIIO::TypeDesc::UINT8;
+    OIIO::ImageSpec spec(width, height, channels, type);
+    // The last of 2 or 4 channels is alpha: premultiplied ("associated", OIIO's
+    // meaning) unless the values are to be stored as given.
+    if (channels == 2 || channels == 4) spec.alpha_channel = channels - 1;
+    if (unassociated) spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (is_float) spec.attribute("compression", "zip");  // TIFF and EXR both know it
+    if (!out.open(name, spec)) {
+        set_error(err, err_len, "cannot create: " + out.geterror());
+        return false;
+    }
+    const bool wrote = out.write_image(type, pixels);
+    const bool closed = out.close();
+    if (!wrote || !closed) {
+        set_error(err, err_len, "cannot write: " + out.geterror());
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
 extern "C" int volio_oiio_write(const char* path, int width, int height, int channels, int type_code,
                                 const void* pixels, char* err, std::size_t err_len) {
     try {
@@ -29,27 +61,7 @@ extern "C" int volio_oiio_write(const char* path, int width, int height, int cha
             set_error(err, err_len, "cannot write this image type: " + OIIO::geterror());
             return 1;
         }
-        const bool unassociated = (type_code & VOLIO_OIIO_UNASSOCIATED) != 0;
-        type_code &= ~VOLIO_OIIO_UNASSOCIATED;
-        const bool is_float = type_code == VOLIO_OIIO_F32;
-        const OIIO::TypeDesc type = is_float                        ? OIIO::TypeDesc::FLOAT
-                                    : type_code == VOLIO_OIIO_U16 ? OIIO::TypeDesc::UINT16
-                                                                  : OIIO::TypeDesc::UINT8;
-        OIIO::ImageSpec spec(width, height, channels, type);
-        if (channels == 4) spec.alpha_channel = 3;  // premultiplied ("associated"), OIIO's meaning
-        if (unassociated) spec.attribute("oiio:UnassociatedAlpha", 1);
-        if (is_float) spec.attribute("compression", "zip");  // TIFF and EXR both know it
-        if (!out->open(path, spec)) {
-            set_error(err, err_len, "cannot create: " + out->geterror());
-            return 1;
-        }
-        const bool wrote = out->write_image(type, pixels);
-        const bool closed = out->close();
-        if (!wrote || !closed) {
-            set_error(err, err_len, "cannot write: " + out->geterror());
-            return 1;
-        }
-        return 0;
+        return write_through(*out, path, width, height, channels, type_code, pixels, err, err_len) ? 0 : 1;
     } catch (const std::exception& e) {
         set_error(err, err_len, std::string("OpenImageIO: ") + e.what());
         return 1;
@@ -69,22 +81,7 @@ extern "C" int volio_oiio_encode(const char* format, int width, int height, int 
             set_error(err, err_len, std::string("OpenImageIO cannot write ") + format + " to memory: " + OIIO::geterror());
             return 1;
         }
-        const bool unassociated = (type_code & VOLIO_OIIO_UNASSOCIATED) != 0;
-        type_code &= ~VOLIO_OIIO_UNASSOCIATED;
-        const OIIO::TypeDesc type = type_code == VOLIO_OIIO_U16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
-        OIIO::ImageSpec spec(width, height, channels, type);
-        if (channels == 2 || channels == 4) spec.alpha_channel = channels - 1;
-        if (unassociated) spec.attribute("oiio:UnassociatedAlpha", 1);
-        if (!out->open(name, spec)) {
-            set_error(err, err_len, "cannot encode: " + out->geterror());
-            return 1;
-        }
-        const bool wrote = out->write_image(type, pixels);
-        const bool closed = out->close();
-        if (!wrote || !closed) {
-            set_error(err, err_len, "cannot encode: " + out->geterror());
-            return 1;
-        }
+        if (!write_through(*out, name, width, height, channels, type_code, pixels, err, err_len)) return 1;
         *out_len = buf.size();
         *out_bytes = static_cast<unsigned char*>(std::malloc(buf.size() ? buf.size() : 1));
         if (!*out_bytes) {

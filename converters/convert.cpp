@@ -460,11 +460,12 @@ Status convert(const Plan& p) {
         spec->icon.rgba.assign(std::size_t{*p.icon} * *p.icon * 4, 0);
     }
     // The same checks volio::write() makes, before the voxels are read.
-    if (Status st = writer->accepts(*spec); !st) {
-        Error e = st.take_error();
-        e.file = p.out;
-        return e;
-    }
+    for (Status st : {writer->accepts(*spec), writer->accepts_path(p.out)})
+        if (!st) {
+            Error e = st.take_error();
+            e.file = p.out;
+            return e;
+        }
     if (p.icon) spec->icon = Icon{};
     // The library checks again when it creates the file; this is only to fail
     // before the (possibly long) read.

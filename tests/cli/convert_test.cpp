@@ -200,6 +200,9 @@ TEST(ConvertCli, WriterRefusalComesBeforeReadingVoxels) {
     ASSERT_EQ(run_cli({"validate", in}).exit_code, 5);
     auto r = run_cli({"convert", in, (dir / "out.rvf").string()});
     EXPECT_EQ(r.exit_code, 7) << r.err;  // not 5: the refusal needs no voxel
+    r = run_cli({"convert", in, (dir / "out.jpg").string()});
+    EXPECT_EQ(r.exit_code, 7) << r.err;  // image stacks are written as PNG: said from the path alone
+    EXPECT_TRUE(contains(r.err, "PNG")) << r.err;
     r = run_cli({"convert", in, (dir / "out.avf").string()});
     EXPECT_EQ(r.exit_code, 5) << r.err;  // a writer that accepts: the read then fails
     EXPECT_FALSE(fs::exists(dir / "out.avf"));

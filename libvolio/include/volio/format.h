@@ -97,6 +97,9 @@ public:
     virtual Status configure(const FormatOptions& options);
     // Can this format hold the volume? The error says which option converts it.
     virtual Status accepts(const Spec& spec) const = 0;
+    // Can it write to `path` (a writer that only takes some of its format's
+    // extensions says so here)? Checked with accepts(), before any voxel is read.
+    virtual Status accepts_path(const std::string& /*path*/) const { return Status::success(); }
     virtual Status write(const Volume& volume, Sink& out) = 0;
     // What of `spec` this writer will not store, in words ("transfer functions (2)",
     // "orientation"), so that a converter can say so. Empty: nothing is lost.

@@ -323,11 +323,12 @@ Status write(const Volume& volume, const std::string& path, const WriteOptions& 
         e.file = path;
         return e;
     }
-    if (Status st = writer->accepts(volume.spec); !st) {
-        Error e = st.take_error();
-        e.file = path;
-        return e;
-    }
+    for (Status st : {writer->accepts(volume.spec), writer->accepts_path(path)})
+        if (!st) {
+            Error e = st.take_error();
+            e.file = path;
+            return e;
+        }
     if (writer->writes_files(volume.spec, path)) return writer->write_files(volume, path, opts.no_clobber);
     auto file = AtomicFile::create(path, opts.no_clobber);
     if (!file) return file.take_error();

@@ -50,12 +50,16 @@ public:
 
     bool writes_files(const Spec&, const std::string&) const override { return true; }
 
-    Status write_files(const Volume& v, const std::string& path, bool no_clobber) override {
+    Status accepts_path(const std::string& path) const override {
         const std::string ext = series::extension_of(path);
-        if (ext != "png")
-            return make_error(Errc::unsupported, path, std::nullopt,
-                              "image stacks are written as PNG (lossless, 8 or 16 bits); name the output .png "
-                              "(a ." + ext + " stack is read, not written)");
+        if (ext == "png") return Status::success();
+        return make_error(Errc::unsupported, path, std::nullopt,
+                          "image stacks are written as PNG (lossless, 8 or 16 bits); name the output .png "
+                          "(a ." + ext + " stack is read, not written)");
+    }
+
+    Status write_files(const Volume& v, const std::string& path, bool no_clobber) override {
+        VOLIO_TRY(accepts_path(path));
         const std::uint64_t nz = v.spec.dims[2];
         // Every name first: a bad pattern or two slices of one name fail before any file.
         std::vector<std::string> names;

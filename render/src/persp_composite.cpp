@@ -165,12 +165,10 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
             for (int n = 0; n < slices.count && open_lo <= open_hi; ++n) {
                 const Taps& tb = taps_b[n];
                 const Taps& ta = taps_a[n];
-                if (v < tb.first || v > tb.last || ta.empty()) continue;
-                const std::size_t pv = static_cast<std::size_t>(v - tb.first);
-                const int rows = tb.count[pv];
-                if (rows == 0) continue;
-                const int j0 = tb.start[pv];
-                const float* wv = tb.weight.data() + pv * tb.stride;
+                const Taps::Pixel rb = tb.pixel(v);
+                if (rb.count == 0 || ta.empty()) continue;
+                const int rows = rb.count, j0 = rb.start;
+                const float* wv = rb.weight;
                 const std::size_t slice_row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
                 // The columns the still open pixels read, cut to the rows' non-empty spans.
                 const int u_lo = std::max(ta.first, open_lo), u_hi = std::min(ta.last, open_hi);

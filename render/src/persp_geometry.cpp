@@ -113,6 +113,12 @@ SliceRange visible_slices(const Factorization& f, double near_depth) {
     return r;
 }
 
+std::vector<double> slice_depths(const Factorization& f, const SliceRange& slices) {
+    std::vector<double> depth(static_cast<std::size_t>(std::max(slices.count, 0)));
+    for (int n = 0; n < slices.count; ++n) depth[static_cast<std::size_t>(n)] = slice_depth(f, slices.at(n));
+    return depth;
+}
+
 DepthRange slice_cell(const Factorization& f, int k, double near_depth, bool front) {
     const double depth = slice_depth(f, k);
     const double d0 = f.sigma * (f.lo[2] - f.eye[2]), d1 = f.sigma * (f.hi[2] - f.eye[2]);

@@ -17,6 +17,7 @@
 
 #include <array>
 #include <optional>
+#include <vector>
 
 #include "volio/render.h"
 #include "volio/volume.h"
@@ -73,6 +74,7 @@ struct SliceRange {
 };
 SliceRange visible_slices(const Factorization& f, double near_depth);
 double slice_depth(const Factorization& f, int k);
+std::vector<double> slice_depths(const Factorization& f, const SliceRange& slices);  // of slices.at(0 ..)
 
 // The length along c (index units) of the ray segment a slice stands for: the
 // unit cell around it, cut to the drawn box [lo_c, hi_c] and to depths

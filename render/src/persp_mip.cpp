@@ -28,8 +28,7 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
     if (g.empty() || slices.count <= 0 || !stack.t || lut.n < 2) return;
     const SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
     const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
-    std::vector<double> depth(static_cast<std::size_t>(slices.count));
-    for (int n = 0; n < slices.count; ++n) depth[static_cast<std::size_t>(n)] = slice_depth(f, slices.at(n));
+    const std::vector<double> depth = slice_depths(f, slices);
     const std::size_t na = static_cast<std::size_t>(stack.na);
 
     std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
@@ -69,12 +68,10 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
             for (int n = 0; n < slices.count; ++n) {
                 const Taps& tb = weights.b[static_cast<std::size_t>(n)];
                 const Taps& ta = weights.a[static_cast<std::size_t>(n)];
-                if (v < tb.first || v > tb.last || ta.empty()) continue;
-                const std::size_t pv = static_cast<std::size_t>(v - tb.first);
-                const int rows = tb.count[pv];
-                if (rows == 0) continue;
-                const int j0 = tb.start[pv];
-                const float* wv = tb.weight.data() + pv * tb.stride;
+                const Taps::Pixel rb = tb.pixel(v);
+                if (rb.count == 0 || ta.empty()) continue;
+                const int rows = rb.count, j0 = rb.start;
+                const float* wv = rb.weight;
                 const int lo = ta.start[0];
                 const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
                 const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;

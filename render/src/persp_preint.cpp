@@ -62,19 +62,19 @@ inline float normalised(float value, float coverage) {
 float resample_at(const SliceWeights& w, const ScalarView& stack, const SliceRange& slices, int n, int u, int v) {
     const Taps& tb = w.b[static_cast<std::size_t>(n)];
     const Taps& ta = w.a[static_cast<std::size_t>(n)];
-    if (v < tb.first || v > tb.last || u < ta.first || u > ta.last) return none;
-    const std::size_t pv = static_cast<std::size_t>(v - tb.first), pu = static_cast<std::size_t>(u - ta.first);
-    const int rows = tb.count[pv], cnt = ta.count[pu];
+    if (u < ta.first || u > ta.last) return none;
+    const Taps::Pixel rb = tb.pixel(v), cb = ta.pixel(u);
+    const int rows = rb.count, cnt = cb.count;
     if (rows == 0) return none;
-    const float* wv = tb.weight.data() + pv * tb.stride;
-    const float* wu = ta.weight.data() + pu * ta.stride;
+    const float* wv = rb.weight;
+    const float* wu = cb.weight;
     const std::size_t na = static_cast<std::size_t>(stack.na);
-    const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb + static_cast<std::size_t>(tb.start[pv]);
+    const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb + static_cast<std::size_t>(rb.start);
     float coverage_b = rows >= 2 ? wv[0] + wv[1] : wv[0];
     for (int t = 2; t < rows; ++t) coverage_b += wv[t];
     float value = 0, coverage = 0;
     for (int i = 0; i < cnt; ++i) {
-        const std::size_t m = static_cast<std::size_t>(ta.start[pu] + i);
+        const std::size_t m = static_cast<std::size_t>(cb.start + i);
         float r = rows >= 2 ? wv[0] * stack.t[row0 * na + m] + wv[1] * stack.t[(row0 + 1) * na + m]
                             : wv[0] * stack.t[row0 * na + m];
         for (int t = 2; t < rows; ++t) r += wv[t] * stack.t[(row0 + static_cast<std::size_t>(t)) * na + m];
@@ -107,8 +107,7 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
     const std::size_t na = static_cast<std::size_t>(stack.na);
     const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
     // Slab n ends at slice n's depth; slab 0 (the lead) starts `lead` before it.
-    std::vector<double> depth(static_cast<std::size_t>(slices.count));
-    for (int n = 0; n < slices.count; ++n) depth[static_cast<std::size_t>(n)] = slice_depth(f, slices.at(n));
+    const std::vector<double> depth = slice_depths(f, slices);
 
     std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
     constexpr int rows_per_task = 4;
@@ -132,18 +131,10 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
             for (int n = 0; n < slices.count; ++n) {
                 const Taps& tb = weights.b[n];
                 const Taps& ta = weights.a[n];
-                int u_lo = 0, u_hi = -1, rows = 0, j0 = 0;
-                const float* wv = nullptr;
-                if (v >= tb.first && v <= tb.last && !ta.empty()) {
-                    const std::size_t pv = static_cast<std::size_t>(v - tb.first);
-                    rows = tb.count[pv];
-                    j0 = tb.start[pv];
-                    wv = tb.weight.data() + pv * tb.stride;
-                    if (rows > 0) {
-                        u_lo = ta.first;
-                        u_hi = ta.last;
-                    }
-                }
+                const Taps::Pixel rb = ta.empty() ? Taps::Pixel{} : tb.pixel(v);
+                const int rows = rb.count, j0 = rb.start;
+                const float* wv = rb.weight;
+                const int u_lo = rows > 0 ? ta.first : 0, u_hi = rows > 0 ? ta.last : -1;
                 // Rays that leave the volume end their slab.
                 for (int u = prev_lo; u <= prev_hi; ++u)
                     if (u < u_lo || u > u_hi) sc.front[u] = none;

@@ -27,16 +27,25 @@ struct Taps {
     std::vector<int> count;    // per pixel: how many voxels (0: none)
     std::vector<float> weight; // per pixel: `stride` weights, the first `count` used
     bool empty() const { return last < first; }
+    // Pixel u's taps: `count` weights for the voxels from `start` (none outside [first, last]).
+    struct Pixel {
+        int start = 0, count = 0;
+        const float* weight = nullptr;
+    };
+    Pixel pixel(int u) const {
+        if (u < first || u > last) return {};
+        const std::size_t p = static_cast<std::size_t>(u - first);
+        return {start[p], count[p], weight.data() + p * static_cast<std::size_t>(stride)};
+    }
     // Pixel u's weighted sum of row[start ..]; `coverage` receives its weights' sum.
     float sum(int u, const float* row, float& coverage) const {
-        const std::size_t pu = static_cast<std::size_t>(u - first);
-        const float* w = weight.data() + pu * stride;
-        const float* v = row + start[pu];
+        const Pixel px = pixel(u);
+        const float* v = row + px.start;
         float value = 0;
         coverage = 0;
-        for (int t = 0; t < count[pu]; ++t) {
-            value += w[t] * v[t];
-            coverage += w[t];
+        for (int t = 0; t < px.count; ++t) {
+            value += px.weight[t] * v[t];
+            coverage += px.weight[t];
         }
         return value;
     }

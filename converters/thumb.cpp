@@ -275,7 +275,7 @@ const Command& thumb_command() {
             "one cell of a grid with its file name underneath; an input that cannot be read\n"
             "is reported, shown as ERROR, and decides the exit status. With -o DIR/, each IN\n"
             "becomes DIR/NAME.png (NAME: its file name without the extension), in one\n"
-            "process (OpenImageIO loads once: ~10 ms a file instead of ~0.9 s a call); a\n"
+            "process (OpenImageIO, most of a single call's time, loads only once); a\n"
             "failed input is reported, the others are still written, and the first failure\n"
             "decides the exit status.",
         .options = options,

@@ -1,48 +1,70 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds volio, and runs the main job on the bundled
-# samples: `volio info` of each, then RVF <-> AVF and XVF conversions into out/.
+# The main job: installs what is missing, builds volio, and runs it on the
+# bundled samples — inspects each, converts RVF <-> AVF and to XVF, checks that
+# the voxels come back, draws a contact sheet of thumbnails, and validates
+# everything it wrote. It prints a short account; the details are in out/.
 set -euo pipefail
 cd "$(dirname "$0")"
 
-./scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DVOLIO_BUILD_TESTS=OFF -DVOLIO_BUILD_BENCH=OFF >/dev/null
-cmake --build build --target volio-cli
+./scripts/install-deps.sh run
+./scripts/configure.sh run build
+cmake --build build --target volio-cli > out.build.log 2>&1 || { cat out.build.log >&2; exit 1; }
+rm -f out.build.log
 VOLIO=build/converters/volio
 
-mkdir -p out
-for f in samples/*.rvf samples/*.avf; do
-  echo "== $f"
-  "$VOLIO" info "$f"
-done
+rm -rf out && mkdir -p out
+samples=(samples/*.rvf samples/*.avf)
+log=out/details.txt
+: > "$log"
 
-echo "== converting into out/"
+"$VOLIO" info "${samples[@]}" > out/info.txt
+"$VOLIO" info --json "${samples[@]}" > out/info.json
+echo "read     ${#samples[@]} samples (headers only): out/info.txt, out/info.json"
+
+rvf_ok=0
 for f in samples/*.rvf; do
   b=$(basename "$f" .rvf)
-  "$VOLIO" convert "$f" "out/$b.avf"
-  "$VOLIO" convert "out/$b.avf" "out/$b.roundtrip.rvf"
-  if cmp -s "$f" "out/$b.roundtrip.rvf"; then
-    echo "$f -> out/$b.avf -> out/$b.roundtrip.rvf: identical"
-  else
-    echo "$f -> out/$b.avf -> out/$b.roundtrip.rvf: DIFFERS" >&2; exit 1
-  fi
+  "$VOLIO" convert "$f" "out/$b.avf" 2>>"$log"
+  "$VOLIO" convert "out/$b.avf" "out/$b.roundtrip.rvf" 2>>"$log"
+  cmp -s "$f" "out/$b.roundtrip.rvf" || { echo "$f -> AVF -> RVF: the bytes differ" >&2; exit 1; }
+  echo "$f -> out/$b.avf -> out/$b.roundtrip.rvf: identical" >> "$log"
+  rvf_ok=$((rvf_ok + 1))
 done
+echo "wrote    $rvf_ok RVF -> AVF -> RVF round trips, byte-identical to the samples"
+
+avf=0
 for f in samples/*.avf; do
   b=$(basename "$f" .avf)
-  # RVF holds one uint8 channel and one time step: map the rest explicitly.
-  "$VOLIO" convert "$f" "out/$b.rvf" --frame 0 --channel 0 --type uint8
-  echo "$f -> out/$b.rvf (frame 0, channel 0, uint8)"
+  # RVF holds one uint8 channel and one time step: the rest is mapped
+  # explicitly, and the warning naming what RVF cannot keep goes to the log.
+  "$VOLIO" convert "$f" "out/$b.rvf" --frame 0 --channel 0 --type uint8 2>>"$log"
+  echo "$f -> out/$b.rvf (frame 0, channel 0, uint8)" >> "$log"
+  avf=$((avf + 1))
 done
-for f in samples/*.rvf samples/*.avf; do
-  b=$(basename "$f")
+echo "wrote    $avf AVF -> RVF conversions (frame 0, channel 0, uint8)"
+
+xvf=0
+for f in "${samples[@]}"; do
+  b=$(basename "$f"); b=${b%.*}
   # XVF (binary, the default flavour) holds everything the model has: the
   # voxels that come back are the sample's, byte for byte.
-  "$VOLIO" convert "$f" "out/${b%.*}.xvf" --icon 32
-  "$VOLIO" convert "$f" "out/${b%.*}.raw" --quiet
-  "$VOLIO" convert "out/${b%.*}.xvf" "out/${b%.*}.from-xvf.raw" --quiet
-  if cmp -s "out/${b%.*}.raw" "out/${b%.*}.from-xvf.raw"; then
-    echo "$f -> out/${b%.*}.xvf: same voxels"
-  else
-    echo "$f -> out/${b%.*}.xvf: VOXELS DIFFER" >&2; exit 1
-  fi
+  "$VOLIO" convert "$f" "out/$b.xvf" --icon 32 2>>"$log"
+  "$VOLIO" convert "$f" "out/$b.raw" --quiet
+  "$VOLIO" convert "out/$b.xvf" "out/$b.from-xvf.raw" --quiet
+  cmp -s "out/$b.raw" "out/$b.from-xvf.raw" || { echo "$f -> XVF: the voxels differ" >&2; exit 1; }
+  rm -f "out/$b.raw" "out/$b.from-xvf.raw"
+  echo "$f -> out/$b.xvf: same voxels" >> "$log"
+  xvf=$((xvf + 1))
 done
-"$VOLIO" validate out/*.rvf out/*.avf out/*.xvf
+echo "wrote    $xvf XVF files with a 32-pixel icon; every voxel read back equals the sample's"
+
+"$VOLIO" thumb "${samples[@]}" --sheet -o out/thumbnails.png 2>>"$log"
+echo "rendered a contact sheet of ${#samples[@]} thumbnails: out/thumbnails.png"
+
+written=(out/*.rvf out/*.avf out/*.xvf)
+if "$VOLIO" validate "${written[@]}" >> "$log"; then
+  echo "checked  ${#written[@]} written files with volio validate: all ok"
+else
+  echo "checked  ${#written[@]} written files with volio validate: FAILED (out/details.txt)" >&2; exit 1
+fi
+echo "details: $log"

@@ -5,21 +5,23 @@
 # ASan+UBSan at -O1. (The command-line tests run the same library code through
 # the CLI, and the renderer's suites are numerics over volumes the tests make
 # themselves: both are left out of the sanitizer pass to keep CI well inside
-# its time; long libFuzzer runs are scripts/fuzz.sh.)
+# its time; long libFuzzer runs are scripts/fuzz.sh.) Each tree is configured
+# with every option it relies on (scripts/configure.sh), so whatever ./run.sh
+# left in build/ does not change what is tested here; ctest fails when it finds
+# no tests.
 set -euo pipefail
 cd "$(dirname "$0")"
 JOBS=$(nproc)
 
-./scripts/install-deps.sh
+./scripts/install-deps.sh test
 
 echo "== Release build and tests"
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+./scripts/configure.sh test build
 cmake --build build -j "$JOBS"
-(cd build && ctest --output-on-failure -j "$JOBS")
+(cd build && ctest --output-on-failure --no-tests=error -j "$JOBS")
 
 echo "== ASan+UBSan build and tests"
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-      -DVOLIO_SANITIZE=ON -DVOLIO_BUILD_BENCH=OFF -DVOLIO_BUILD_CLI_TESTS=OFF -DVOLIO_BUILD_RENDER_TESTS=OFF >/dev/null
+./scripts/configure.sh asan build-asan
 cmake --build build-asan -j "$JOBS"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-   ctest --output-on-failure -j "$JOBS")
+   ctest --output-on-failure --no-tests=error -j "$JOBS")

@@ -1,21 +1,39 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages volio needs, if any is missing. Used by
-# ./run.sh and ./test.sh; safe to run again (it does nothing when all are there).
+# Installs the Debian 12 packages a job needs, if any is missing:
+#   scripts/install-deps.sh run    build and run volio (./run.sh)
+#   scripts/install-deps.sh test   also the test suites, the benchmarks built with
+#                                  them and the peers the tests compare against (./test.sh)
+# Safe to run again (it does nothing when all are there). Installs without
+# recommended packages: Debian's recommendations pulled in a font cache and
+# documentation that volio never uses.
 set -euo pipefail
+job=${1:-test}
 
-PACKAGES=(
+RUN_PACKAGES=(
   cmake ninja-build g++ pkg-config     # build
-  zlib1g-dev                            # codecs: zlib / gzip
+  zlib1g-dev libbz2-dev                 # codecs: zlib / gzip; Nrrd bzip2
+  libdcmtk-dev libopenjp2-7-dev         # DICOM (DCMTK, JPEG 2000 through OpenJPEG)
+  libtiff-dev                           # TIFF
+  libopenimageio-dev                    # 2-D image stacks, PNG/TIFF/EXR images of the renderer
+)
+# Not here on purpose: openimageio-tools (oiiotool, iv: no test or script uses
+# them; iv brought Qt and a font cache). The MySQL/MariaDB configuration files a
+# fresh install shows come with libopenimageio2.4 itself (OpenImageIO -> OpenCV
+# -> GDAL -> libmariadb3): a dependency of Debian's OpenImageIO, not ours to drop.
+TEST_PACKAGES=(
   libgtest-dev libbenchmark-dev         # tests and benchmarks
   libssl-dev                            # tests only: SHA-256 of decoded voxels
   clang libclang-rt-14-dev              # libFuzzer targets and their corpus replay
-  libdcmtk-dev dcmtk libopenjp2-7-dev   # DICOM (DCMTK, JPEG 2000 through OpenJPEG); dcmtk: test data
-  libtiff-dev libbz2-dev                # TIFF; Nrrd bzip2
-  libopenimageio-dev openimageio-tools  # 2-D image stacks, PNG/TIFF/EXR images of the renderer
-  libglm-dev libosmesa6-dev             # renderer maths, offscreen OpenGL
-  libvolpack1-dev                       # benchmarks only: VolPack, the shear-warp peer, and its brain data
+  dcmtk                                 # tests: dump2dcm, dcmcrle, dcmcjpls make DICOM test data
+  libvolpack1-dev                       # benchmarks: VolPack, the shear-warp peer, and its brain data
   teem-apps dcm2niix                    # tests and benchmarks: teem's unu, dcm2niix (peers)
 )
+
+case "$job" in
+  run)  PACKAGES=("${RUN_PACKAGES[@]}") ;;
+  test) PACKAGES=("${RUN_PACKAGES[@]}" "${TEST_PACKAGES[@]}") ;;
+  *) echo "usage: $0 [run|test]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -63,5 +63,13 @@ add_test(NAME install_consumer
 set_tests_properties(install_consumer PROPERTIES RUN_SERIAL ON)
 endif()
 
+# ./run.sh then ./test.sh in one tree configures the whole suite (issue 14).
+if(NOT VOLIO_SANITIZE)
+  add_test(NAME setup_run_then_test_configures_all
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/setup/reconfigure_test.sh
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/reconfigure-work)
+  set_tests_properties(setup_run_then_test_configures_all PROPERTIES TIMEOUT 300)
+endif()
+
 # The fuzz target replayed over its seed corpus and samples/ (any compiler).
 include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay.cmake)

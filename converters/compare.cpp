@@ -130,6 +130,8 @@ int run(const Command& cmd, const Args& args) {
     if (!ob) return report(cmd.name, ob.error());
     auto vd = voxel_difference(*oa, *ob);
     if (!vd) return report(cmd.name, vd.error());
+    print_notes(cmd.name, *oa);
+    print_notes(cmd.name, *ob);
 
     std::optional<ImageDifference> id;
     std::string tf_source;

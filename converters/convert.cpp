@@ -390,6 +390,7 @@ Result<Volume> read_inputs(const Plan& p, Inputs& inputs, std::uint64_t first, s
     if (inputs.only) {
         auto vol = inputs.only->read_frames(first, count, callback);
         if (progress) std::fputc('\n', stderr);
+        if (vol) print_notes("convert", *inputs.only);
         inputs.only.reset();  // the voxels are in memory now, and the input is closed before OUT replaces it
         return vol;
     }
@@ -415,6 +416,7 @@ Result<Volume> read_inputs(const Plan& p, Inputs& inputs, std::uint64_t first, s
         }
         for (auto& f : part->frames) v.frames.push_back(std::move(f));
         done += n;
+        print_notes("convert", *ov);
     }
     if (progress) std::fputc('\n', stderr);
     return v;

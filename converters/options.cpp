@@ -299,6 +299,9 @@ const std::vector<ReaderFlag>& reader_flags() {
                                   "lookup-table transfer function"}, "expand-palette"},
         {{"--allow-external-data", "", "Nrrd: allow detached data files outside the header's\n"
                                        "folder (absolute paths, .., links out, devices)"}, "allow-external-data"},
+        {{"--series-of", "", "PNM, image stacks, TIFF: each named slice file FILE (--series-of FILE)\n"
+                             "brings the numbered series it belongs to (slice007.pgm: every\n"
+                             "slice###.pgm beside it); without it a named file is read alone"}, "series-of"},
         {{"--raw", "SPEC", "read a headerless file as WxHxD[xT]:TYPE[:cN][:big|little][:skipN]\n"
                            "(e.g. 128x128x84:uint8:skip62); implies --format raw"}, "raw"},
         {{"--read-option", "KEY=VALUE", "pass a reader option by name (spec/ of the format lists them)",
@@ -439,6 +442,22 @@ std::string select_text(const FormatOptions& select) {
 }
 
 // --- output helpers ---------------------------------------------------------------
+
+void print_notes(std::string_view command, const std::string& file, const std::vector<Note>& notes) {
+    if (notes.empty()) return;
+    std::string text;
+    for (const Note& n : notes)
+        text += cat("volio ", command, ": ", printable(file), ": note: ", printable(n.code),
+                    n.offset ? cat(" (offset ", std::to_string(*n.offset), ")") : std::string(), ": ",
+                    printable(n.message), "\n");
+    std::fflush(stdout);  // keep the order when both go to one terminal
+    std::fwrite(text.data(), 1, text.size(), stderr);
+    std::fflush(stderr);
+}
+
+void print_notes(std::string_view command, const OpenedVolume& ov) {
+    print_notes(command, ov.source ? ov.source->name() : std::string(), ov.reader ? ov.reader->notes() : std::vector<Note>{});
+}
 
 std::string printable(std::string_view s) {
     static const char* hex = "0123456789abcdef";

@@ -138,6 +138,12 @@ std::string select_text(const FormatOptions& select);
 // that are not valid UTF-8 are written as \n, \t, \xNN ... (file names and
 // metadata come from untrusted files).
 std::string printable(std::string_view s);
+// The reader's notes (raw layout guesses, series read from a member, trailing
+// bytes ...) on stderr, one line each: "volio COMMAND: FILE: note: CODE
+// (offset N): MESSAGE". Every command that reads voxels calls it once per input,
+// after the read (some notes are made while decoding).
+void print_notes(std::string_view command, const std::string& file, const std::vector<Note>& notes);
+void print_notes(std::string_view command, const OpenedVolume& ov);
 // Writes `text` to stdout as is (no formatting surprises with '%').
 void out(std::string_view text);
 

@@ -149,7 +149,7 @@ int run(const Command& cmd, const Args& args) {
 
     const std::string& path = args.positional.front();
     const auto t0 = Clock::now();
-    auto vol = load_frame(path, *read, opts->frame);
+    auto vol = load_frame(path, *read, opts->frame, cmd.name);
     if (!vol) return report(cmd.name, vol.error());
     if (opts->channel >= vol->spec.channel_count())
         return report(cmd.name, usage_error(cat("--channel ", std::to_string(opts->channel), ": ",

@@ -10,14 +10,17 @@
 
 namespace volio::cli {
 
-Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::uint64_t frame) {
+Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::uint64_t frame,
+                          std::string_view notes_for) {
     auto ov = volio::open(path, ro);
     if (!ov) return ov.take_error();
     if (frame >= ov->spec.frames)
         return usage_error(cat("--frame ", std::to_string(frame), ": ", printable(path), " has ",
                                std::to_string(ov->spec.frames),
                                ov->spec.frames == 1 ? " frame" : " frames"));
-    return ov->read_frames(frame, 1);
+    auto v = ov->read_frames(frame, 1);
+    if (v && !notes_for.empty()) print_notes(notes_for, *ov);
+    return v;
 }
 
 Result<std::vector<double>> parse_list(std::string_view option, std::string_view text, std::size_t n) {

@@ -15,7 +15,9 @@
 namespace volio::cli {
 
 // Frame `frame` of `path` alone, as a one-frame Volume (nothing else is decoded).
-Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::uint64_t frame);
+// With `notes_for` (the command's name) the reader's notes go to stderr (print_notes).
+Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::uint64_t frame,
+                          std::string_view notes_for = {});
 
 // "A,B" as two finite numbers.
 Result<std::pair<double, double>> parse_pair(std::string_view option, std::string_view text);

@@ -43,7 +43,7 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
     Thumb t;
     t.path = path;
     const auto t0 = Clock::now();
-    auto vol = load_frame(path, ro, opts.frame);
+    auto vol = load_frame(path, ro, opts.frame, "thumb");
     if (!vol) {
         t.error = vol.take_error();
         return t;

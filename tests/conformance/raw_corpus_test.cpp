@@ -89,9 +89,9 @@ TEST(RawCorpus, VirvoDatStatedAndGuessed) {
         EXPECT_EQ(volio::test::volume_sha256(*v), sha);
         // The guess sees the same bytes whenever it finds a shape.
         auto g = volio::open(path);
-        if (!g.ok()) {
+        if (!g.ok()) {  // no shape fits, or several fit about equally well
             EXPECT_EQ(g.error().code, volio::Errc::unknown_format) << g.error().to_string();
-            EXPECT_NE(g.error().message.find("cannot guess"), std::string::npos);
+            EXPECT_NE(g.error().message.find("--raw"), std::string::npos);
             continue;
         }
         ++guessed;
@@ -102,7 +102,10 @@ TEST(RawCorpus, VirvoDatStatedAndGuessed) {
         EXPECT_EQ(volio::test::volume_sha256(*gv), sha);
     }
     EXPECT_EQ(seen, 5);
-    EXPECT_EQ(guessed, 4);  // rgb8.dat (24x20x16x3) has no shape the guess tries
+    // The two 32^3 cubes; rgb8.dat has no shape the guess tries, and ramp16.dat
+    // (64x32x30 uint16, guessed 64x64x15 uint8 or 32x32x30 uint16) and float32.dat (24^3 x 4 bytes =
+    // 32x32x54 uint8) fit several layouts about equally well: refused, not misread.
+    EXPECT_EQ(guessed, 2);
 }
 
 TEST(RawCorpus, CheckercubeIsGuessedAsA32Cube) {

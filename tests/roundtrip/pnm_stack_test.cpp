@@ -63,10 +63,16 @@ void expect_stack(const volio::Volume& v, int count, std::uint32_t maxval) {
     EXPECT_EQ(bad, 0u);
 }
 
+volio::ReadOptions series_of() {
+    volio::ReadOptions o;
+    o.options = {{"series-of", "1"}};
+    return o;
+}
+
 TEST(PnmStack, Sixteen4095FromMemberPatternAndFolder) {
     TempDir d;
     make_stack(d, "slice", 1, 12, 4095);
-    auto m = volio::open((d / "slice007.pgm").string());
+    auto m = volio::open((d / "slice007.pgm").string(), series_of());
     ASSERT_TRUE(m.ok()) << m.error().to_string();
     ASSERT_EQ(m->reader->notes().size(), 1u);
     EXPECT_EQ(m->reader->notes()[0].code, "series-from-member");
@@ -96,20 +102,59 @@ TEST(PnmStack, Sixteen65535UnpaddedNumbersInNumericOrder) {
     auto v = volio::read((d / "img_%d.pgm").string());
     ASSERT_TRUE(v.ok()) << v.error().to_string();
     expect_stack(*v, 5, 65535);
-    auto w = volio::read((d / "img_10.pgm").string());
+    auto w = volio::read((d / "img_10.pgm").string(), series_of());
     ASSERT_TRUE(w.ok()) << w.error().to_string();
     expect_stack(*w, 5, 65535);
 }
 
-TEST(PnmStack, SingleFileOptionReadsOnlyTheMember) {
+// One slice, the named file's own: s001.pgm holds z = 1 of the generated stack.
+void expect_only_s001(const volio::Result<volio::OpenedVolume>& ov) {
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    EXPECT_EQ(ov->spec.dims, (std::array<std::uint64_t, 3>{17, 11, 1}));
+    EXPECT_TRUE(ov->reader->notes().empty());
+}
+
+// A named file is that file, as oiiotool, PIL, unu and SimpleITK read it: a
+// neighbour of the same size adds no slice, one of another size breaks nothing.
+TEST(PnmStack, NamedFileIsThatFileWhateverItsNeighbours) {
     TempDir d;
     make_stack(d, "s", 0, 3, 1000);
-    volio::ReadOptions o;
-    o.options = {{"single-file", "yes"}};
-    auto v = volio::read((d / "s001.pgm").string(), o);
+    auto same = volio::open((d / "s001.pgm").string());
+    expect_only_s001(same);
+    auto v = same->read_all();
     ASSERT_TRUE(v.ok()) << v.error().to_string();
-    EXPECT_EQ(v->spec.dims[2], 1u);
-    EXPECT_EQ(v->samples<std::uint16_t>(0)[0], value16(0, 0, 1, 1000));  // s001.pgm holds z = 1
+    auto px = v->samples<std::uint16_t>(0);
+    std::size_t bad = 0;
+    for (std::uint64_t y = 0; y < 11; ++y)
+        for (std::uint64_t x = 0; x < 17; ++x) bad += px[y * 17 + x] != value16(x, y, 1, 1000);
+    EXPECT_EQ(bad, 0u);
+
+    volio::test::write_file_bytes(d / "s002.pgm", pgm16(5, 5, 2, 1000));  // another size
+    expect_only_s001(volio::open((d / "s001.pgm").string()));
+    // Asked for, the series refuses the odd slice by name.
+    auto series = volio::open((d / "s001.pgm").string(), series_of());
+    ASSERT_FALSE(series.ok());
+    EXPECT_EQ(series.error().code, volio::Errc::corrupt);
+    EXPECT_NE(series.error().to_string().find("s002.pgm"), std::string::npos) << series.error().to_string();
+}
+
+// The older option keeps its meaning: single-file=yes is the default now,
+// single-file=no is series-of.
+TEST(PnmStack, SingleFileOptionStillAccepted) {
+    TempDir d;
+    make_stack(d, "s", 0, 3, 1000);
+    volio::ReadOptions yes, no;
+    yes.options = {{"single-file", "yes"}};
+    no.options = {{"single-file", "no"}};
+    expect_only_s001(volio::open((d / "s001.pgm").string(), yes));
+    auto all = volio::read((d / "s001.pgm").string(), no);
+    ASSERT_TRUE(all.ok()) << all.error().to_string();
+    EXPECT_EQ(all->spec.dims[2], 3u);
+    volio::ReadOptions bad;
+    bad.options = {{"series-of", "maybe"}};
+    auto e = volio::open((d / "s001.pgm").string(), bad);
+    ASSERT_FALSE(e.ok());
+    EXPECT_EQ(e.error().code, volio::Errc::usage);
 }
 
 TEST(PnmText, P2AndP3WithComments) {

@@ -76,12 +76,34 @@ TEST(ImageStack, PngSeries16BitFromPatternFolderAndMember) {
     auto fv = f->read_all();
     ASSERT_TRUE(fv.ok()) << fv.error().to_string();
     expect_stack<std::uint16_t>(*fv, 13, 9, 1, 6);
-    auto m = volio::open((d / "cut03.png").string());
+    volio::ReadOptions series_of;
+    series_of.options = {{"series-of", "yes"}};
+    auto m = volio::open((d / "cut03.png").string(), series_of);
     ASSERT_TRUE(m.ok()) << m.error().to_string();
     EXPECT_EQ(m->reader->notes().at(0).code, "series-from-member");
     auto mv = m->read_all();
     ASSERT_TRUE(mv.ok());
     expect_stack<std::uint16_t>(*mv, 13, 9, 1, 6);
+}
+
+// A named PNG is that image alone: a neighbour of the same size adds no slice,
+// one of another size or type does not make it "corrupt".
+TEST(ImageStack, NamedFileIsThatFileWhateverItsNeighbours) {
+    TempDir d;
+    write_image<std::uint8_t>((d / "p0.png").string(), 8, 6, 1, 0);
+    write_image<std::uint8_t>((d / "p1.png").string(), 8, 6, 1, 1);
+    auto one = volio::read((d / "p1.png").string());
+    ASSERT_TRUE(one.ok()) << one.error().to_string();
+    ASSERT_EQ(one->spec.dims, (std::array<std::uint64_t, 3>{8, 6, 1}));
+    auto want = slice_values<std::uint8_t>(8, 6, 1, 1);
+    auto got = one->samples<std::uint8_t>(0);
+    EXPECT_TRUE(std::equal(want.begin(), want.end(), got.begin(), got.end()));
+
+    write_image<std::uint16_t>((d / "p2.png").string(), 3, 3, 1, 2);
+    auto still = volio::open((d / "p1.png").string());
+    ASSERT_TRUE(still.ok()) << still.error().to_string();
+    EXPECT_EQ(still->spec.dims, (std::array<std::uint64_t, 3>{8, 6, 1}));
+    EXPECT_TRUE(still->reader->notes().empty());
 }
 
 TEST(ImageStack, TgaRgbaAndSgiRgbSeries) {
@@ -125,7 +147,7 @@ TEST(ImageStack, DifferingSlicesRefusedByName) {
     TempDir e;
     write_image<std::uint8_t>((e / "b0.png").string(), 8, 8, 1, 0);
     write_image<std::uint16_t>((e / "b1.png").string(), 8, 8, 1, 1);
-    auto t = volio::open((e / "b0.png").string());
+    auto t = volio::open((e / "b%d.png").string());
     ASSERT_FALSE(t.ok());
     EXPECT_NE(t.error().message.find("slice 1 is png 8x8, 1 channel uint16"), std::string::npos)
         << t.error().to_string();

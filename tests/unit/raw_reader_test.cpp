@@ -81,6 +81,36 @@ TEST(RawReader, LittleEndianFloatSlices) {
     EXPECT_EQ(first, vals[16]);
 }
 
+// spec/raw.md "Guessing": a guess of low confidence (several layouts fit the
+// size about equally well) is refused, naming --raw with the best guess and
+// its rivals; a confident one is used and said in the note raw-guessed.
+TEST(RawGuess, LowConfidenceIsRefusedWithTheLayoutToState) {
+    // 64x64x35 uint16 reads as well as 64x64x70 uint8: the 256x256x35 dump, smaller.
+    const std::vector<std::byte> dump(64 * 64 * 35 * 2, std::byte{7});
+    volio::ReadOptions o;
+    o.format = "raw";
+    auto ov = volio::open(volio::memory_source(dump), o);
+    ASSERT_FALSE(ov.ok());
+    EXPECT_EQ(ov.error().code, volio::Errc::unknown_format);
+    const std::string m = ov.error().message;
+    EXPECT_NE(m.find("e.g. --raw 64x64x70:uint8"), std::string::npos) << m;
+    EXPECT_NE(m.find("--raw 64x64x35:uint16"), std::string::npos) << m;
+    EXPECT_NE(m.find("low (45%)"), std::string::npos) << m;
+    // Stated, the same bytes read.
+    auto v = read_mem(dump, "64x64x35:uint16");
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    EXPECT_EQ(v->spec.dims[2], 35u);
+
+    const std::vector<std::byte> odd(32 * 32 * 33, std::byte{1});  // medium: used, and said
+    auto g = volio::open(volio::memory_source(odd), o);
+    ASSERT_TRUE(g.ok()) << g.error().to_string();
+    EXPECT_EQ(g->spec.dims, (std::array<std::uint64_t, 3>{32, 32, 33}));
+    ASSERT_EQ(g->reader->notes().size(), 1u);
+    EXPECT_EQ(g->reader->notes()[0].code, "raw-guessed");
+    EXPECT_NE(g->reader->notes()[0].message.find("confidence medium (60%)"), std::string::npos)
+        << g->reader->notes()[0].message;
+}
+
 TEST(RawGuess, ShapesInTheDocumentedOrder) {
     auto cube = guess_layout(64 * 64 * 64, "x");
     ASSERT_TRUE(cube.ok());
@@ -89,12 +119,18 @@ TEST(RawGuess, ShapesInTheDocumentedOrder) {
     auto cube16 = guess_layout(2 * 100 * 100 * 100, "x");
     ASSERT_TRUE(cube16.ok());
     EXPECT_EQ(cube16->layout.text(), "100x100x100:uint16");
+    EXPECT_NEAR(cube16->confidence, 0.72, 1e-9);  // nothing else fits 2,000,000 bytes
     auto f32 = guess_layout(4 * 24 * 24 * 24, "x");
     ASSERT_TRUE(f32.ok());
     EXPECT_EQ(f32->layout.text(), "24x24x24:float32");
+    EXPECT_NEAR(f32->confidence, 0.63 * 0.75, 1e-9);  // 32x32x54:uint8 scores 0.6, within 0.8 of it
     auto slices = guess_layout(512 * 512 * 77, "x");  // CT-like: 77 slices of 512^2
     ASSERT_TRUE(slices.ok());
     EXPECT_EQ(slices->layout.text(), "512x512x77:uint8");
+    // The same bytes are 256x256x154:uint16 (0.48, exactly 0.8 of 0.6): a tie, low.
+    EXPECT_NEAR(slices->confidence, 0.45, 1e-9);
+    ASSERT_FALSE(slices->others.empty());
+    EXPECT_EQ(slices->others[0], "256x256x154:uint16");
     auto pow2 = guess_layout(2 * 320 * 320 * 7, "x");  // = 350 slices of 64^2: powers of two first
     ASSERT_TRUE(pow2.ok());
     EXPECT_EQ(pow2->layout.text(), "64x64x350:uint8");
@@ -102,6 +138,10 @@ TEST(RawGuess, ShapesInTheDocumentedOrder) {
     ASSERT_TRUE(scanner.ok());
     EXPECT_EQ(scanner->layout.text(), "240x240x3:uint8");
     EXPECT_NEAR(scanner->confidence, 0.45, 1e-9);
+    auto odd32 = guess_layout(32 * 32 * 33, "x");  // no 2-byte reading of the same bytes fits
+    ASSERT_TRUE(odd32.ok());
+    EXPECT_EQ(odd32->layout.text(), "32x32x33:uint8");
+    EXPECT_NEAR(odd32->confidence, 0.6, 1e-9);
     auto none = guess_layout(117831, "brain.raw");
     ASSERT_FALSE(none.ok());
     EXPECT_EQ(none.error().code, volio::Errc::unknown_format);

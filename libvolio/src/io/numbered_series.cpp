@@ -312,12 +312,14 @@ Result<Series> from_pattern_or_folder(const std::string& path, const ExtensionFi
     return is_pattern(path) ? from_pattern(path, max_files) : from_folder(path, accept, max_files);
 }
 
-Status single_file_option(const FormatOptions& options, bool& single) {
+Status series_of_option(const FormatOptions& options, bool& series_of) {
     for (const auto& [k, v] : options) {
-        if (k != "single-file") continue;
-        if (v == "yes" || v == "1" || v == "true") single = true;
-        else if (v == "no" || v == "0" || v == "false") single = false;
-        else return make_error(Errc::usage, "", std::nullopt, "single-file takes yes or no, not '" + v + "'");
+        if (k != "series-of" && k != "single-file") continue;
+        bool yes = false;
+        if (v == "yes" || v == "1" || v == "true") yes = true;
+        else if (v == "no" || v == "0" || v == "false") yes = false;
+        else return make_error(Errc::usage, "", std::nullopt, k + " takes yes or no, not '" + v + "'");
+        series_of = k == "series-of" ? yes : !yes;
     }
     return Status::success();
 }

@@ -72,8 +72,10 @@ bool folder_has(const std::string& folder, const ExtensionFilter& accept);
 Result<Series> from_pattern_or_folder(const std::string& path, const ExtensionFilter& accept,
                                       std::uint64_t max_files);
 
-// The readers' `single-file` option (yes/no/1/0/true/false): read only the named
-// member, not its series. Sets `single` when the option is there.
-Status single_file_option(const FormatOptions& options, bool& single);
+// A named file is that file alone (as other tools read it). The readers'
+// `series-of` option (yes/no/1/0/true/false; the CLI's --series-of) makes a
+// named member bring its numbered series; the older `single-file` is its
+// inverse, still accepted. Sets `series_of` when either option is there.
+Status series_of_option(const FormatOptions& options, bool& series_of);
 
 }  // namespace volio::series

@@ -113,7 +113,7 @@ Result<Image> open_image(const std::string& file, std::span<const std::byte> mem
 class ImageStackReader final : public Reader {
 public:
     Status configure(const FormatOptions& options) override {
-        return series::single_file_option(options, single_file_);
+        return series::series_of_option(options, series_of_);
     }
 
     Result<Spec> open(const Source& src, const Limits& limits) override {
@@ -130,13 +130,13 @@ public:
             }
             if (fmt.empty())
                 return src.error(Errc::unknown_format, 0, "not an image format the image-stack reader takes");
-            if (!single_file_) {
+            if (series_of_) {  // else a named file is that file
                 auto s = series::from_member(src.path(), limits.max_axis);
                 if (!s) return s.take_error();
                 if (s->files.size() > 1) {
                     note("series-from-member", std::nullopt,
                          "read " + std::to_string(s->files.size()) + " slices, " + s->how +
-                             " (--read-option single-file=yes reads only this file)");
+                             " (--series-of)");
                     return open_series(*s, limits);
                 }
             }
@@ -270,7 +270,7 @@ private:
     std::string mem_format_;
     Layout layout_;
     Limits limits_;
-    bool single_file_ = false;
+    bool series_of_ = false;
     bool warned_subimages_ = false;
 };
 

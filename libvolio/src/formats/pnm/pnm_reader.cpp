@@ -25,7 +25,7 @@ bool is_space(unsigned char c) { return c == ' ' || c == '\t' || c == '\n' || c 
 class PnmReader final : public Reader {
 public:
     Status configure(const FormatOptions& options) override {
-        return series::single_file_option(options, single_file_);
+        return series::series_of_option(options, series_of_);
     }
 
     Result<Spec> open(const Source& src, const Limits& limits) override {
@@ -33,14 +33,15 @@ public:
         slices_.clear();
         auto first = read_header(src, 0);
         if (!first) return first.take_error();
-        // A file on disk with a number in its name brings its numbered siblings.
-        if (!src.path().empty() && !single_file_) {
+        // A named file is that file; with series-of, a file on disk with a
+        // number in its name brings its numbered siblings.
+        if (!src.path().empty() && series_of_) {
             auto s = series::from_member(src.path(), limits.max_axis);
             if (!s) return s.take_error();
             if (s->files.size() > 1) {
                 note("series-from-member", std::nullopt,
                      "read " + std::to_string(s->files.size()) + " slices, " + s->how +
-                         " (--read-option single-file=yes reads only this file)");
+                         " (--series-of)");
                 return open_series(*s, limits);
             }
         }
@@ -301,7 +302,7 @@ private:
 
     const Source* src_ = nullptr;
     std::vector<Slice> slices_;
-    bool single_file_ = false;
+    bool series_of_ = false;
     bool warned_maxval_ = false;
 };
 

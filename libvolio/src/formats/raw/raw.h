@@ -40,6 +40,8 @@ struct Guess {
 Result<Guess> guess_layout(std::uint64_t size, const std::string& file);
 // "high" (>= 0.8), "medium" (>= 0.5) or "low".
 const char* confidence_word(double c);
+// Below this a guess is not used: the reader refuses it and names --raw.
+constexpr double kLeastConfidence = 0.5;
 
 std::unique_ptr<Reader> make_reader();
 

@@ -80,12 +80,20 @@ Result<Guess> guess_layout(std::uint64_t size, const std::string& file) {
                               "WxHxD[xT]:TYPE[:cN][:big|little][:skipN]");
     std::stable_sort(found.begin(), found.end(),
                      [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+    // One layout found by two shapes is one candidate (its best score).
+    std::vector<Candidate> distinct;
+    for (auto& c : found)
+        if (std::none_of(distinct.begin(), distinct.end(),
+                         [&](const Candidate& d) { return d.layout.text() == c.layout.text(); }))
+            distinct.push_back(std::move(c));
+    found = std::move(distinct);
     Guess g;
     g.layout = found[0].layout;
     g.why = found[0].why;
     g.confidence = found[0].score;
-    // A runner-up nearly as likely makes the guess less sure.
-    if (found.size() > 1 && found[1].score >= 0.8 * found[0].score) g.confidence *= 0.75;
+    // A runner-up nearly as likely makes the guess less sure (the slack keeps
+    // exact ties, 0.6 x 0.8 against 0.8 x 0.6, ties in floating point too).
+    if (found.size() > 1 && found[1].score >= 0.8 * found[0].score - 1e-9) g.confidence *= 0.75;
     for (std::size_t i = 1; i < found.size() && g.others.size() < 3; ++i)
         g.others.push_back(found[i].layout.text());
     return g;

@@ -34,6 +34,18 @@ public:
                                      std::to_string(static_cast<int>(g->confidence * 100 + 0.5)) + "%)";
             std::string msg = "no header: guessed " + l.text() + " from the size, " + g->why +
                               "; confidence " + conf;
+            if (g->confidence < kLeastConfidence) {
+                // Several layouts fit about equally well: a wrong one would be
+                // a volume of the wrong shape and type that reads "fine".
+                std::string alts;
+                for (const auto& o : g->others) alts += (alts.empty() ? "" : ", ") + ("--raw " + o);
+                return make_error(Errc::unknown_format, src.name(), std::nullopt,
+                                  "headerless file of " + std::to_string(src.size()) +
+                                     " bytes: the layout guessed from the size is not certain enough to use (" +
+                                     l.text() + ", " + g->why + ": confidence " + conf +
+                                     (alts.empty() ? std::string(")") : "; also possible: " + alts + ")") +
+                                     "; state it, e.g. --raw " + l.text());
+            }
             if (!g->others.empty()) {
                 msg += "; also possible:";
                 for (const auto& o : g->others) msg += " " + o;

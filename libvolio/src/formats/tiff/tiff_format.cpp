@@ -1,6 +1,9 @@
+#include <sys/stat.h>
+
 #include <cstring>
 
 #include "formats/tiff/tiff.h"
+#include "io/numbered_series.h"
 #include "io/plugin.h"
 
 namespace volio {
@@ -15,6 +18,16 @@ int sniff(std::span<const std::byte> head, std::uint64_t) {
     for (const auto& m : magics)
         if (std::memcmp(head.data(), m, 4) == 0) return 100;
     return 0;
+}
+
+bool takes_extension(std::string_view ext) { return ext == "tif" || ext == "tiff"; }
+
+// A pattern or a folder of TIFF files: a numbered series of one-page files.
+int sniff_path(const std::string& path) {
+    if (series::is_pattern(path)) return takes_extension(series::extension_of(path)) ? 90 : 0;
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return 0;
+    return series::folder_has(path, takes_extension) ? 80 : 0;
 }
 
 // The reader and writer are in libvolio-tiff.so (io/plugin.h: libtiff and its
@@ -40,9 +53,11 @@ std::unique_ptr<Writer> writer_factory() {
 
 extern const FormatInfo tiff_format{
     .name = "tiff",
-    .description = "TIFF through libtiff: a page per slice (ImageJ hyperstacks: slices, frames, channels)",
+    .description = "TIFF through libtiff: a page per slice (ImageJ hyperstacks: slices, frames, channels); "
+                   "a numbered series, printf pattern or folder of one-page files",
     .extensions = {"tif", "tiff", "btf", "tf8"},
     .sniff = tiff::sniff,
+    .sniff_path = tiff::sniff_path,
     .make_reader = tiff::reader_factory,
     .make_writer = tiff::writer_factory,
     .holds = "every sample type; any channels (8-bit RGB as RGB pages, others as ImageJ channel pages) "

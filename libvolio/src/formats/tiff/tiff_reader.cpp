@@ -623,6 +623,6 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Reader> make_reader() { return std::make_unique<TiffReader>(); }
+std::unique_ptr<Reader> make_file_reader() { return std::make_unique<TiffReader>(); }
 
 }  // namespace volio::tiff

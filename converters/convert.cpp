@@ -562,8 +562,10 @@ const Command& convert_command() {
             "after the other as the time steps of OUT; --frame and --frames count over all\n"
             "of them. Without --as-frames, several FILEs of a format that reads file lists\n"
             "(DICOM: the slices of a series) are one input, in any order, as is @LIST (a\n"
-            "text file naming one path a line, relative to its folder). Progress goes to\n"
-            "stderr when it is a terminal; nothing is printed on success unless --verbose.",
+            "text file naming one path a line, relative to its folder). The reader's notes\n"
+            "(a guessed raw layout, trailing bytes ...) go to stderr, one line each: \"volio\n"
+            "convert: IN: note: CODE: ...\". Progress goes to stderr when it is a terminal;\n"
+            "nothing else is printed on success unless --verbose.",
         .options = with_reader_options(
             {
                 {"--format", "F", "write format F (default: from OUT's extension)"},

@@ -54,10 +54,16 @@ TEST(PnmCorpus, RealFilesOpenWithManifestFacts) {
     EXPECT_EQ(seen, 9);
 }
 
-// Opened as a file, a member of Virvo's numbered output brings its siblings.
+// A member of Virvo's numbered output is one slice; with series-of it brings its siblings.
 TEST(PnmCorpus, VirvoSliceSeriesFromOneMember) {
     VOLIO_REQUIRE_CORPUS();
-    auto ov = volio::open((corpus_dir() / "virvo" / "slices" / "aniso8-z-1.pgm").string());
+    const std::string member = (corpus_dir() / "virvo" / "slices" / "aniso8-z-1.pgm").string();
+    auto alone = volio::open(member);
+    ASSERT_TRUE(alone.ok()) << alone.error().to_string();
+    EXPECT_EQ(alone->spec.dims, (std::array<std::uint64_t, 3>{48, 40, 1}));
+    volio::ReadOptions series_of;
+    series_of.options = {{"series-of", "yes"}};
+    auto ov = volio::open(member, series_of);
     ASSERT_TRUE(ov.ok()) << ov.error().to_string();
     EXPECT_EQ(ov->spec.dims, (std::array<std::uint64_t, 3>{48, 40, 3}));
     ASSERT_EQ(ov->reader->notes().size(), 1u);

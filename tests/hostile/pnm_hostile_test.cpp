@@ -86,8 +86,10 @@ void write_pgm(const TempDir& d, const std::string& name, int w, int h, int maxv
 TEST(PnmHostile, SeriesWithAGapIsRefusedByName) {
     TempDir d;
     for (const char* n : {"s001.pgm", "s002.pgm", "s004.pgm"}) write_pgm(d, n, 3, 3);
+    volio::ReadOptions series_of;
+    series_of.options = {{"series-of", "yes"}};
     for (std::string path : {(d / "s001.pgm").string(), (d / "s%03d.pgm").string(), d.path().string()}) {
-        auto ov = volio::open(path);
+        auto ov = volio::open(path, series_of);
         ASSERT_FALSE(ov.ok()) << path;
         EXPECT_EQ(ov.error().code, Errc::corrupt);
         EXPECT_NE(ov.error().message.find("missing slice 's003.pgm' between 's002.pgm' and 's004.pgm'"),
@@ -108,7 +110,7 @@ TEST(PnmHostile, SeriesWithADifferingSliceIsRefusedByName) {
     EXPECT_EQ(ov.error().code, Errc::corrupt);
     EXPECT_NE(ov.error().to_string().find("a2.pgm"), std::string::npos) << ov.error().to_string();
     EXPECT_NE(ov.error().message.find("slice 2 is P5 3x4 maxval 255"), std::string::npos) << ov.error().to_string();
-    auto b = volio::open((d / "b1.pgm").string());
+    auto b = volio::open((d / "b%d.pgm").string());
     ASSERT_FALSE(b.ok());
     EXPECT_NE(b.error().message.find("maxval 4095"), std::string::npos) << b.error().to_string();
     // A folder with two series says so.
@@ -134,7 +136,9 @@ TEST(PnmHostile, SameNumberTwiceIsRefused) {
     TempDir d;
     write_pgm(d, "q1.pgm", 2, 2);
     write_pgm(d, "q001.pgm", 2, 2);
-    auto ov = volio::open((d / "q1.pgm").string());
+    volio::ReadOptions series_of;
+    series_of.options = {{"series-of", "yes"}};
+    auto ov = volio::open((d / "q1.pgm").string(), series_of);
     ASSERT_FALSE(ov.ok());
     EXPECT_NE(ov.error().message.find("the same number 1"), std::string::npos) << ov.error().to_string();
 }

@@ -196,7 +196,7 @@ TEST(PnmRoundTrip, FilesPerSliceBitExact) {
         int files = 0;
         for (auto& e : fs::directory_iterator(d.path())) files += e.is_regular_file();
         EXPECT_EQ(files, 12);  // and no temporaries left
-        auto back = volio::read((d / (std::string("vol-05.") + ext)).string());
+        auto back = volio::read((d / (std::string("vol-05.") + ext)).string(), series_of());
         ASSERT_TRUE(back.ok()) << back.error().to_string();
         EXPECT_TRUE(volio::test::same_voxels(v, *back));
         auto folder = volio::read(d.path().string());

@@ -205,7 +205,7 @@ TEST(ImageStackWrite, PngStacksRoundTripExactly) {
         std::vector<std::string> want;
         for (int z = 0; z < 12; ++z) want.push_back("stack-" + std::string(z < 10 ? "0" : "") + std::to_string(z) + ".png");
         EXPECT_EQ(files_in(tmp.path()), want);
-        auto back = volio::read((tmp / "stack-00.png").string());
+        auto back = volio::read(tmp.path().string());  // the folder of slices
         ASSERT_TRUE(back.ok()) << back.error().to_string();
         EXPECT_TRUE(volio::test::same_voxels(v, *back)) << c.channels << " channels";
     }

@@ -390,6 +390,7 @@ Result<Volume> read_inputs(const Plan& p, Inputs& inputs, std::uint64_t first, s
     if (inputs.only) {
         auto vol = inputs.only->read_frames(first, count, callback);
         if (progress) std::fputc('\n', stderr);
+        if (vol) print_notes("convert", *inputs.only);
         inputs.only.reset();  // the voxels are in memory now, and the input is closed before OUT replaces it
         return vol;
     }
@@ -415,6 +416,7 @@ Result<Volume> read_inputs(const Plan& p, Inputs& inputs, std::uint64_t first, s
         }
         for (auto& f : part->frames) v.frames.push_back(std::move(f));
         done += n;
+        print_notes("convert", *ov);
     }
     if (progress) std::fputc('\n', stderr);
     return v;
@@ -560,8 +562,10 @@ const Command& convert_command() {
             "after the other as the time steps of OUT; --frame and --frames count over all\n"
             "of them. Without --as-frames, several FILEs of a format that reads file lists\n"
             "(DICOM: the slices of a series) are one input, in any order, as is @LIST (a\n"
-            "text file naming one path a line, relative to its folder). Progress goes to\n"
-            "stderr when it is a terminal; nothing is printed on success unless --verbose.",
+            "text file naming one path a line, relative to its folder). The reader's notes\n"
+            "(a guessed raw layout, trailing bytes ...) go to stderr, one line each: \"volio\n"
+            "convert: IN: note: CODE: ...\". Progress goes to stderr when it is a terminal;\n"
+            "nothing else is printed on success unless --verbose.",
         .options = with_reader_options(
             {
                 {"--format", "F", "write format F (default: from OUT's extension)"},

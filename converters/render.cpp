@@ -161,6 +161,11 @@ int run(const Command& cmd, const Args& args) {
     const std::uint64_t file_frame = opts->frame;
     opts->frame = 0;  // the loaded volume holds that one frame only
     const double load_ms = ms_since(t0);
+    if (!args.has("--view")) {  // a 2-D input flat along x or y: seen along that axis
+        const render::Camera v = render::facing_view(vol->spec.dims);
+        opts->camera.azimuth_deg = v.azimuth_deg;
+        opts->camera.elevation_deg = v.elevation_deg;
+    }
 
     render::Renderer renderer(*vol);
     const double az0 = opts->camera.azimuth_deg;
@@ -177,6 +182,7 @@ int run(const Command& cmd, const Args& args) {
         f.set("index", i);
         f.set("azimuth", opts->camera.azimuth_deg);
         f.set("elevation", opts->camera.elevation_deg);
+        f.set("roll", opts->camera.roll_deg);
         f.set("ms", ms);
         if (out_path) {
             std::string p = *out_path;
@@ -244,7 +250,11 @@ const Command& render_command() {
             "Reads one time step of IN (--frame), classifies it with a transfer function\n"
             "(--tf, --preset, the file's own, else one from the histogram; as thumb) and\n"
             "renders it with the conventions of spec/render.md. The default view is\n"
-            "azimuth 0, elevation 0 (looking down -z, +x right, +y up), orthographic.\n"
+            "azimuth 0, elevation 0 (looking down -z, +x right, +y up), orthographic; a\n"
+            "2-D input flat along x or y is seen along that axis (--view 90,0 or 0,90).\n"
+            "A 2-D input (one axis of one voxel) is drawn as the image it is in every\n"
+            "mode: its colour the transfer function's at the opacity relative to the\n"
+            "most opaque value.\n"
             "Times are of the render call alone (the first frame builds what the mode\n"
             "caches: slice stacks, tables). Without -o, --json or --turntable only times.",
         .options = options,

@@ -85,7 +85,8 @@ std::vector<OptionSpec> tf_options() {
 
 std::vector<OptionSpec> view_options() {
     return {
-        {"--view", "AZ,EL", "azimuth about +y and elevation towards +y, degrees"},
+        {"--view", "AZ,EL[,ROLL]", "azimuth about +y and elevation towards +y, degrees;\n"
+                                   "ROLL turns the picture clockwise (spec/render.md)"},
         {"--persp", "D,F", "perspective: eye at distance D (mm) from the centre,\n"
                            "vertical field of view F degrees (default orthographic)"},
         {"--scale", "S", "orthographic half-height in mm (default half the diagonal)"},
@@ -146,10 +147,15 @@ Result<render::Options> view_from(const Args& args, render::Mode default_mode, d
     o.camera.azimuth_deg = default_az;
     o.camera.elevation_deg = default_el;
     if (args.has("--view")) {
-        auto v = parse_pair("--view", args.arg("--view"));
+        const std::string& text = args.arg("--view");
+        const auto commas = static_cast<std::size_t>(std::count(text.begin(), text.end(), ','));
+        if (commas < 1 || commas > 2)
+            return usage_error(cat("--view wants AZ,EL or AZ,EL,ROLL in degrees, got '", printable(text), "'"));
+        auto v = parse_list("--view", text, commas + 1);
         if (!v) return v.take_error();
-        o.camera.azimuth_deg = v->first;
-        o.camera.elevation_deg = v->second;
+        o.camera.azimuth_deg = (*v)[0];
+        o.camera.elevation_deg = (*v)[1];
+        if (v->size() == 3) o.camera.roll_deg = (*v)[2];
     }
     if (args.has("--persp")) {
         auto p = parse_pair("--persp", args.arg("--persp"));

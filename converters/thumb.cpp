@@ -29,6 +29,9 @@ double ms_since(Clock::time_point t0) {
 }
 
 constexpr int kLabelHeight = 12;  // the strip under each contact-sheet cell
+// The default view of a volume: turned about the image's vertical and tilted
+// towards its top, so that three faces show.
+constexpr double kTurnDeg = 30, kTiltDeg = 20;
 
 struct Thumb {
     std::string path;
@@ -61,6 +64,17 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
     }
     t.tf_source = tf->source;
     opts.tf = std::move(tf->tf);
+    if (!args.has("--view")) {
+        // As an image viewer shows the data: a volume turned and tilted a little,
+        // a 2-D input face-on and filling the thumbnail (spec/render.md "Default views").
+        const bool flat = render::flat_axis(vol->spec.dims).has_value();
+        const render::Camera v = render::image_view(vol->spec, flat ? 0 : kTurnDeg, flat ? 0 : kTiltDeg,
+                                                    opts.width, opts.height);
+        opts.camera.azimuth_deg = v.azimuth_deg;
+        opts.camera.elevation_deg = v.elevation_deg;
+        opts.camera.roll_deg = v.roll_deg;
+        if (!args.has("--scale")) opts.camera.scale = v.scale;
+    }
     opts.frame = 0;  // the loaded volume holds that one frame only
     t.load_ms = ms_since(t0);
     const auto t1 = Clock::now();
@@ -173,7 +187,7 @@ int run(const Command& cmd, const Args& args) {
                                                 "each into a folder (-o DIR/)"));
     }
 
-    auto opts = view_from(args, render::Mode::shearwarp, 30, 20);
+    auto opts = view_from(args, render::Mode::shearwarp, 0, 0);  // without --view: make_thumb's view
     if (!opts) return report(cmd.name, opts.error());
     std::uint64_t size = 256;
     if (args.has("--size")) {
@@ -270,8 +284,13 @@ const Command& thumb_command() {
             "function and renders it (spec/render.md) into an N x N PNG, 8-bit RGB over\n"
             "black. The transfer function is --tf FILE's, a --preset, else the file's own,\n"
             "else one made from the data's histogram (a white ramp from the median to the\n"
-            "99th percentile of the non-background values). The default view is azimuth 30,\n"
-            "elevation 20, orthographic, in shear-warp mode. With --sheet, every IN becomes\n"
+            "99th percentile of the non-background values). The default view shows the\n"
+            "data as an image viewer does (row 0 at the top, column 0 at the left, slice 0\n"
+            "in front), turned 30 degrees about the vertical and tilted 20 towards the top\n"
+            "(--view 150,-20,180 in render's conventions), orthographic, in shear-warp\n"
+            "mode; a 2-D input (one axis of one voxel) is drawn face-on as the image it\n"
+            "is, filling the thumbnail, its colour the transfer function's at the\n"
+            "opacity relative to its most opaque value. With --sheet, every IN becomes\n"
             "one cell of a grid with its file name underneath; an input that cannot be read\n"
             "is reported, shown as ERROR, and decides the exit status. With -o DIR/, each IN\n"
             "becomes DIR/NAME.png (NAME: its file name without the extension), in one\n"

@@ -14,11 +14,11 @@ double radians(double deg) { return deg * std::numbers::pi / 180.0; }
 }  // namespace
 
 CameraFrame camera_frame(const Camera& camera) {
-    const double az = radians(camera.azimuth_deg), el = radians(camera.elevation_deg);
+    const CameraAxes axes = render::camera_axes(camera);
     CameraFrame f;
-    f.d = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
-    f.right = {std::cos(az), 0.0, -std::sin(az)};
-    f.up = {-std::sin(el) * std::sin(az), std::cos(el), -std::sin(el) * std::cos(az)};
+    f.d = axes.d;
+    f.right = axes.right;
+    f.up = axes.up;
     const double dist = camera.distance.value_or(0.0);
     f.eye = {dist * f.d[0], dist * f.d[1], dist * f.d[2]};
     return f;

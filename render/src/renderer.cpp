@@ -5,6 +5,7 @@
 #include "shearwarp_common.h"
 #include "shearwarp_ortho.h"
 #include "shearwarp_persp.h"
+#include "sheet.h"
 #include "volio/render.h"
 
 namespace volio::render {
@@ -30,7 +31,8 @@ Result<Image> Renderer::render(const Options& o) {
         return usage("image size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                      " is not in 1..16384");
     const Camera& cam = o.camera;
-    if (!finite(cam.azimuth_deg) || !finite(cam.elevation_deg) || !finite(cam.scale) || cam.scale < 0)
+    if (!finite(cam.azimuth_deg) || !finite(cam.elevation_deg) || !finite(cam.roll_deg) || !finite(cam.scale) ||
+        cam.scale < 0)
         return usage("the view needs finite angles and a scale >= 0");
     if (cam.distance && (!finite(*cam.distance) || !finite(cam.fov_deg) ||
                          cam.fov_deg <= 0 || cam.fov_deg >= 180))
@@ -46,6 +48,9 @@ Result<Image> Renderer::render(const Options& o) {
             if (!finite(o.probe->min[a]) || !finite(o.probe->max[a])) return usage("the probe box must be finite");
     SliceStacks& st = cache_->stacks;
     if (Status s = st.prepare(o); !s) return s.error();
+    // A 2-D volume is drawn as the image it is, in every mode.
+    if (const auto flat = flat_axis(volume_.spec.dims))
+        return render_sheet(st.values(), *flat, st.fine_table(), o, st.pool(), st.take_image(0));
 
     switch (o.mode) {
         case Mode::reference:

@@ -8,11 +8,11 @@
 namespace volio::render {
 
 View make_view(const Camera& cam, int W, int H, const Field& f) {
-    const double az = cam.azimuth_deg * M_PI / 180, el = cam.elevation_deg * M_PI / 180;
+    const CameraAxes axes = camera_axes(cam);
     View v;
-    v.d = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
-    v.r = {std::cos(az), 0, -std::sin(az)};
-    v.u = {-std::sin(el) * std::sin(az), std::cos(el), -std::sin(el) * std::cos(az)};
+    v.d = axes.d;
+    v.r = axes.right;
+    v.u = axes.up;
     v.W = W;
     v.H = H;
     double diag2 = 0;

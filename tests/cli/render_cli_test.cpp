@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 #include <vector>
 
 #include <dlfcn.h>
@@ -259,6 +260,120 @@ TEST(RenderCli, EveryOptionIsAFlag) {
     EXPECT_EQ(run_cli({"render", in, "-o", out, "--persp", "0,30"}).exit_code, 2);
     EXPECT_EQ(run_cli({"render", in, "-o", (dir / "r.bmp").string()}).exit_code, 2);
     EXPECT_EQ(run_cli({"render", in}).exit_code, 2) << "no -o, no --json";
+}
+
+// The mean brightness of a picture's column c.
+double column_brightness(const Picture& p, int c) {
+    double s = 0;
+    for (int r = 0; r < p.height; ++r) s += p.at(c, r, 0);
+    return s / p.height;
+}
+
+// Brightness-weighted centre of a picture (channel 0).
+std::pair<double, double> bright_centre(const Picture& p) {
+    double sum = 0, cx = 0, cy = 0;
+    for (int r = 0; r < p.height; ++r)
+        for (int c = 0; c < p.width; ++c) {
+            const double v = p.at(c, r, 0);
+            sum += v;
+            cx += v * c;
+            cy += v * r;
+        }
+    return sum > 0 ? std::pair{cx / sum, cy / sum} : std::pair{-1.0, -1.0};
+}
+
+// A 2-D input (issue 12, item 5) is drawn as the image it is in every mode:
+// a PGM ramp fills the thumbnail, brightness rising with the values.
+TEST(ThumbCli, TwoDInputsAreTheirImageInEveryMode) {
+    TempDir dir;
+    const std::string pgm = (dir / "ramp.pgm").string();
+    {
+        std::ofstream f(pgm, std::ios::binary);
+        f << "P5\n32 32\n255\n";
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) f.put(static_cast<char>(x * 8));
+    }
+    std::vector<std::byte> first;
+    for (const char* mode : {"shearwarp", "preint", "mip", "reference", "reference-mip"}) {
+        const std::string out = (dir / (std::string(mode) + ".png")).string();
+        auto r = run_cli({"thumb", pgm, "-o", out, "--size", "64", "--mode", mode});
+        ASSERT_EQ(r.exit_code, 0) << mode << ": " << r.err;
+        const Picture p = read_picture(out);
+        for (int c = 1; c < 64; ++c)
+            EXPECT_GE(column_brightness(p, c), column_brightness(p, c - 1)) << mode << " column " << c;
+        EXPECT_GT(column_brightness(p, 63), 0.8) << mode << ": the top values bright";
+        EXPECT_LT(column_brightness(p, 0), 0.1 * column_brightness(p, 63)) << mode << ": the low values dark";
+        // Face-on and filling the thumbnail: every row alike, to the corners.
+        for (int row = 0; row < 64; ++row) EXPECT_EQ(p.at(63, row, 0), p.at(63, 32, 0)) << mode << " row " << row;
+        // One picture whatever the mode.
+        if (first.empty()) first = read_file_bytes(out);
+        else EXPECT_EQ(read_file_bytes(out), first) << mode;
+    }
+    // Flat along x or y (1 x N x M, N x 1 x M) face the viewer too, in thumb and render.
+    for (std::array<std::uint64_t, 3> dims : {std::array<std::uint64_t, 3>{1, 16, 12}, {16, 1, 12}}) {
+        Spec s;
+        s.dims = dims;
+        Volume v = Volume::allocate(s);
+        auto px = v.samples<std::uint8_t>(0);
+        for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>(i % 16 * 16);
+        const std::string in = write_volume(dir, dims[0] == 1 ? "fx.xvf" : "fy.xvf", v);
+        const std::string out = (dir / "f.png").string();
+        for (const char* cmd : {"thumb", "render"}) {
+            ASSERT_EQ(run_cli({cmd, in, "-o", out, "--size", "48"}).exit_code, 0) << cmd;
+            EXPECT_GT(brightest(read_picture(out)), 0.8f) << cmd << " " << dims[0] << "x" << dims[1];
+        }
+        // The first axis left is the thumbnail's columns: brightness rises to the right.
+        ASSERT_EQ(run_cli({"thumb", in, "-o", out, "--size", "48"}).exit_code, 0);
+        const Picture p = read_picture(out);
+        EXPECT_GT(column_brightness(p, 47), column_brightness(p, 24));
+        EXPECT_GE(column_brightness(p, 24), column_brightness(p, 0));
+    }
+}
+
+// Issue 12, item 14: the file's first row at the top, its first column at the
+// left of the default thumbnail, for a volume and for an image.
+TEST(ThumbCli, FirstRowAtTheTopFirstColumnAtTheLeft) {
+    TempDir dir;
+    for (std::uint64_t nz : {std::uint64_t{1}, std::uint64_t{16}}) {
+        Spec s;
+        s.dims = {16, 16, nz};
+        Volume v = Volume::allocate(s);
+        auto px = v.samples<std::uint8_t>(0);
+        std::fill(px.begin(), px.end(), std::uint8_t{0});
+        for (std::uint64_t z = 0; z < std::min<std::uint64_t>(nz, 4); ++z)
+            for (int y = 0; y < 4; ++y)
+                for (int x = 0; x < 4; ++x) px[(z * 16 + y) * 16 + x] = 250;
+        const std::string in = write_volume(dir, nz == 1 ? "image.xvf" : "volume.xvf", v);
+        const std::string out = (dir / "m.png").string();
+        ASSERT_EQ(run_cli({"thumb", in, "-o", out, "--size", "64", "--preset", "grey"}).exit_code, 0);
+        const auto [cx, cy] = bright_centre(read_picture(out));
+        ASSERT_GE(cx, 0) << "the marker is drawn, nz " << nz;
+        EXPECT_LT(cx, 24) << "left, nz " << nz;
+        EXPECT_LT(cy, 24) << "top, nz " << nz;
+    }
+}
+
+TEST(RenderCli, ViewTakesARoll) {
+    TempDir dir;
+    Spec s;
+    s.dims = {16, 16, 1};
+    Volume v = Volume::allocate(s);
+    auto px = v.samples<std::uint8_t>(0);
+    for (std::size_t i = 0; i < px.size(); ++i) px[i] = i % 16 >= 12 ? 250 : 0;  // bright at x = max
+    const std::string in = write_volume(dir, "bar.xvf", v);
+    const std::string out = (dir / "r.png").string();
+    ASSERT_EQ(run_cli({"render", in, "-o", out, "--size", "32", "--preset", "grey"}).exit_code, 0);
+    auto [cx, cy] = bright_centre(read_picture(out));
+    EXPECT_GT(cx, 20);  // render's default: +x right
+    ASSERT_EQ(run_cli({"render", in, "-o", out, "--size", "32", "--preset", "grey", "--view", "0,0,90"}).exit_code, 0);
+    std::tie(cx, cy) = bright_centre(read_picture(out));
+    EXPECT_GT(cy, 20);  // turned clockwise: +x at the bottom
+    auto j = run_cli({"render", in, "--json", "--view", "0,0,90", "--size", "8"});
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+    VOLIO_PARSE_JSON(js, j.out);
+    EXPECT_EQ(js["frames"][0]["roll"].num, 90.0);
+    EXPECT_EQ(run_cli({"render", in, "-o", out, "--view", "0,0,90,1"}).exit_code, 2);
+    EXPECT_EQ(run_cli({"render", in, "-o", out, "--view", "0,x,90"}).exit_code, 2);
 }
 
 TEST(CompareCli, KnownVoxelDifferences) {

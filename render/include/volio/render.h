@@ -29,12 +29,41 @@ enum class Mode {
 struct Camera {
     double azimuth_deg = 0;    // about +y
     double elevation_deg = 0;  // towards +y
+    // Turns the picture clockwise by this angle: the image axes rotate about the
+    // view direction (spec/render.md §1: r' = cos ρ r + sin ρ u, u' = cos ρ u − sin ρ r).
+    double roll_deg = 0;
     // Orthographic half-height in world units (mm); 0 = half the box diagonal.
     double scale = 0;
     // Perspective when set: eye distance from the origin (mm) and vertical field of view.
     std::optional<double> distance;
     double fov_deg = 30;
 };
+
+// The camera's axes in world coordinates (spec/render.md §1).
+struct CameraAxes {
+    std::array<double, 3> d{};      // origin -> eye, unit
+    std::array<double, 3> right{};  // image right
+    std::array<double, 3> up{};     // image up
+};
+CameraAxes camera_axes(const Camera& camera);
+// The angles (azimuth, elevation, roll) of the camera with these axes: `d` and
+// `right` orthonormal, up = d x right.
+Camera camera_with_axes(const std::array<double, 3>& d, const std::array<double, 3>& right);
+
+// The axis (0 = x, 1 = y, 2 = z) of a 2-D volume's single voxel: the one axis of
+// one voxel while the other two have more. None for a volume, a line or a point.
+std::optional<int> flat_axis(const std::array<std::uint64_t, 3>& dims);
+
+// Default views (spec/render.md "Default views").
+// `render`'s: azimuth = elevation = 0 (down -z, +x right, +y up); a 2-D volume
+// flat along x or y is seen along that axis instead: (90, 0) or (0, 90).
+Camera facing_view(const std::array<std::uint64_t, 3>& dims);
+// An image viewer's (thumb's): the volume's row 0 at the top, column 0 at the
+// left, slice 0 in front (a 2-D volume: seen along its flat axis, its other two
+// axes as columns and rows in file order), turned `az_deg` about the image's
+// vertical and tilted `el_deg` towards its top. Seen face-on (az = el = 0), a
+// 2-D volume's scale fits it to a `width` x `height` image; else scale 0.
+Camera image_view(const Spec& spec, double az_deg, double el_deg, int width, int height);
 
 struct ClipPlane {
     std::array<double, 3> normal{0, 0, 1};  // world units; the side the normal points to is cut

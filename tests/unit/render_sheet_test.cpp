@@ -150,6 +150,47 @@ TEST(RenderCamera, RollTurnsThePictureClockwise) {
     EXPECT_NEAR(left, right, 1e-3 * (left + right));
 }
 
+// Pixel (c, r) of a square picture turned a quarter clockwise is (r, n - 1 - c) of the original.
+Image quarter_turn(const Image& a) {
+    Image b = a;
+    const int n = a.width;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) std::copy_n(a.pixel(y, n - 1 - x), 4, b.pixel(x, y));
+    return b;
+}
+
+// Roll 90 turns every mode's picture by a quarter turn clockwise.
+TEST(RenderCamera, RollTurnsEveryModesPicture) {
+    const Volume v = marschner_lobb(17);
+    Renderer r(v);
+    const int n = 24;
+    for (Mode m : all_modes)
+        for (bool persp : {false, true}) {
+            Options o = rt::view(m, 30, 20, n, marschner_lobb_tf());
+            if (persp) o.camera.distance = 60;
+            const Image plain = r.render(o).value();
+            EXPECT_GT(rt::mean_alpha(plain), 0.01);
+            o.camera.roll_deg = 90;
+            const Image rolled = r.render(o).value();
+            const Image turned = quarter_turn(plain);
+            if (!persp || m == Mode::reference || m == Mode::reference_mip) {
+                // The same rays; the orthographic warp samples the intermediate image
+                // at the same points up to its fixed-point stepping.
+                EXPECT_LT(rt::max_abs_diff(rolled, turned), 1e-4) << "mode " << static_cast<int>(m);
+            } else {
+                // The perspective intermediate grid follows the frustum, which the roll
+                // turns: other sample points, a difference within the mode's error.
+                Options ref = o;
+                ref.mode = m == Mode::mip ? Mode::reference_mip : Mode::reference;
+                const double err = rmse(rolled, r.render(ref).value());
+                ref.camera.roll_deg = 0;
+                const double err_plain = rmse(plain, r.render(ref).value());
+                EXPECT_LT(rmse(rolled, turned), 1.5 * err) << "mode " << static_cast<int>(m);
+                EXPECT_LT(err, 1.25 * err_plain) << "mode " << static_cast<int>(m);
+            }
+        }
+}
+
 TEST(RenderCamera, AnglesOfAFrameRoundTrip) {
     for (double az : {-170.0, -30.0, 0.0, 45.0, 150.0})
         for (double el : {-89.0, -20.0, 0.0, 35.0, 89.0})

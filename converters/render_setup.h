@@ -40,8 +40,9 @@ struct ChosenTf {
 Result<ChosenTf> choose_tf(const Args& args, const Volume& v, std::uint32_t channel,
                            const Limits& limits);
 
-// Mode, camera (--view, --persp, --scale), --channel and --frame checks from the
-// flags; size and TF are set by the caller.
+// Mode, camera (--view AZ,EL[,ROLL], --persp, --scale), --channel and --frame
+// checks from the flags; size and TF are set by the caller, and so is a default
+// view that depends on the volume (thumb's image view, a 2-D input's facing one).
 Result<render::Options> view_from(const Args& args, render::Mode default_mode,
                                   double default_az, double default_el);
 

@@ -66,6 +66,7 @@ Volume original_for(const Target& t, std::uint32_t seed = 1) {
     v.spec.spacing = {0.5, 0.75, 2.0};
     v.spec.position = {10.25, -3.5, 7.0};
     v.spec.orientation = {0, 1, 0, -1, 0, 0, 0, 0, 1};
+    v.spec.frame_duration = 0.25;
     // A mapping of its own, the same for every channel (AVF and text XVF hold one for all).
     for (auto& c : v.spec.channels) c.mapped = volio::Range{-100, 400};
     return v;

@@ -77,7 +77,7 @@ TEST(CompareVolumes, IdenticalVolumesPassTheExactCheck) {
         EXPECT_EQ(f.outcome, FieldCheck::Outcome::agree) << f.field;
     }
     EXPECT_EQ(names, (std::vector<std::string>{"dims", "frames", "channels", "spacing", "position", "orientation",
-                                               "type", "mapping", "rescale"}));
+                                               "frame_duration", "type", "mapping", "rescale"}));
 }
 
 // Three samples changed in two voxels of frames 1 and 2: every one counted,
@@ -174,7 +174,7 @@ TEST(CompareVolumes, StreamsFrameByFrame) {
 
 // The tolerances of spec/compare.md, just inside and just outside.
 TEST(CompareVolumes, HeaderTolerances) {
-    const Volume a = geometric(pattern_volume(10, 10, 10, 1, 1, SampleType::u8, 3));
+    const Volume a = geometric(pattern_volume(10, 10, 10, 2, 1, SampleType::u8, 3));
     struct Case {
         const char* field;
         void (*change)(Spec&);
@@ -190,7 +190,9 @@ TEST(CompareVolumes, HeaderTolerances) {
         {"orientation", [](Spec& s) { s.orientation[4] += 9e-7; }, true},
         {"orientation", [](Spec& s) { s.orientation[4] += 1.1e-6; }, false},
         {"dims", [](Spec& s) { s.dims[2] -= 1; }, false},
-        {"frames", [](Spec& s) { s.frames = 2; }, false},
+        {"frames", [](Spec& s) { s.frames = 3; }, false},
+        {"frame_duration", [](Spec& s) { s.frame_duration *= 1 + 5e-7; }, true},
+        {"frame_duration", [](Spec& s) { s.frame_duration *= 1.5; }, false},
         {"channels", [](Spec& s) { s.set_channels(2); }, false},
     };
     for (const Case& c : cases) {
@@ -239,7 +241,8 @@ TEST(CompareVolumes, FieldsNotHeldAreNotCompared) {
 TEST(CompareVolumes, HeldFieldsOfEveryWritableFormat) {
     using namespace volio;
     const Spec s = pattern_volume(4, 4, 4, 2, 2, SampleType::u16, 1).spec;
-    const unsigned probed = keeps_spacing | keeps_position | keeps_orientation | keeps_ranges | keeps_rescale;
+    const unsigned probed =
+        keeps_spacing | keeps_position | keeps_orientation | keeps_frame_duration | keeps_ranges | keeps_rescale;
     auto held = [&](const char* name, const FormatOptions& o = {}) {
         return held_fields(*find_format(name), s, o) & probed;
     };
@@ -247,11 +250,13 @@ TEST(CompareVolumes, HeldFieldsOfEveryWritableFormat) {
     EXPECT_EQ(held("raw"), 0u);
     EXPECT_EQ(held("pnm"), 0u);
     EXPECT_EQ(held("imagestack"), 0u);
-    EXPECT_EQ(held("tiff"), unsigned{keeps_spacing});
+    EXPECT_EQ(held("tiff"), unsigned{keeps_spacing | keeps_frame_duration});
+    // Nrrd keeps a duration for one time step only (spec/Nrrd.md); s has two.
     EXPECT_EQ(held("nrrd"), unsigned{keeps_spacing | keeps_position | keeps_orientation});
-    EXPECT_EQ(held("avf"), unsigned{keeps_spacing | keeps_position | keeps_ranges});
+    EXPECT_EQ(held("avf"), unsigned{keeps_spacing | keeps_position | keeps_frame_duration | keeps_ranges});
     EXPECT_EQ(held("xvf"), probed);
-    EXPECT_EQ(held("xvf", {{"flavor", "virvo"}}), unsigned{keeps_spacing | keeps_position | keeps_ranges});
+    EXPECT_EQ(held("xvf", {{"flavor", "virvo"}}),
+              unsigned{keeps_spacing | keeps_position | keeps_frame_duration | keeps_ranges});
     EXPECT_EQ(held("dicom"), probed);  // read only: what it reads, it holds
     // Text XVF keeps one mapping for all channels: different ones are not held.
     Spec two = s;

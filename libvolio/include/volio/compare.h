@@ -27,7 +27,8 @@ enum class CompareCheck : std::uint8_t { exact, values };
 const char* compare_check_name(CompareCheck c);  // "exact", "values"
 
 // One header field: "dims", "frames", "channels", "spacing", "position",
-// "orientation", "type", "mapping", "rescale" (in that order). A "type" or
+// "orientation", "frame_duration" (only with several frames), "type",
+// "mapping", "rescale" (in that order). A "type" or
 // "mapping" that differs is no problem by itself: it makes the check `values`.
 struct FieldCheck {
     enum class Outcome : std::uint8_t { agree, differs, not_held };
@@ -81,7 +82,8 @@ struct CompareOptions {
 };
 
 // What `format`'s writer (configured with `writer_options`) keeps of `original`'s
-// geometry, mapping and rescale, as Keeps bits, from the writer's own drops().
+// geometry, time-step duration, mapping and rescale, as Keeps bits, from the
+// writer's own drops() (the other bits are always set).
 // A format without a writer holds everything it reads.
 unsigned held_fields(const FormatInfo& format, const Spec& original, const FormatOptions& writer_options = {});
 // CompareOptions for a file of `format` converted from `original`.

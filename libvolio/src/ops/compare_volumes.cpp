@@ -31,6 +31,7 @@ constexpr double kSpacingRel = 1e-6;
 constexpr double kPositionMm = 1e-3;
 constexpr double kPositionRel = 1e-6;  // of the original's largest extent
 constexpr double kDirection = 1e-6;
+constexpr double kDurationRel = 1e-6;
 constexpr double kMappingRel = 1e-6;   // of the larger mapped span
 constexpr double kRescaleRel = 1e-6;
 constexpr double kValueRel = 1e-6;     // values check: on top of one step
@@ -105,6 +106,7 @@ unsigned held_fields(const FormatInfo& format, const Spec& original, const Forma
     if (probe.spacing == d.spacing) probe.spacing = {0.5, 0.75, 1.25};
     if (probe.position == d.position) probe.position = {1.5, -2.5, 3.5};
     if (probe.orientation == d.orientation) probe.orientation = {0, 1, 0, -1, 0, 0, 0, 0, 1};
+    if (probe.frame_duration == d.frame_duration) probe.frame_duration = 0.25;
     Spec typed = original;
     typed.reset_ranges();
     for (std::size_t c = 0; c < probe.channels.size(); ++c)
@@ -115,6 +117,7 @@ unsigned held_fields(const FormatInfo& format, const Spec& original, const Forma
         if (what == "spacing") held &= ~unsigned{keeps_spacing};
         else if (what == "position") held &= ~unsigned{keeps_position};
         else if (what == "orientation") held &= ~unsigned{keeps_orientation};
+        else if (what == "time-step duration") held &= ~unsigned{keeps_frame_duration};
         else if (what.starts_with("value ranges") || what.starts_with("per-channel ranges"))
             held &= ~unsigned{keeps_ranges};
         else if (what.starts_with("rescale")) held &= ~unsigned{keeps_rescale};
@@ -168,6 +171,9 @@ VolumeComparer::VolumeComparer(const Spec& original, const Spec& converted, cons
         for (int i = 0; i < 9; ++i) ok = ok && near(a_.orientation[i], b_.orientation[i], kDirection);
         field("orientation", ok, pair(nums(a_.orientation), nums(b_.orientation)));
     }
+    if (a_.frames > 1 && held(keeps_frame_duration, "frame_duration"))
+        field("frame_duration", near_rel(a_.frame_duration, b_.frame_duration, kDurationRel),
+              pair(num(a_.frame_duration), num(b_.frame_duration)));
 
     // The check: exact unless the type or a held mapping changed.
     const bool same_type = a_.type == b_.type;

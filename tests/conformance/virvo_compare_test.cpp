@@ -16,7 +16,7 @@ namespace {
 using volio::CompareCheck;
 using volio::VolumeComparison;
 
-// Virvo writes text XVF 4.0: its held fields are those of the `virvo` flavour.
+// Virvo writes text XVF 4.0: compare_options_for() tells it from binary XVF.
 VolumeComparison compare_corpus(const std::string& original, const std::string& converted) {
     const auto dir = volio::test::corpus_dir() / "virvo";
     auto a = volio::open((dir / original).string());
@@ -24,10 +24,7 @@ VolumeComparison compare_corpus(const std::string& original, const std::string& 
     EXPECT_TRUE(a.ok()) << a.error().to_string();
     EXPECT_TRUE(b.ok()) << b.error().to_string();
     if (!a.ok() || !b.ok()) return {};
-    const volio::FormatInfo& target = *b->format;
-    const volio::FormatOptions flavour =
-        target.name == "xvf" ? volio::FormatOptions{{"flavor", "virvo"}} : volio::FormatOptions{};
-    auto r = volio::compare_volumes(*a, *b, volio::compare_options_for(target, a->spec, flavour));
+    auto r = volio::compare_volumes(*a, *b, volio::compare_options_for(*b, a->spec));
     EXPECT_TRUE(r.ok()) << r.error().to_string();
     return r.ok() ? *r : VolumeComparison{};
 }
@@ -60,6 +57,13 @@ TEST(VirvoCompare, FaithfulVirvoConversionsPassExactly) {
     };
     for (const auto& [a, b] : cases) {
         SCOPED_TRACE(std::string(a) + " -> " + b);
+        if (std::string(b).ends_with(".xvf")) {  // text XVF: no orientation, no rescale
+            auto opened = volio::open((volio::test::corpus_dir() / "virvo" / b).string());
+            ASSERT_TRUE(opened.ok());
+            const unsigned held = volio::compare_options_for(*opened, opened->spec).held;
+            EXPECT_EQ(held & (volio::keeps_orientation | volio::keeps_rescale), 0u);
+            EXPECT_NE(held & volio::keeps_spacing, 0u);
+        }
         const VolumeComparison r = compare_corpus(a, b);
         EXPECT_TRUE(r.passed()) << problems(r);
         EXPECT_EQ(r.check, CompareCheck::exact);

@@ -122,8 +122,11 @@ Verdict compare_file(const Target& t, const Volume& original, const fs::path& di
         out.error = opened.error().to_string();
         return out;
     }
-    volio::VolumeComparer cmp(original.spec, opened->spec,
-                              volio::compare_options_for(*volio::find_format(t.format), original.spec, t.options));
+    const volio::CompareOptions options =
+        volio::compare_options_for(*volio::find_format(t.format), original.spec, t.options);
+    // What the file tells of its writer gives the same (text or binary XVF).
+    EXPECT_EQ(volio::compare_options_for(*opened, original.spec).held, options.held) << t.label;
+    volio::VolumeComparer cmp(original.spec, opened->spec, options);
     volio::FrameBuffer frame(opened->spec.bytes_per_frame());
     for (std::uint64_t f = 0; cmp.comparable() && f < cmp.frames(); ++f) {
         if (auto st = opened->read_frame(f, frame.bytes()); !st) {

@@ -89,6 +89,9 @@ unsigned held_fields(const FormatInfo& format, const Spec& original, const Forma
 // CompareOptions for a file of `format` converted from `original`.
 CompareOptions compare_options_for(const FormatInfo& format, const Spec& original,
                                    const FormatOptions& writer_options = {});
+// The same for an opened converted file, its writer options told from the file
+// where they change what it holds (an XVF file is text or binary XVF).
+CompareOptions compare_options_for(const OpenedVolume& converted, const Spec& original);
 
 // A comparison fed one frame pair at a time, so that neither volume needs to
 // be in memory whole. The header fields are checked on construction.

@@ -8,6 +8,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "formats/xvf/xvf.h"
 #include "model/dispatch.h"
 #include "volio/compare.h"
 
@@ -128,6 +129,19 @@ unsigned held_fields(const FormatInfo& format, const Spec& original, const Forma
 CompareOptions compare_options_for(const FormatInfo& format, const Spec& original,
                                    const FormatOptions& writer_options) {
     return {held_fields(format, original, writer_options), std::string(format.name)};
+}
+
+CompareOptions compare_options_for(const OpenedVolume& converted, const Spec& original) {
+    if (!converted.format) return {};
+    FormatOptions writer;
+    if (converted.format->name == "xvf" && converted.source) {
+        // Text XVF holds less than binary XVF (no orientation, no rescale).
+        std::array<std::byte, 9> head{};
+        auto n = converted.source->read_some(0, head);
+        if (n && (*n < head.size() || std::memcmp(head.data(), xvf::kBinaryMagic, head.size()) != 0))
+            writer = {{"flavor", "virvo"}};
+    }
+    return compare_options_for(*converted.format, original, writer);
 }
 
 VolumeComparer::VolumeComparer(const Spec& original, const Spec& converted, const CompareOptions& options)

@@ -49,12 +49,15 @@ const std::vector<Target>& targets() {
         {"raw", "raw", "v.raw", {}, SampleType::u16, 2, 3},
         {"tiff", "tiff", "v.tif", {}, SampleType::u16, 2, 3},
         {"tiff deflate", "tiff", "v.tif", {{"compression", "deflate"}}, SampleType::u16, 2, 3},
+        {"tiff rgb", "tiff", "v.tif", {}, SampleType::u8, 3, 3},  // RGB pages
         {"nrrd attached", "nrrd", "v.nrrd", {}, SampleType::u16, 2, 3},
         {"nrrd gzip", "nrrd", "v.nrrd", {{"encoding", "gzip"}}, SampleType::u16, 2, 3},
+        {"nrrd ascii", "nrrd", "v.nrrd", {{"encoding", "ascii"}}, SampleType::u16, 2, 3},
         {"nrrd detached", "nrrd", "v.nhdr", {}, SampleType::u16, 2, 3},
         {"pgm stack", "pnm", "p%02d.pgm", {}, SampleType::u16, 1, 1},
         {"ppm stack", "pnm", "p%02d.ppm", {}, SampleType::u8, 3, 1},
         {"png stack", "imagestack", "s%02d.png", {}, SampleType::u16, 2, 1},
+        {"png rgba stack", "imagestack", "r%02d.png", {}, SampleType::u8, 4, 1},
     };
     return t;
 }
@@ -266,7 +269,7 @@ TEST(CompareDamage, ZSpacing25PercentOffFails) {
             EXPECT_TRUE(r.passed()) << r;
         }
     }
-    EXPECT_EQ(held_by, 9);  // AVF, XVF x3, TIFF x2, Nrrd x3
+    EXPECT_EQ(held_by, 11);  // AVF, XVF x3, TIFF x3, Nrrd x4
 }
 
 TEST(CompareDamage, TwoTimeStepsSwappedFail) {
@@ -280,7 +283,7 @@ TEST(CompareDamage, TwoTimeStepsSwappedFail) {
         ASSERT_TRUE(fails_only_on(r, "voxels"));
         EXPECT_EQ(r.report.first_difference->frame, 0u);
     }
-    EXPECT_EQ(checked, 10);
+    EXPECT_EQ(checked, 12);
 }
 
 TEST(CompareDamage, TwoChannelsSwappedFail) {
@@ -300,7 +303,7 @@ TEST(CompareDamage, TwoChannelsSwappedFail) {
                                               }));
         ASSERT_TRUE(fails_only_on(r, "voxels"));
     }
-    EXPECT_EQ(checked, 12);
+    EXPECT_EQ(checked, 15);
 }
 
 // The file that holds the last voxels is cut inside them: the open or a read

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -66,12 +67,15 @@ constexpr std::uint64_t kX = 16, kY = 12, kZ = 6;
 
 Volume original_for(const Target& t, std::uint32_t seed = 1) {
     Volume v = volio::test::pattern_volume(kX, kY, kZ, t.frames, t.channels, t.type, seed);
-    v.spec.spacing = {0.5, 0.75, 2.0};
-    v.spec.position = {10.25, -3.5, 7.0};
-    v.spec.orientation = {0, 1, 0, -1, 0, 0, 0, 0, 1};
-    v.spec.frame_duration = 0.25;
+    // Numbers with no short binary form and an oblique orientation (30 degrees
+    // about z, then 20 about x): what a format computes from them must come back.
+    v.spec.spacing = {0.7, 1.1, 2.3};
+    v.spec.position = {-123.456, 78.9, 10.5};
+    const double c = std::cos(std::numbers::pi / 6), s = std::sin(std::numbers::pi / 6), c2 = std::cos(std::numbers::pi / 9), s2 = std::sin(std::numbers::pi / 9);
+    v.spec.orientation = {c, -s, 0, s * c2, c * c2, -s2, s * s2, c * s2, c2};
+    v.spec.frame_duration = 0.3;
     // A mapping of its own, the same for every channel (AVF and text XVF hold one for all).
-    for (auto& c : v.spec.channels) c.mapped = volio::Range{-100, 400};
+    for (auto& ch : v.spec.channels) ch.mapped = volio::Range{-100, 400};
     return v;
 }
 

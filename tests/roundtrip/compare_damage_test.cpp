@@ -71,7 +71,8 @@ Volume original_for(const Target& t, std::uint32_t seed = 1) {
     // about z, then 20 about x): what a format computes from them must come back.
     v.spec.spacing = {0.7, 1.1, 2.3};
     v.spec.position = {-123.456, 78.9, 10.5};
-    const double c = std::cos(std::numbers::pi / 6), s = std::sin(std::numbers::pi / 6), c2 = std::cos(std::numbers::pi / 9), s2 = std::sin(std::numbers::pi / 9);
+    const double c = std::cos(std::numbers::pi / 6), s = std::sin(std::numbers::pi / 6);
+    const double c2 = std::cos(std::numbers::pi / 9), s2 = std::sin(std::numbers::pi / 9);
     v.spec.orientation = {c, -s, 0, s * c2, c * c2, -s2, s * s2, c * s2, c2};
     v.spec.frame_duration = 0.3;
     // A mapping of its own, the same for every channel (AVF and text XVF hold one for all).
@@ -170,19 +171,57 @@ bool has_problem(const VolumeComparison& r, const std::string& field) {
     return ::testing::AssertionSuccess();
 }
 
-template <class F>
-Volume damaged(const Volume& v, F&& change) {
-    Volume out = copy(v);
-    change(out);
-    return out;
-}
-
 // Each voxel's bytes at (x, y, z) of frame f.
 std::byte* voxel(Volume& v, std::uint64_t f, std::uint64_t x, std::uint64_t y, std::uint64_t z) {
     return v.frames[f].data() + ((z * kY + y) * kX + x) * v.spec.bytes_per_voxel();
 }
 const std::byte* voxel(const Volume& v, std::uint64_t f, std::uint64_t x, std::uint64_t y, std::uint64_t z) {
     return v.frames[f].data() + ((z * kY + y) * kX + x) * v.spec.bytes_per_voxel();
+}
+
+// The damage, each on a copy.
+Volume zero_slice(const Volume& v, std::uint64_t frame, std::uint64_t z) {
+    Volume d = copy(v);
+    std::memset(voxel(d, frame, 0, 0, z), 0, d.spec.bytes_per_slice());
+    return d;
+}
+
+Volume flip_y(const Volume& v) {
+    Volume d = copy(v);
+    const std::size_t row = kX * d.spec.bytes_per_voxel();
+    for (std::uint64_t f = 0; f < d.spec.frames; ++f)
+        for (std::uint64_t z = 0; z < kZ; ++z)
+            for (std::uint64_t y = 0; y < kY / 2; ++y)
+                std::swap_ranges(voxel(d, f, 0, y, z), voxel(d, f, 0, y, z) + row, voxel(d, f, 0, kY - 1 - y, z));
+    return d;
+}
+
+// Every row one voxel to the left (the first voxel wraps to the end).
+Volume shift_rows(const Volume& v) {
+    Volume d = copy(v);
+    const std::size_t bpv = d.spec.bytes_per_voxel();
+    for (std::uint64_t f = 0; f < d.spec.frames; ++f)
+        for (std::uint64_t z = 0; z < kZ; ++z)
+            for (std::uint64_t y = 0; y < kY; ++y)
+                std::rotate(voxel(d, f, 0, y, z), voxel(d, f, 0, y, z) + bpv, voxel(d, f, 0, y, z) + kX * bpv);
+    return d;
+}
+
+Volume swap_frames(const Volume& v) {
+    Volume d = copy(v);
+    std::swap(d.frames[0], d.frames[1]);
+    return d;
+}
+
+Volume swap_channels(const Volume& v) {
+    Volume d = copy(v);
+    const std::size_t ss = volio::sample_size(d.spec.type);
+    for (std::uint64_t f = 0; f < d.spec.frames; ++f)
+        for (std::uint64_t i = 0; i < d.spec.voxels_per_frame(); ++i) {
+            std::byte* p = d.frames[f].data() + i * d.spec.bytes_per_voxel();
+            std::swap_ranges(p, p + ss, p + ss);
+        }
+    return d;
 }
 
 TEST(CompareDamage, FaithfulConversionsPassTheExactCheck) {
@@ -213,9 +252,7 @@ TEST(CompareDamage, OneSliceZeroedFails) {
         SCOPED_TRACE(t.label);
         const Volume v = original_for(t);
         const std::uint64_t last = t.frames - 1;
-        const Verdict r = convert_and_compare(t, v, damaged(v, [&](Volume& d) {
-                                                  std::memset(voxel(d, last, 0, 0, 3), 0, d.spec.bytes_per_slice());
-                                              }));
+        const Verdict r = convert_and_compare(t, v, zero_slice(v, last, 3));
         ASSERT_TRUE(fails_only_on(r, "voxels"));
         ASSERT_TRUE(r.report.first_difference);
         EXPECT_EQ(r.report.first_difference->frame, last);
@@ -228,14 +265,7 @@ TEST(CompareDamage, FlippedYAxisFails) {
     for (const Target& t : targets()) {
         SCOPED_TRACE(t.label);
         const Volume v = original_for(t);
-        const Verdict r = convert_and_compare(t, v, damaged(v, [&](Volume& d) {
-                                                  const std::size_t row = kX * d.spec.bytes_per_voxel();
-                                                  for (std::uint64_t f = 0; f < t.frames; ++f)
-                                                      for (std::uint64_t z = 0; z < kZ; ++z)
-                                                          for (std::uint64_t y = 0; y < kY / 2; ++y)
-                                                              std::swap_ranges(voxel(d, f, 0, y, z), voxel(d, f, 0, y, z) + row,
-                                                                               voxel(d, f, 0, kY - 1 - y, z));
-                                              }));
+        const Verdict r = convert_and_compare(t, v, flip_y(v));
         ASSERT_TRUE(fails_only_on(r, "voxels"));
         EXPECT_EQ(r.report.first_difference->voxel[1], 0u);
     }
@@ -245,14 +275,7 @@ TEST(CompareDamage, RowsShiftedByOneVoxelFail) {
     for (const Target& t : targets()) {
         SCOPED_TRACE(t.label);
         const Volume v = original_for(t);
-        const Verdict r = convert_and_compare(t, v, damaged(v, [&](Volume& d) {
-                                                  const std::size_t bpv = d.spec.bytes_per_voxel();
-                                                  for (std::uint64_t f = 0; f < t.frames; ++f)
-                                                      for (std::uint64_t z = 0; z < kZ; ++z)
-                                                          for (std::uint64_t y = 0; y < kY; ++y)
-                                                              std::rotate(voxel(d, f, 0, y, z), voxel(d, f, 0, y, z) + bpv,
-                                                                          voxel(d, f, 0, y, z) + kX * bpv);
-                                              }));
+        const Verdict r = convert_and_compare(t, v, shift_rows(v));
         ASSERT_TRUE(fails_only_on(r, "voxels"));
         EXPECT_GT(r.report.differing_voxels, kX * kY * kZ * t.frames * 9 / 10);
     }
@@ -264,7 +287,9 @@ TEST(CompareDamage, ZSpacing25PercentOffFails) {
     for (const Target& t : targets()) {
         SCOPED_TRACE(t.label);
         const Volume v = original_for(t);
-        const Verdict r = convert_and_compare(t, v, damaged(v, [](Volume& d) { d.spec.spacing[2] *= 1.25; }));
+        Volume wrong = copy(v);
+        wrong.spec.spacing[2] *= 1.25;
+        const Verdict r = convert_and_compare(t, v, wrong);
         if (volio::held_fields(*volio::find_format(t.format), v.spec, t.options) & volio::keeps_spacing) {
             ++held_by;
             ASSERT_TRUE(fails_only_on(r, "spacing"));
@@ -283,7 +308,7 @@ TEST(CompareDamage, TwoTimeStepsSwappedFail) {
         SCOPED_TRACE(t.label);
         ++checked;
         const Volume v = original_for(t);
-        const Verdict r = convert_and_compare(t, v, damaged(v, [](Volume& d) { std::swap(d.frames[0], d.frames[1]); }));
+        const Verdict r = convert_and_compare(t, v, swap_frames(v));
         ASSERT_TRUE(fails_only_on(r, "voxels"));
         EXPECT_EQ(r.report.first_difference->frame, 0u);
     }
@@ -297,14 +322,7 @@ TEST(CompareDamage, TwoChannelsSwappedFail) {
         SCOPED_TRACE(t.label);
         ++checked;
         const Volume v = original_for(t);
-        const Verdict r = convert_and_compare(t, v, damaged(v, [&](Volume& d) {
-                                                  const std::size_t ss = volio::sample_size(d.spec.type);
-                                                  for (std::uint64_t f = 0; f < t.frames; ++f)
-                                                      for (std::uint64_t i = 0; i < d.spec.voxels_per_frame(); ++i) {
-                                                          std::byte* p = d.frames[f].data() + i * d.spec.bytes_per_voxel();
-                                                          std::swap_ranges(p, p + ss, p + ss);
-                                                      }
-                                              }));
+        const Verdict r = convert_and_compare(t, v, swap_channels(v));
         ASSERT_TRUE(fails_only_on(r, "voxels"));
     }
     EXPECT_EQ(checked, 15);
@@ -425,9 +443,7 @@ TEST(CompareDamage, QuantisedTo8BitWithTheMappingFollowingTheDataPassesTheValues
         EXPECT_TRUE(r.passed()) << r;
         EXPECT_LE(r.report.max_abs_error, 0.5 * r.report.step * (1 + 1e-6));
         EXPECT_NEAR(r.report.step, (q.spec.channels[0].mapped.max - q.spec.channels[0].mapped.min) / 255, 1e-9);
-        const Verdict z = convert_and_compare(t, v, damaged(q, [](Volume& d) {
-                                                  std::memset(voxel(d, 1, 0, 0, 2), 0, d.spec.bytes_per_slice());
-                                              }));
+        const Verdict z = convert_and_compare(t, v, zero_slice(q, 1, 2));
         ASSERT_TRUE(fails_only_on(z, "voxels"));
         EXPECT_EQ(z.report.first_difference->frame, 1u);
         EXPECT_EQ(z.report.first_difference->voxel[2], 2u);

@@ -209,7 +209,8 @@ TEST(CompareVolumes, HeaderTolerances) {
     Spec b = a.spec;
     b.spacing[2] = 2.5;
     const VolumeComparison r = volio::VolumeComparer(a.spec, b).finish();
-    EXPECT_EQ(problems_of(r, "spacing"), (std::vector<std::string>{"spacing: 0.5 0.75 2 (original) and 0.5 0.75 2.5 (converted)"}));
+    EXPECT_EQ(problems_of(r, "spacing"),
+              (std::vector<std::string>{"spacing: 0.5 0.75 2 (original) and 0.5 0.75 2.5 (converted)"}));
     b = a.spec;
     b.dims = {10, 10, 9};
     const VolumeComparison d = volio::VolumeComparer(a.spec, b).finish();

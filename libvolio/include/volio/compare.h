@@ -28,17 +28,17 @@ const char* compare_check_name(CompareCheck c);  // "exact", "values"
 
 // One header field: "dims", "frames", "channels", "spacing", "position",
 // "orientation", "frame_duration" (only with several frames), "type",
-// "mapping", "rescale" (in that order). A "type" or
-// "mapping" that differs is no problem by itself: it makes the check `values`.
+// "mapping", "rescale" (in that order). A "type" or "mapping" that differs is
+// no problem by itself: it makes the check `values`.
 struct FieldCheck {
     enum class Outcome : std::uint8_t { agree, differs, not_held };
     std::string field;
     Outcome outcome = Outcome::agree;
-    std::string detail;  // both values ("0.5 0.5 2 and 0.5 0.5 2.5"), or "not held by rvf"
+    std::string detail;  // "0.5 0.5 2 (original) and 0.5 0.5 2.5 (converted)", or "not held by rvf"
 };
 const char* field_outcome_name(FieldCheck::Outcome o);  // "agree", "differs", "not held"
 
-// One sample as stored and after its side's mapping (spec/compare.md "Values").
+// One sample as stored and after its side's mapping (spec/compare.md §5).
 struct SampleValue {
     double stored = 0.0;
     double physical = 0.0;

@@ -1,9 +1,11 @@
 // volio compare A B: how far apart two volumes are, voxel by voxel (max abs,
 // RMSE) and as images (PSNR of renderings from fixed views). A report, not a
-// verdict: the exit status says only whether both could be read.
+// verdict: the exit status says only whether both could be read, and whether
+// the images could tell them apart at all (A's renderings show something).
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "json.h"
@@ -120,6 +122,13 @@ Json voxel_json(const VoxelDifference& d) {
 
 std::string db_text(double psnr) { return std::isinf(psnr) ? "inf (identical)" : shortest(psnr) + " dB"; }
 
+// Exit 1 (validation_failed) when the images were compared but A shows nothing:
+// an "identical" verdict on two blank images is no answer.
+int images_verdict(const Command& cmd, const std::string& a, const std::optional<ImageDifference>& id) {
+    if (!id || id->reference_shows) return 0;
+    return report(cmd.name, make_error(Errc::validation_failed, a, std::nullopt, nothing_shown_text(*id)));
+}
+
 int run(const Command& cmd, const Args& args) {
     auto read = read_options_from(args);
     if (!read) return report(cmd.name, read.error());
@@ -152,6 +161,7 @@ int run(const Command& cmd, const Args& args) {
         // One transfer function for both, chosen from A: the images differ only by the data.
         auto tf = choose_tf(args, *va, opts->channel, read->limits);
         if (!tf) return report(cmd.name, tf.error());
+        print_tf_note(cmd.name, pa, *tf);
         tf_source = tf->source;
         auto d = image_difference(*va, *vb, tf->tf, opts->channel, opts->mode);
         if (!d) return report(cmd.name, d.error());
@@ -172,7 +182,7 @@ int run(const Command& cmd, const Args& args) {
             j.set("images", Json());
         }
         out(j.dump() + "\n");
-        return 0;
+        return images_verdict(cmd, pa, id);
     }
     std::string s;
     if (!vd->comparable) {
@@ -190,10 +200,11 @@ int run(const Command& cmd, const Args& args) {
         for (const ViewDifference& v : id->views)
             s += cat("  view ", shortest(v.azimuth), ",", shortest(v.elevation), ": psnr ", db_text(v.psnr_db),
                      ", rmse ", shortest(v.rmse), "\n");
-        s += cat("min psnr: ", db_text(id->min_psnr_db), "\n");
+        s += cat("min psnr: ", db_text(id->min_psnr_db), id->reference_shows ? "" : " (does not count: A shows nothing)",
+                 "\n");
     }
     out(s);
-    return 0;
+    return images_verdict(cmd, pa, id);
 }
 
 }  // namespace
@@ -224,7 +235,12 @@ const Command& compare_command() {
             "Images: time step --frame of both, rendered 128x128 from the views (az,el)\n"
             "0,0  30,0  44,0  30,30 with one transfer function chosen from A (as thumb);\n"
             "PSNR over RGBA with peak 1 per view and the lowest of them (inf: identical).\n"
-            "Exit status 0 when both were read and rendered, whatever the differences.",
+            "A TF of A's own that has no opacity anywhere is passed over for the histogram's\n"
+            "(a note on stderr, tf \"auto-file-empty\"). The images count only when A's show\n"
+            "something: at least 1 % of a view's pixels 4/255 brighter (luminance) than its\n"
+            "darkest pixel.\n"
+            "Exit status 0 when both were read and rendered, whatever the differences;\n"
+            "1 when A's renderings show nothing (the images cannot tell A from B).",
         .options = options,
         .min_positional = 2,
         .max_positional = 2,

@@ -157,6 +157,7 @@ int run(const Command& cmd, const Args& args) {
                                                 std::to_string(vol->spec.channel_count()), " channel(s)")));
     auto tf = choose_tf(args, *vol, opts->channel, read->limits);
     if (!tf) return report(cmd.name, tf.error());
+    print_tf_note(cmd.name, path, *tf);
     opts->tf = std::move(tf->tf);
     const std::uint64_t file_frame = opts->frame;
     opts->frame = 0;  // the loaded volume holds that one frame only

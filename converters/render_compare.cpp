@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "options.h"
 #include "render_setup.h"
 
 namespace volio::cli {
@@ -26,8 +27,10 @@ Result<ImageDifference> image_difference(const Volume& a, const Volume& b, const
         if (!ia) return ia.take_error();
         auto ib = rb.render(o);
         if (!ib) return ib.take_error();
-        ViewDifference v{az, el, render::rmse(*ia, *ib), render::psnr(*ia, *ib)};
+        const render::ImageContent content = render::image_content(*ia);
+        ViewDifference v{az, el, render::rmse(*ia, *ib), render::psnr(*ia, *ib), content.lit_fraction};
         d.min_psnr_db = std::min(d.min_psnr_db, v.psnr_db);
+        d.reference_shows = d.reference_shows || render::shows_something(content);
         d.views.push_back(v);
     }
     return d;
@@ -45,11 +48,22 @@ Json image_difference_json(const ImageDifference& d) {
         o.set("elevation", v.elevation);
         o.set("rmse", v.rmse);
         o.set("psnr_db", v.psnr_db);  // null when identical (infinite)
+        o.set("reference_lit", v.reference_lit);
         views.push(std::move(o));
     }
     j.set("views", std::move(views));
     j.set("min_psnr_db", d.min_psnr_db);
+    j.set("reference_shows", d.reference_shows);
     return j;
+}
+
+std::string nothing_shown_text(const ImageDifference& d) {
+    double most = 0;
+    for (const ViewDifference& v : d.views) most = std::max(most, v.reference_lit);
+    return cat("the reference's renderings show nothing (at most ", shortest(100 * most),
+               " % of the pixels lit in a view, ", shortest(100 * render::kMinLit),
+               " % needed): the images cannot tell the volumes apart; pick a transfer function "
+               "that shows the data (--tf, --preset)");
 }
 
 }  // namespace volio::cli

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 
+#include "json.h"
 #include "volio/io.h"
 #include "volio/tf_auto.h"
 #include "volio/tf_io.h"
@@ -72,11 +74,12 @@ std::string preset_list() {
 
 std::vector<OptionSpec> tf_options() {
     static const std::string presets =
-        cat("use preset NAME: ", preset_list(), "\n(spec/TF.md \xc2\xa7" "5)");
+        cat("use preset NAME: ", preset_list(), "\nover the data's range (spec/TF.md \xc2\xa7" "5)");
     return {
         {"--tf", "FILE", "the transfer function of FILE: a .vtf file, or a volume\n"
-                         "file's first one (default: the input's own, else one\n"
-                         "made from the data's histogram)"},
+                         "file's first one (default: the input's own unless it\n"
+                         "has no opacity anywhere, else one made from the data's\n"
+                         "histogram)"},
         {"--preset", "NAME", presets},
         {"--channel", "N", "the channel the transfer function classifies (default 0)"},
         {"--frame", "N", "the time step to draw (default 0; only it is read)"},
@@ -120,18 +123,34 @@ Result<ChosenTf> choose_tf(const Args& args, const Volume& v, std::uint32_t chan
     if (args.has("--tf")) {
         auto tfs = tfs_of_file(args.arg("--tf"), limits);
         if (!tfs) return tfs.take_error();
-        return ChosenTf{"tf-file", std::move(tfs->front())};
+        return ChosenTf{"tf-file", std::move(tfs->front()), {}};
     }
     if (args.has("--preset")) {
-        auto tf = tf_preset(args.arg("--preset"), tf_domain(v.spec, channel));
+        auto tf = tf_preset(args.arg("--preset"), tf_range(v, 0, channel));
         if (!tf)
             return usage_error(cat("--preset: no preset named '", printable(args.arg("--preset")),
                                    "' (presets: ", preset_list(), ")"));
-        return ChosenTf{"preset", std::move(*tf)};
+        return ChosenTf{"preset", std::move(*tf), {}};
     }
     const auto& own = v.spec.transfer_functions;
-    if (!own.empty()) return ChosenTf{"file", own[std::min<std::size_t>(channel, own.size() - 1)]};
-    return ChosenTf{"auto", default_transfer_function(v, 0, channel)};
+    if (own.empty()) return ChosenTf{"auto", default_transfer_function(v, 0, channel), {}};
+    const TransferFunction& tf = own[std::min<std::size_t>(channel, own.size() - 1)];
+    const Range dom = tf_domain(v.spec, channel);
+    if (!classifies_nothing(tf, dom)) return ChosenTf{"file", tf, {}};
+    // Virvo writes a TF without widgets into most files: it would draw nothing.
+    return ChosenTf{"auto-file-empty", default_transfer_function(v, 0, channel),
+                    cat("the file's transfer function", tf.name.empty() ? "" : cat(" '", printable(tf.name), "'"),
+                        " classifies nothing (no opacity on ", shortest(dom.min), "..", shortest(dom.max),
+                        "): drawn with the histogram's (auto) instead")};
+}
+
+void print_tf_note(std::string_view command, std::string_view path, const ChosenTf& tf) {
+    if (tf.note.empty()) return;
+    std::fflush(stdout);  // keep the order when both go to one terminal
+    const std::string text =
+        cat("volio ", std::string(command), ": ", printable(path), ": note: ", tf.note, "\n");
+    std::fwrite(text.data(), 1, text.size(), stderr);
+    std::fflush(stderr);
 }
 
 Result<render::Options> view_from(const Args& args, render::Mode default_mode, double default_az,

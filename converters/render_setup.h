@@ -29,16 +29,23 @@ std::string_view mode_name(render::Mode m);
 std::vector<OptionSpec> tf_options();
 std::vector<OptionSpec> view_options();
 
-// Where the transfer function came from ("file", "vtf", "preset", "auto") and it.
+// Where the transfer function came from ("tf-file", "preset", "file", "auto",
+// "auto-file-empty") and it; `note` says why the file's own was not used.
 struct ChosenTf {
     std::string source;
     TransferFunction tf;
+    std::string note;
 };
-// --tf FILE (a .vtf file or a volume file's first TF), --preset NAME, else the
-// file's own TF for `channel` (its first when there is one only), else the
-// histogram's (default_transfer_function).
+// --tf FILE (a .vtf file or a volume file's first TF), --preset NAME (laid over
+// the data's range, tf_range), else the file's own TF for `channel` (its first
+// when there is one only) unless it classifies nothing, else the histogram's
+// (default_transfer_function; source "auto-file-empty" when the file's own
+// was passed over, with a note).
 Result<ChosenTf> choose_tf(const Args& args, const Volume& v, std::uint32_t channel,
                            const Limits& limits);
+
+// "volio COMMAND: PATH: note: ..." on stderr when `tf` carries a note.
+void print_tf_note(std::string_view command, std::string_view path, const ChosenTf& tf);
 
 // Mode, camera (--view, --persp, --scale), --channel and --frame checks from the
 // flags; size and TF are set by the caller.

@@ -59,6 +59,7 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
         t.error = tf.take_error();
         return t;
     }
+    print_tf_note("thumb", path, *tf);
     t.tf_source = tf->source;
     opts.tf = std::move(tf->tf);
     opts.frame = 0;  // the loaded volume holds that one frame only
@@ -268,9 +269,11 @@ const Command& thumb_command() {
         .description =
             "Reads one time step of IN (--frame, default 0), classifies it with a transfer\n"
             "function and renders it (spec/render.md) into an N x N PNG, 8-bit RGB over\n"
-            "black. The transfer function is --tf FILE's, a --preset, else the file's own,\n"
-            "else one made from the data's histogram (a white ramp from the median to the\n"
-            "99th percentile of the non-background values). The default view is azimuth 30,\n"
+            "black. The transfer function is --tf FILE's, a --preset, else the file's own\n"
+            "(unless it has no opacity anywhere, as most Virvo files': a note says so), else\n"
+            "one made from the data's histogram (a white ramp from the median to the 99th\n"
+            "percentile of the non-background values; presets and histogram span the data's\n"
+            "range, not the type's). The default view is azimuth 30,\n"
             "elevation 20, orthographic, in shear-warp mode. With --sheet, every IN becomes\n"
             "one cell of a grid with its file name underneath; an input that cannot be read\n"
             "is reported, shown as ERROR, and decides the exit status. With -o DIR/, each IN\n"

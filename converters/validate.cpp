@@ -189,6 +189,7 @@ Result<std::optional<Against>> against_from(const Args& args, const ReadOptions&
     a.volume = std::move(*v);
     auto tf = choose_tf(args, a.volume, 0, ro.limits);
     if (!tf) return tf.take_error();
+    print_tf_note("validate", a.path, *tf);
     a.tf = std::move(tf->tf);
     return std::optional<Against>{std::move(a)};
 }
@@ -205,7 +206,12 @@ void check_against(Verdict& v, const Against& a, const ReadOptions& ro) {
         v.status = exit_code(d.error().code);
         return;
     }
-    if (d->min_psnr_db < a.min_psnr_db) {
+    if (!d->reference_shows) {
+        v.problems.push_back({"render-empty", true, std::nullopt,
+                              cat("rendered against ", a.path, ": ", nothing_shown_text(*d))});
+        v.error = make_error(Errc::validation_failed, "", std::nullopt, v.problems.back().message);
+        v.status = exit_code(Errc::validation_failed);
+    } else if (d->min_psnr_db < a.min_psnr_db) {
         v.problems.push_back({"render-psnr", true, std::nullopt,
                               cat("rendered against ", a.path, ": PSNR ", shortest(d->min_psnr_db),
                                   " dB is below ", shortest(a.min_psnr_db), " dB")});
@@ -254,8 +260,11 @@ const Command& validate_command() {
             "5 corrupt, 6 limit exceeded ...), or 1 when --strict fails a file for notes.\n"
             "With --against ORIGINAL, each FILE (a conversion of ORIGINAL) and ORIGINAL are\n"
             "also rendered (frame 0, shear-warp, 128x128, views 0,0 30,0 44,0 30,30, the\n"
-            "transfer function chosen from ORIGINAL as thumb does); a FILE whose lowest\n"
-            "PSNR is below --min-psnr (default 40 dB) fails with render-psnr (exit 1).\n"
+            "transfer function chosen once from ORIGINAL as thumb does and applied to both\n"
+            "in mapped units); a FILE whose lowest PSNR is below --min-psnr (default 40 dB)\n"
+            "fails with render-psnr (exit 1), and every FILE fails with render-empty when\n"
+            "ORIGINAL's renderings show nothing (no view with 1 % of its pixels 4/255\n"
+            "brighter than its darkest: blank images cannot tell volumes apart).\n"
             "Several DICOM files, or @LIST (one path a line), are one input (USAGE.md\n"
             "\"Inputs\"); a folder of several series needs --series (exit 2).",
         .options = with_reader_options(

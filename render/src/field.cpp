@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 namespace volio::render {
 
@@ -34,12 +37,46 @@ Normaliser normaliser(const Spec& s, unsigned c) {
     return {lo, 1.0 / (hi - lo)};
 }
 
+// Integers wider than 8 bits: the smallest and largest sample of the frame's
+// channel, when they differ. t then spans the data rather than the type, so the
+// classification tables (4096 entries over t) resolve a dose grid that fills a
+// ten-thousandth of uint32's range. The TF still sees the same mapped values.
+template <class T>
+std::optional<std::pair<double, double>> wide_int_range(const Volume& v, std::uint64_t frame, unsigned channel) {
+    if constexpr (std::is_floating_point_v<T> || sizeof(T) == 1) {
+        return std::nullopt;
+    } else {
+        const std::size_t nc = v.spec.channels.size();
+        const T* p = reinterpret_cast<const T*>(v.frames[frame].data());
+        const std::size_t count = v.spec.voxels_per_frame();
+        if (count == 0) return std::nullopt;
+        T lo = p[channel], hi = p[channel];
+        for (std::size_t i = 1; i < count; ++i) {
+            const T x = p[i * nc + channel];
+            lo = std::min(lo, x);
+            hi = std::max(hi, x);
+        }
+        if (!(hi > lo)) return std::nullopt;
+        return std::pair{static_cast<double>(lo), static_cast<double>(hi)};
+    }
+}
+
+std::optional<std::pair<double, double>> data_extent(const Volume& v, std::uint64_t frame, unsigned channel) {
+    switch (v.spec.type) {
+        case SampleType::u16: return wide_int_range<std::uint16_t>(v, frame, channel);
+        case SampleType::i16: return wide_int_range<std::int16_t>(v, frame, channel);
+        case SampleType::u32: return wide_int_range<std::uint32_t>(v, frame, channel);
+        case SampleType::i32: return wide_int_range<std::int32_t>(v, frame, channel);
+        default: return std::nullopt;
+    }
+}
+
 template <class T>
 void fill(const Volume& v, std::uint64_t frame, unsigned channel, Field& f) {
     const Spec& s = v.spec;
     const std::size_t nc = s.channels.size(), count = f.t.size();
     const T* p = reinterpret_cast<const T*>(v.frames[frame].data());
-    const Normaliser nt = normaliser(s, channel);
+    const Normaliser nt{f.raw_lo, f.raw_inv};
     if constexpr (sizeof(T) == 1) {  // the per-byte table: no conversion per voxel
         const auto* b = reinterpret_cast<const std::uint8_t*>(p);
         for (std::size_t i = 0; i < count; ++i) f.t[i] = f.t_of_byte[b[i * nc + channel]];
@@ -77,9 +114,22 @@ Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel,
     }
     f.d0 = std::min({f.s[0], f.s[1], f.s[2]});
     const Channel& ch = s.channels[channel];
+    const Normaliser nt = normaliser(s, channel);
+    f.raw_lo = nt.lo;
+    f.raw_inv = nt.inv;
     if (is_float(s.type)) {
         f.lo = ch.range.min;
         f.hi = ch.range.max;
+    } else if (auto d = data_extent(v, frame, channel)) {
+        // t over the data's samples [d.first, d.second]: the TF domain is their mapped values.
+        const auto [nat_lo, nat_hi] = natural_range(s.type);
+        const auto mapped = [&](double raw) {
+            return ch.mapped.min + (raw - nat_lo) / (nat_hi - nat_lo) * (ch.mapped.max - ch.mapped.min);
+        };
+        f.raw_lo = d->first;
+        f.raw_inv = 1.0 / (d->second - d->first);
+        f.lo = mapped(d->first);
+        f.hi = mapped(d->second);
     } else {
         f.lo = ch.mapped.min;
         f.hi = ch.mapped.max;
@@ -91,7 +141,6 @@ Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel,
     if (f.eight_bit) {
         f.bytes = reinterpret_cast<const std::uint8_t*>(v.frames[frame].data()) + channel;
         f.byte_stride = s.channels.size();
-        const Normaliser nt = normaliser(s, channel);
         for (int b = 0; b < 256; ++b)
             f.t_of_byte[b] = nt(s.type == SampleType::u8 ? static_cast<double>(b)
                                                          : static_cast<double>(static_cast<std::int8_t>(b)));

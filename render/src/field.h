@@ -17,6 +17,10 @@ struct Field {
     std::array<double, 3> s{};      // spacing, mm
     double d0 = 1;                  // the smallest spacing: the TF's opacity unit length
     double lo = 0, hi = 1;          // the TF domain in mapped units (t = 0 .. 1)
+    // Stored sample -> t = (sample - raw_lo) * raw_inv, clamped: over the type's
+    // range (integers up to 8 bits), the frame's data (wider integers whose
+    // samples differ) or the channel's value range (floats).
+    double raw_lo = 0, raw_inv = 1;
     std::vector<float> t;           // normalised scalar per voxel, x fastest; finite, in [0, 1]
                                     // (empty until fill_values(): the classification of 8-bit
                                     // data reads the bytes)

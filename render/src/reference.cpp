@@ -62,11 +62,7 @@ Result<Image> render_reference(const Field& f, const TfTable& fine, const Option
                 const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / step)));
                 double best = -1;
                 for (int s = 0; s <= steps; ++s) best = std::max(best, at(t0 + (t1 - t0) * s / steps, nullptr));
-                double e[4];
-                fine.lookup(best, e);
-                float* px = img.pixel(c, row);
-                for (int k = 0; k < 3; ++k) px[k] = static_cast<float>(e[k] * e[3]);
-                px[3] = static_cast<float>(e[3]);
+                fine.classify_maximum(best, img.pixel(c, row));
                 continue;
             }
             if (face > -inf && o.clip->opaque) {

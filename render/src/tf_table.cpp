@@ -14,6 +14,7 @@ TfTable make_tf_table(const TransferFunction& tf, double lo, double hi, int n) {
         float* e = t.rgba.data() + 4 * i;
         const float v[4] = {c.r, c.g, c.b, c.a};
         for (int k = 0; k < 4; ++k) e[k] = std::isfinite(v[k]) ? std::clamp(v[k], 0.0f, 1.0f) : 0.0f;
+        t.alpha_max = std::max(t.alpha_max, e[3]);
     }
     return t;
 }

@@ -24,19 +24,28 @@ struct TfTable {
         const float* e = rgba.data() + 4 * i;
         for (int c = 0; c < 4; ++c) out[c] = e[c] + f * (e[c + 4] - e[c]);
     }
-    // Maximum-intensity images: each pixel's largest scalar (`best`, < 0 where
-    // no ray sample fell) classified once as premultiplied (c * alpha, alpha)
-    // into the n RGBA pixels at `px`; pixels without a sample are left alone.
+    // The largest opacity of any entry: MIP shows the TF's most opaque value at
+    // full intensity (spec/render.md 2.4).
+    float alpha_max = 0;
+
+    // A maximum-intensity pixel: the largest scalar t classified once, as
+    // premultiplied (c * a, a) with a = alpha / alpha_max, the opacity relative
+    // to the TF's largest (not the per-d0 opacity, which a MIP does not
+    // accumulate: a preset's 0.1 would draw the maximum at a tenth of its colour).
+    template <class R>
+    void classify_maximum(R t, float px[4]) const {
+        R e[4];
+        lookup(t, e);
+        const R a = alpha_max > 0 ? std::min<R>(e[3] / static_cast<R>(alpha_max), 1) : 0;
+        for (int c = 0; c < 3; ++c) px[c] = static_cast<float>(e[c] * a);
+        px[3] = static_cast<float>(a);
+    }
+    // Each pixel's largest scalar (`best`, < 0 where no ray sample fell)
+    // classified by classify_maximum() into the n RGBA pixels at `px`; pixels
+    // without a sample are left alone.
     void classify_maxima(const float* best, int n_pixels, float* px) const {
-        for (int x = 0; x < n_pixels; ++x, px += 4) {
-            if (best[x] < 0) continue;
-            float e[4];
-            lookup(best[x], e);
-            px[0] = e[0] * e[3];
-            px[1] = e[1] * e[3];
-            px[2] = e[2] * e[3];
-            px[3] = e[3];
-        }
+        for (int x = 0; x < n_pixels; ++x, px += 4)
+            if (best[x] >= 0) classify_maximum(best[x], px);
     }
     float alpha(float t) const {
         float x = std::clamp(t, 0.0f, 1.0f) * static_cast<float>(n - 1);

@@ -10,6 +10,8 @@
 #include <dlfcn.h>
 
 #include "cli_util.h"
+#include "volio/ops.h"
+#include "volio/tf_io.h"
 
 namespace volio::test::cli {
 namespace {
@@ -350,6 +352,112 @@ TEST(ValidateAgainst, PassesCopiesFailsDamage) {
     EXPECT_EQ(run_cli({"validate", "--against", orig, damaged, "--min-psnr", "-1000"}).exit_code, 0);
     EXPECT_EQ(run_cli({"validate", copy, "--min-psnr", "30"}).exit_code, 2);
     EXPECT_EQ(run_cli({"validate", "--against", (dir / "missing.rvf").string(), copy}).exit_code, 3);
+}
+
+// Issue 12 item 1: Virvo-written XVFs carry a TF without widgets; taken as "the
+// file's own" both renderings were black and unrelated volumes "identical".
+TEST(ValidateAgainst, UnrelatedVirvoFilesFail) {
+    VOLIO_REQUIRE_CORPUS();
+    const fs::path virvo = corpus_dir() / "virvo";
+    const std::string sphere = (virvo / "sphere8_rle.xvf").string(), aniso = (virvo / "aniso8_rle.xvf").string();
+    if (!fs::exists(sphere) || !fs::exists(aniso)) GTEST_SKIP() << "corpus/virvo files missing";
+    auto r = run_cli({"validate", "--against", sphere, aniso, "--json"});
+    EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+    VOLIO_PARSE_JSON(j, r.out);
+    EXPECT_EQ(j["problems"][0]["code"].str, "render-psnr");
+    EXPECT_LT(j["against"]["min_psnr_db"].num, 40.0);
+    EXPECT_TRUE(j["against"]["reference_shows"].b);
+    // The empty TF is passed over, and a note says so.
+    EXPECT_TRUE(contains(r.err, "note: the file's transfer function classifies nothing")) << r.err;
+
+    // The same data in another container still passes.
+    auto same = run_cli({"validate", "--against", sphere, (virvo / "sphere8.avf").string()});
+    EXPECT_EQ(same.exit_code, 0) << same.out << same.err;
+
+    auto c = run_cli({"compare", sphere, aniso, "--json"});
+    EXPECT_EQ(c.exit_code, 0) << c.err;
+    VOLIO_PARSE_JSON(jc, c.out);
+    EXPECT_EQ(jc["images"]["tf"].str, "auto-file-empty");
+    EXPECT_FALSE(jc["images"]["min_psnr_db"].is_null());
+    EXPECT_LT(jc["images"]["min_psnr_db"].num, 40.0);
+}
+
+// A reference that shows nothing decides nothing: validate fails the file
+// (render-empty), compare exits 1.
+TEST(ValidateAgainst, BlankReferenceFails) {
+    TempDir dir;
+    Volume zeros = ball(16);
+    std::fill(zeros.samples<std::uint8_t>(0).begin(), zeros.samples<std::uint8_t>(0).end(), 0);
+    const std::string blank = write_volume(dir, "blank.rvf", zeros);
+    const std::string other = write_volume(dir, "ball.rvf", ball(16));
+    // A TF that draws everything but is transparent on the data's only value, 0.
+    TransferFunction tf;
+    tf.widgets.push_back({"ramp", Ramp{.pos = 0.5f, .width = 0.2f, .ascending = true, .opacity = 1.0f}});
+    const std::string vtf = (dir / "ramp.vtf").string();
+    ASSERT_TRUE(write_vtf(tf, vtf).ok());
+
+    auto self = run_cli({"validate", "--against", blank, blank, "--tf", vtf, "--json"});
+    EXPECT_EQ(self.exit_code, 1) << self.out << self.err;
+    VOLIO_PARSE_JSON(j, self.out);
+    ASSERT_GE(j["problems"].size(), 1u);
+    EXPECT_EQ(j["problems"][0]["code"].str, "render-empty");
+    EXPECT_FALSE(j["against"]["reference_shows"].b);
+    EXPECT_EQ(j["against"]["views"][0]["reference_lit"].num, 0.0);
+
+    auto c = run_cli({"compare", blank, other, "--tf", vtf});
+    EXPECT_EQ(c.exit_code, 1) << c.out << c.err;
+    EXPECT_TRUE(contains(c.out, "(does not count: A shows nothing)")) << c.out;
+    EXPECT_TRUE(contains(c.err, "the reference's renderings show nothing")) << c.err;
+    // Without images there is nothing to fail.
+    EXPECT_EQ(run_cli({"compare", blank, other, "--no-images"}).exit_code, 0);
+    // The other way round the reference shows the ball: a real comparison.
+    auto rev = run_cli({"compare", other, blank, "--tf", vtf, "--json"});
+    EXPECT_EQ(rev.exit_code, 0) << rev.err;
+    VOLIO_PARSE_JSON(jr, rev.out);
+    EXPECT_TRUE(jr["images"]["reference_shows"].b);
+    EXPECT_GT(jr["images"]["views"][0]["reference_lit"].num, 0.05);
+}
+
+// Issue 12 item 10: an 8-bit quantisation keeps the physical values (the mapped
+// range follows the data) and passes validate --against at the default 40 dB.
+void expect_quantisation_passes(const std::string& original, const std::string& out, const Range& expected_mapped) {
+    auto conv = run_cli({"convert", original, out, "--type", "uint8"});
+    ASSERT_EQ(conv.exit_code, 0) << conv.err;
+    auto o = volio::open(out);
+    ASSERT_TRUE(o.ok()) << o.error().to_string();
+    EXPECT_EQ(o->spec.channels[0].range, (Range{0, 255}));
+    EXPECT_EQ(o->spec.channels[0].mapped, expected_mapped) << o->spec.channels[0].mapped.min << ".."
+                                                            << o->spec.channels[0].mapped.max;
+    auto v = run_cli({"validate", "--against", original, out, "--json"});
+    EXPECT_EQ(v.exit_code, 0) << original << ": " << v.out << v.err;
+    VOLIO_PARSE_JSON(j, v.out);
+    EXPECT_TRUE(j["against"]["reference_shows"].b);
+    EXPECT_GE(j["against"]["min_psnr_db"].num, 40.0);
+}
+
+TEST(ValidateAgainst, EightBitQuantisationPasses) {
+    TempDir dir;
+    // samples/ramp16.avf: uint16 (mapping 0..1) whose data span 0..65535 * 0.998...
+    const std::string sample = (samples_dir() / "ramp16.avf").string();
+    auto in = volio::open(sample);
+    ASSERT_TRUE(in.ok()) << in.error().to_string();
+    auto sv = in->read_frames(0, in->spec.frames);
+    ASSERT_TRUE(sv.ok());
+    const Range dr = *data_range(*sv, 0);
+    expect_quantisation_passes(sample, (dir / "ramp16_8.xvf").string(), Range{dr.min / 65535, dr.max / 65535});
+
+    // 12-bit MR in uint16 (corpus): samples 0..max of 4095, mapping 0..1 over 0..65535.
+    if (corpus_dir().empty()) GTEST_SKIP() << "shared corpus not found; the sample alone was checked";
+    const std::string mr = (corpus_dir() / "real" / "dicom" / "mr_sag_t1_35slices").string();
+    if (!fs::exists(mr)) GTEST_SKIP() << mr << " missing";
+    auto m = volio::open(mr);
+    ASSERT_TRUE(m.ok()) << m.error().to_string();
+    auto mv = m->read_frames(0, 1);
+    ASSERT_TRUE(mv.ok());
+    const Range mr_range = *data_range(*mv, 0);
+    EXPECT_LE(mr_range.max, 4095.0);
+    expect_quantisation_passes(mr, (dir / "mr8.xvf").string(), Range{mr_range.min / 65535, mr_range.max / 65535});
+    expect_quantisation_passes(mr, (dir / "mr8.avf").string(), Range{mr_range.min / 65535, mr_range.max / 65535});
 }
 
 }  // namespace

@@ -183,6 +183,44 @@ TEST(ConvertType, RangeSpansAllChannelsAndFrames) {
     EXPECT_EQ(o.spec.channels[1].range, (Range{0, 255}));
 }
 
+// Issue 12 item 10: the new full range stands for what the data's range stood
+// for, so the physical values survive the conversion.
+TEST(ConvertType, IntegerTargetMappingFollowsTheData) {
+    // 12-bit data in uint16, default mapping 0..65535 -> 0..1.
+    Volume v = make<std::uint16_t>(SampleType::u16, {{0, 4095, 2048}});
+    Volume o = convert_ok(v, SampleType::u8);
+    EXPECT_EQ(samples<std::uint8_t>(o), (std::vector<std::uint8_t>{0, 255, 128}));
+    EXPECT_EQ(o.spec.channels[0].mapped, (Range{0, 4095.0 / 65535}));
+    // A file's own mapping (e.g. Virvo's MINMAX) is carried through.
+    Volume w = make<std::uint16_t>(SampleType::u16, {{1000, 3000}});
+    w.spec.channels[0].mapped = Range{-100, 555.35};
+    Volume ow = convert_ok(w, SampleType::i8);
+    const double per = (555.35 - -100) / 65535;
+    EXPECT_EQ(ow.spec.channels[0].mapped, (Range{-100 + 1000 / 65535.0 * (555.35 + 100),
+                                                 -100 + 3000 / 65535.0 * (555.35 + 100)}));
+    EXPECT_NEAR(ow.spec.channels[0].mapped.max - ow.spec.channels[0].mapped.min, 2000 * per, 1e-9);
+    // --range: the given interval is what the new full range stands for.
+    Volume r = convert_ok(v, SampleType::u8, Range{0, 65535});
+    EXPECT_EQ(r.spec.channels[0].mapped, (Range{0, 1}));
+    // Float sources: the values are the physical values.
+    Volume f = make<float>(SampleType::f32, {{-2.5f, 0.0f, 2.5f}});
+    EXPECT_EQ(convert_ok(f, SampleType::u8).spec.channels[0].mapped, (Range{-2.5, 2.5}));
+    // One value: it, with the source mapping's width.
+    Volume c = make<std::uint8_t>(SampleType::u8, {{51, 51}});
+    EXPECT_EQ(convert_ok(c, SampleType::u16).spec.channels[0].mapped, (Range{0.2, 1.2}));
+    // Float targets keep the values; their mapping is unused and left alone.
+    EXPECT_EQ(convert_ok(v, SampleType::f32).spec.channels[0].mapped, v.spec.channels[0].mapped);
+}
+
+// Several channels share the conversion's range; each maps it through its own mapping.
+TEST(ConvertType, MappingPerChannel) {
+    Volume v = make<std::uint16_t>(SampleType::u16, {{0, 100, 655, 200}}, 2);
+    v.spec.channels[1].mapped = Range{0, 2};
+    Volume o = convert_ok(v, SampleType::u8);  // range 0..655 over both channels
+    EXPECT_EQ(o.spec.channels[0].mapped, (Range{0, 655 / 65535.0}));
+    EXPECT_EQ(o.spec.channels[1].mapped, (Range{0, 655 / 65535.0 * 2}));
+}
+
 TEST(ConvertType, KeepsTheRestOfTheSpec) {
     Volume v = make<std::uint16_t>(SampleType::u16, {{1, 2, 3}});
     v.spec.spacing = {0.5, 1, 2};

@@ -37,10 +37,13 @@ TEST(TfAuto, BackgroundSkippedMedianTo99thPercentile) {
     EXPECT_EQ(tf.name, "auto");
     EXPECT_TRUE(tf.colors.empty());  // white
     const Ramp r = only_ramp(tf);
-    // 100/255 is in bin 100 (of 256 over [0, 1]); 200/255 in bin 200: the ramp
-    // spans bins 100 .. 200 inclusive, [100/256, 201/256].
-    EXPECT_EQ(r.pos, (100.0f / 256 + 201.0f / 256) / 2);
-    EXPECT_EQ(r.width, 101.0f / 256);
+    // The bins span the data, 0 .. 200/255: 100/255 is the lower edge of bin 128,
+    // 200/255 the top of bin 255: the ramp spans bins 128 .. 255 inclusive.
+    const float lo = static_cast<float>(0.0 + (200.0 / 255) * 128.0 / 256);
+    const float hi = static_cast<float>(0.0 + (200.0 / 255) * 256.0 / 256);
+    EXPECT_EQ(lo, static_cast<float>(100.0 / 255));
+    EXPECT_EQ(r.pos, (lo + hi) / 2);
+    EXPECT_EQ(r.width, hi - lo);
     EXPECT_TRUE(r.ascending);
     EXPECT_EQ(r.opacity, 0.25f);  // 4 / 16 voxels
 }
@@ -86,6 +89,71 @@ TEST(TfAuto, NoFiniteSampleRampsOverTheDomain) {
     EXPECT_EQ(r.pos, 0.0f);
     EXPECT_EQ(r.width, 2.0f);
     EXPECT_EQ(r.opacity, 0.02f);  // 4 / 200 is below the floor
+}
+
+// Issue 12 item 9: an RT dose grid (uint32 795,000 .. 1,254,000) fell into one
+// of 256 bins over the type's range; the bins now span the data.
+TEST(TfAuto, HistogramSpansTheDataNotTheType) {
+    Spec s;
+    s.dims = {16, 16, 16};
+    s.type = SampleType::u32;
+    s.reset_ranges();
+    Volume v = Volume::allocate(s);
+    auto p = v.samples<std::uint32_t>(0);
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = i < 2048 ? 795000u : i < 3072 ? 1024500u : 1254000u;
+    const double lo = 795000.0 / 4294967295.0, hi = 1254000.0 / 4294967295.0;
+    ASSERT_TRUE(tf_data_range(v).has_value());
+    EXPECT_EQ(*tf_data_range(v), (Range{lo, hi}));
+    EXPECT_EQ(tf_range(v), (Range{lo, hi}));
+    const Ramp r = only_ramp(default_transfer_function(v));
+    // Background: the 2048 samples at the minimum; the ramp runs from the bin
+    // of 1,024,500 (the middle of the range: bin 127 or 128) to the top.
+    const double bin = (hi - lo) / 256;
+    EXPECT_NEAR(r.pos - r.width / 2, lo + 128 * bin, 1.01 * bin);
+    EXPECT_NEAR(r.pos + r.width / 2, hi, 1e-6 * (hi - lo));
+    EXPECT_GT(r.width, 100 * bin);
+    // The presets lie over the same range.
+    const Ramp grey = only_ramp(*tf_preset("grey", tf_range(v)));
+    EXPECT_EQ(grey.pos - grey.width / 2, static_cast<float>(lo));
+    EXPECT_EQ(grey.pos + grey.width / 2, static_cast<float>(hi));
+}
+
+TEST(TfAuto, RangeFallsBackToTheDomainForOneValue) {
+    Volume v = u8_cube(2, std::vector<std::uint8_t>(8, 7));
+    EXPECT_EQ(*tf_data_range(v), (Range{7.0 / 255, 7.0 / 255}));
+    EXPECT_EQ(tf_range(v), (Range{0, 1}));
+}
+
+TEST(TfAuto, ClassifiesNothing) {
+    const Range dom{0, 1};
+    TransferFunction none;  // Virvo's usual: no widgets at all
+    EXPECT_TRUE(classifies_nothing(none, dom));
+    none.colors = {{0.5f, {1, 0, 0}}};  // colour without opacity
+    EXPECT_TRUE(classifies_nothing(none, dom));
+
+    TransferFunction blank;
+    blank.widgets.push_back({"b", Blank{.pos = 0.5f, .width = 1.0f}});
+    EXPECT_TRUE(classifies_nothing(blank, dom));
+
+    TransferFunction ramp;
+    ramp.widgets.push_back({"r", Ramp{.pos = 0.9f, .width = 0.1f, .ascending = true, .opacity = 0.01f}});
+    EXPECT_FALSE(classifies_nothing(ramp, dom));
+    EXPECT_TRUE(classifies_nothing(ramp, Range{0, 0.5}));  // all of it above this domain
+
+    // Narrower than the 4096 probes' spacing: seen at its centre.
+    TransferFunction needle;
+    needle.widgets.push_back({"p", Peak{.pos = 0.30001f, .top = 0.0f, .bottom = 1e-6f, .opacity = 1.0f}});
+    EXPECT_FALSE(classifies_nothing(needle, dom));
+    TransferFunction outside;
+    outside.widgets.push_back({"p", Peak{.pos = 2.0f, .top = 0.0f, .bottom = 0.5f, .opacity = 1.0f}});
+    EXPECT_TRUE(classifies_nothing(outside, dom));
+
+    TransferFunction table;
+    table.table.assign(4 * 256, 255);
+    for (std::size_t i = 0; i < 256; ++i) table.table[4 * i + 3] = 0;
+    EXPECT_TRUE(classifies_nothing(table, dom));
+    table.table[4 * 200 + 3] = 1;
+    EXPECT_FALSE(classifies_nothing(table, dom));
 }
 
 TEST(TfAuto, Presets) {

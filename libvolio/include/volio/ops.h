@@ -17,7 +17,12 @@ std::optional<Range> data_range(const Volume& v, std::uint32_t channel);
 // linearly onto the target's full range, clamped and rounded to nearest (NaN
 // maps to the target's minimum); `range` defaults to the data's range over all
 // channels. For a float target the values are kept, clamped to `range` when
-// one is given. Channel ranges of the result describe the new samples.
+// one is given. Channel ranges of the result describe the new samples. The
+// physical meaning is kept: an integer target's Channel::mapped becomes the
+// physical interval [range.min, range.max] stood for (through the source's
+// mapping, or the values themselves for float sources), so that the new full
+// range means what the data meant (a single value: that value, with the
+// source mapping's width, or 1).
 Result<Volume> convert_type(const Volume& v, SampleType target,
                             std::optional<Range> range = std::nullopt);
 

@@ -17,15 +17,27 @@ namespace volio {
 // integer types, Channel::range (the values themselves) for float types.
 Range tf_domain(const Spec& spec, std::uint32_t channel);
 
+// The smallest and largest finite sample of frame `frame`, channel `channel`,
+// in mapped units; nullopt when the frame has no finite sample there.
+std::optional<Range> tf_data_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t channel = 0);
+// The range the histogram TF and the presets are laid over: tf_data_range()
+// when it is not a single value, else tf_domain().
+Range tf_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t channel = 0);
+
 // The transfer function "auto" for frame `frame`, channel `channel` of `v`
 // (spec/TF.md §5 gives the rule): a white ascending ramp from the median to the
-// 99th percentile of the non-background samples (256 bins over tf_domain();
-// bin 0 is background when it holds at least 10 % of the finite samples), with
-// an opacity per unit length of min(1, max(0.02, 4 / L)), L the longest side of
-// the volume in units of its smallest spacing. No finite sample: a ramp over
-// the whole domain.
+// 99th percentile of the non-background samples (256 bins over tf_range(), the
+// data's own range; bin 0 is background when it holds at least 10 % of the
+// finite samples), with an opacity per unit length of min(1, max(0.02, 4 / L)),
+// L the longest side of the volume in units of its smallest spacing. No finite
+// sample: a ramp over the whole domain.
 TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame = 0,
                                            std::uint32_t channel = 0);
+
+// True when `tf` has opacity 0 everywhere on `domain` (looked at in 4096 equal
+// steps, both ends included, and at each widget's position): such a TF draws
+// nothing, whatever the data (Virvo writes one with no widgets into most files).
+bool classifies_nothing(const TransferFunction& tf, Range domain);
 
 // The presets, in the order `--help` lists them: grey, hot, bone, cool-warm.
 std::span<const std::string_view> tf_preset_names();

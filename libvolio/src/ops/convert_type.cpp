@@ -109,10 +109,25 @@ Result<Volume> convert_type(const Volume& v, SampleType target, std::optional<Ra
 
     // The channels now describe the new samples: an integer target spans its
     // full range; a float target keeps the values, so its range is the data's.
+    // An integer target's mapping keeps the physical meaning: its full range
+    // stands for what [r.min, r.max] stood for in the source (the source's
+    // mapping for integers, the values themselves for floats).
+    const auto [src_lo, src_hi] = natural_range(v.spec.type);
     for (std::uint32_t c = 0; c < out.spec.channel_count(); ++c) {
         auto& ch = out.spec.channels[c];
-        if (!to_float) ch.range = Range{tlo, thi};
-        else if (auto dr = data_range(out, c)) ch.range = *dr;
+        if (to_float) {
+            if (auto dr = data_range(out, c)) ch.range = *dr;
+            continue;
+        }
+        ch.range = Range{tlo, thi};
+        const Range& m = v.spec.channels[c].mapped;
+        const auto physical = [&](double x) {
+            return is_float(v.spec.type) ? x : m.min + (x - src_lo) / (src_hi - src_lo) * (m.max - m.min);
+        };
+        // A single value (everything on tlo) keeps the source mapping's width.
+        const double width = is_float(v.spec.type) ? 1.0 : m.max - m.min;
+        ch.mapped = r.max > r.min ? Range{physical(r.min), physical(r.max)}
+                                  : Range{physical(r.min), physical(r.min) + width};
     }
     return out;
 }

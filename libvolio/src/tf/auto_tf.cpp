@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "model/dispatch.h"
@@ -12,6 +13,8 @@ namespace volio {
 namespace {
 
 constexpr std::size_t kBins = 256;
+// Points at which classifies_nothing() looks: the renderer's classification table.
+constexpr int kProbes = 4096;
 
 Ramp ramp(float lo, float hi, float opacity) {
     return Ramp{.pos = (lo + hi) / 2, .width = hi - lo, .ascending = true, .opacity = opacity};
@@ -35,31 +38,70 @@ Range tf_domain(const Spec& spec, std::uint32_t channel) {
     return is_float(spec.type) ? c.range : c.mapped;
 }
 
-TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
-    const Spec& s = v.spec;
-    const Range dom = tf_domain(s, channel);
-    const double lo = dom.min, width = dom.max > dom.min ? dom.max - dom.min : 1.0;
-    const auto [nat_lo, nat_hi] = natural_range(s.type);
-    const Channel& c = s.channels[channel];
-    const bool flt = is_float(s.type);
+namespace {
 
-    // Histogram of the channel in mapped units over the domain (clamped).
-    std::array<std::uint64_t, kBins> hist{};
-    std::uint64_t total = 0;
+// Stored sample -> mapped units (integers: the full type range onto Channel::mapped).
+struct ToMapped {
+    double nat_lo, nat_span, m_lo, m_span;
+    bool flt;
+    double operator()(double raw) const { return flt ? raw : m_lo + (raw - nat_lo) / nat_span * m_span; }
+};
+
+ToMapped to_mapped(const Spec& s, std::uint32_t channel) {
+    const auto [nat_lo, nat_hi] = natural_range(s.type);
+    const Channel& c = s.channels.at(channel);
+    return {nat_lo, nat_hi - nat_lo, c.mapped.min, c.mapped.max - c.mapped.min, is_float(s.type)};
+}
+
+// Calls fn(x) with every finite sample of the frame's channel, in mapped units.
+template <class Fn>
+void for_each_mapped(const Volume& v, std::uint64_t frame, std::uint32_t channel, Fn&& fn) {
+    const Spec& s = v.spec;
+    if (frame >= v.frames.size() || channel >= s.channels.size()) return;
+    const ToMapped m = to_mapped(s, channel);
     visit_sample_type(s.type, [&](auto tag) {
         using T = decltype(tag);
         const auto samples = v.samples<T>(frame);
         const std::size_t nch = s.channels.size();
         for (std::size_t i = channel; i < samples.size(); i += nch) {
             const double raw = static_cast<double>(samples[i]);
-            if (!std::isfinite(raw)) continue;
-            const double x = flt ? raw
-                                 : c.mapped.min + (raw - nat_lo) / (nat_hi - nat_lo) * (c.mapped.max - c.mapped.min);
-            const double u = (x - lo) / width * kBins;
-            const auto bin = static_cast<std::size_t>(std::clamp(u, 0.0, double(kBins - 1)));
-            ++hist[bin];
-            ++total;
+            if (std::isfinite(raw)) fn(m(raw));
         }
+    });
+}
+
+}  // namespace
+
+std::optional<Range> tf_data_range(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for_each_mapped(v, frame, channel, [&](double x) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+    });
+    if (!(lo <= hi)) return std::nullopt;
+    return Range{std::min(lo, hi), std::max(lo, hi)};  // a decreasing mapping flips them
+}
+
+Range tf_range(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    const auto r = tf_data_range(v, frame, channel);
+    if (r && r->max > r->min) return *r;
+    return tf_domain(v.spec, channel);
+}
+
+TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    const Spec& s = v.spec;
+    // The histogram spans the data, not the type: 12-bit CT in uint16 or a dose
+    // grid in uint32 would otherwise land in a few bins.
+    const Range dom = tf_range(v, frame, channel);
+    const double lo = dom.min, width = dom.max > dom.min ? dom.max - dom.min : 1.0;
+
+    // Histogram of the channel in mapped units over the range (clamped).
+    std::array<std::uint64_t, kBins> hist{};
+    std::uint64_t total = 0;
+    for_each_mapped(v, frame, channel, [&](double x) {
+        const double u = (x - lo) / width * kBins;
+        ++hist[static_cast<std::size_t>(std::clamp(u, 0.0, double(kBins - 1)))];
+        ++total;
     });
 
     TransferFunction tf;
@@ -87,6 +129,20 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
     const auto at = [&](std::size_t b) { return static_cast<float>(lo + width * double(b) / kBins); };
     tf.widgets.push_back({"ramp", ramp(at(b_lo), at(b_hi), opacity)});
     return tf;
+}
+
+bool classifies_nothing(const TransferFunction& tf, Range domain) {
+    const double lo = domain.min, hi = domain.max > domain.min ? domain.max : domain.min + 1.0;
+    for (int i = 0; i < kProbes; ++i) {
+        const double x = lo + (hi - lo) * i / (kProbes - 1);
+        if (evaluate(tf, x, lo, hi).a > 0) return false;
+    }
+    // A widget narrower than the probes' spacing is seen at its centre.
+    for (const NamedWidget& w : tf.widgets) {
+        const double pos = std::visit([](const auto& x) { return static_cast<double>(x.pos); }, w.widget);
+        if (pos >= lo && pos <= hi && evaluate(tf, pos, lo, hi).a > 0) return false;
+    }
+    return true;
 }
 
 std::span<const std::string_view> tf_preset_names() {

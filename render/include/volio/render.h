@@ -102,4 +102,18 @@ private:
 double rmse(const Image& a, const Image& b);
 double psnr(const Image& a, const Image& b);  // peak 1.0; infinity when identical
 
+// What an image shows, by the luminance Y = 0.2126 R + 0.7152 G + 0.0722 B of
+// each premultiplied pixel (its colour over black). A pixel is lit when its Y
+// is at least kLitStep above the darkest pixel's.
+inline constexpr double kLitStep = 4.0 / 255;
+struct ImageContent {
+    double min_luminance = 0, max_luminance = 0;
+    double lit_fraction = 0;  // of all pixels
+};
+ImageContent image_content(const Image& img);
+// An image shows something when at least kMinLit of its pixels are lit (a blank
+// or uniform image shows nothing): what an image comparison needs of its reference.
+inline constexpr double kMinLit = 0.01;
+inline bool shows_something(const ImageContent& c) { return c.lit_fraction >= kMinLit; }
+
 }  // namespace volio::render

@@ -126,7 +126,7 @@ Result<ChosenTf> choose_tf(const Args& args, const Volume& v, std::uint32_t chan
         return ChosenTf{"tf-file", std::move(tfs->front()), {}};
     }
     if (args.has("--preset")) {
-        auto tf = tf_preset(args.arg("--preset"), tf_range(v, 0, channel));
+        auto tf = tf_preset(args.arg("--preset"), preset_range(v, 0, channel), auto_opacity(v.spec));
         if (!tf)
             return usage_error(cat("--preset: no preset named '", printable(args.arg("--preset")),
                                    "' (presets: ", preset_list(), ")"));

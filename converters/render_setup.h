@@ -37,7 +37,7 @@ struct ChosenTf {
     std::string note;
 };
 // --tf FILE (a .vtf file or a volume file's first TF), --preset NAME (laid over
-// the data's range, tf_range), else the file's own TF for `channel` (its first
+// the data's range, preset_range), else the file's own TF for `channel` (its first
 // when there is one only) unless it classifies nothing, else the histogram's
 // (default_transfer_function; source "auto-file-empty" when the file's own
 // was passed over, with a note).

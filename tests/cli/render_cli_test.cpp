@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <vector>
 
 #include <dlfcn.h>
@@ -108,6 +109,67 @@ TEST(ThumbCli, JsonSaysWhereTheTransferFunctionCameFrom) {
     auto a = run_cli({"thumb", in, "-o", out, "--size", "32", "--json"});
     VOLIO_PARSE_JSON(ja, a.out);
     EXPECT_EQ(ja["inputs"][0]["tf"].str, "auto");
+}
+
+// Frame 0's channel 0 holds at least 1 % of samples other than its most common
+// value: there is something for a picture to show (Virvo's rt_ramp16_from_avf.xvf
+// is one voxel of 108 in 30,720 zeros).
+bool has_content(const Volume& v) {
+    auto d = convert_type(v, SampleType::f64);
+    if (!d) return false;
+    const auto s = d->samples<double>(0);
+    const std::size_t nch = v.spec.channels.size();
+    std::map<double, std::size_t> count;
+    for (std::size_t i = 0; i < s.size(); i += nch) ++count[s[i]];
+    std::size_t most = 0;
+    for (const auto& [value, n] : count) most = std::max(most, n);
+    return (s.size() / nch - most) * 100 >= s.size() / nch;
+}
+
+// Issue 12 item 3: thumbnails of Virvo files were black (their TF has no
+// widgets). Every 3-D volume of corpus/virvo with content gives a thumbnail
+// with at least 1 % of its pixels lit (luminance 4/255 above black).
+TEST(ThumbCli, VirvoCorpusThumbnailsAreNotBlack) {
+    VOLIO_REQUIRE_CORPUS();
+    const fs::path virvo = corpus_dir() / "virvo";
+    if (!fs::exists(virvo)) GTEST_SKIP() << virvo << " missing";
+    int checked = 0, empty_file_tfs = 0;
+    for (std::string ext : {".xvf", ".avf", ".rvf"}) {  // one folder each: their names repeat
+        std::vector<std::string> inputs;
+        for (const auto& e : fs::directory_iterator(virvo)) {
+            if (e.path().extension() != ext) continue;
+            auto o = volio::open(e.path().string());
+            if (!o || o->spec.dims[0] < 2 || o->spec.dims[1] < 2 || o->spec.dims[2] < 2) continue;
+            auto v = o->read_frames(0, 1);
+            if (!v || !has_content(*v)) continue;
+            inputs.push_back(e.path().string());
+        }
+        std::sort(inputs.begin(), inputs.end());
+        TempDir dir;
+        std::vector<std::string> args{"thumb"};
+        args.insert(args.end(), inputs.begin(), inputs.end());
+        for (const std::string& a : std::vector<std::string>{"-o", (dir.path() / "").string(), "--size", "48", "--json"})
+            args.push_back(a);
+        auto r = run_cli(args);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        VOLIO_PARSE_JSON(j, r.out);
+        ASSERT_EQ(j["inputs"].size(), inputs.size());
+        int passed_over = 0;
+        for (const JValue& in : j["inputs"].arr) {
+            passed_over += in["tf"].str == "auto-file-empty";
+            const Picture p = read_picture(in["output"].str);
+            std::size_t lit = 0;
+            for (std::size_t i = 0; i + 2 < p.px.size(); i += 3)
+                lit += 0.2126 * p.px[i] + 0.7152 * p.px[i + 1] + 0.0722 * p.px[i + 2] >= 4.0 / 255;
+            EXPECT_GE(static_cast<double>(lit) / (p.width * p.height), 0.01)
+                << in["path"].str << " (tf " << in["tf"].str << ")";
+            ++checked;
+        }
+        EXPECT_EQ(passed_over > 0, contains(r.err, "classifies nothing")) << r.err;
+        empty_file_tfs += passed_over;
+    }
+    EXPECT_GE(checked, 50);
+    EXPECT_GT(empty_file_tfs, 30) << "most Virvo files carry a TF without widgets";
 }
 
 TEST(ThumbCli, ContactSheetGridAndLabels) {

@@ -1,13 +1,15 @@
 // Every preset and the histogram TF give a visible image on every volume of the
 // shared corpus (spec/TF.md §5): thumbnail-sized renders of one time step, in
 // the compositing shear-warp and in MIP. Visible: at least 1 % of the pixels lit
-// (render::shows_something) and a brightest pixel of luminance >= 0.1.
+// (render::shows_something) and a brightest pixel of luminance >= 0.1. Volumes
+// with content only: at least 1 % of the samples differ from the most common value.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -33,6 +35,21 @@ struct Candidate {
     Volume volume;
 };
 
+// Frame 0's channel `c` holds at least 1 % of samples other than its most
+// common value: there is something to show (Virvo's rt_ramp16_from_avf.xvf is
+// one voxel of 108 in 30,720 zeros).
+bool has_content(const Volume& v, std::uint32_t c = 0) {
+    auto d = convert_type(v, SampleType::f64);
+    if (!d) return false;
+    const auto s = d->samples<double>(0);
+    const std::size_t nch = v.spec.channels.size();
+    std::map<double, std::size_t> count;
+    for (std::size_t i = c; i < s.size(); i += nch) ++count[s[i]];
+    std::size_t most = 0;
+    for (const auto& [value, n] : count) most = std::max(most, n);
+    return (s.size() / nch - most) * 100 >= s.size() / nch;
+}
+
 std::vector<Candidate> corpus_volumes(std::vector<std::string>& skipped) {
     std::vector<Candidate> out;
     std::set<fs::path> seen;
@@ -51,6 +68,10 @@ std::vector<Candidate> corpus_volumes(std::vector<std::string>& skipped) {
         auto v = ov->read_frames(0, 1);
         if (!v) {
             skipped.push_back(p.string() + ": " + v.error().to_string());
+            continue;
+        }
+        if (!has_content(*v)) {
+            skipped.push_back(p.string() + ": under 1 % of its samples differ from the most common value");
             continue;
         }
         out.push_back({p, std::move(*v)});
@@ -72,7 +93,7 @@ TEST(TfVisible, EveryPresetAndAutoOnTheCorpus) {
     for (const Candidate& c : volumes) {
         const Volume& v = c.volume;
         std::vector<TransferFunction> tfs{default_transfer_function(v)};
-        for (std::string_view name : tf_preset_names()) tfs.push_back(*tf_preset(name, tf_range(v)));
+        for (std::string_view name : tf_preset_names()) tfs.push_back(*tf_preset(name, preset_range(v), auto_opacity(v.spec)));
         render::Renderer r(v);
         for (const TransferFunction& tf : tfs)
             for (render::Mode mode : {render::Mode::shearwarp, render::Mode::mip}) {

@@ -53,12 +53,12 @@ TEST(TfAuto, NoBackgroundWhenBinZeroIsRare) {
     std::vector<std::uint8_t> vals(4096);
     for (std::size_t i = 0; i < vals.size(); ++i) vals[i] = static_cast<std::uint8_t>(i / 16);
     Volume v = u8_cube(16, vals);
-    v.spec.spacing = {1, 1, 4};  // longest side 64 smallest spacings
+    v.spec.spacing = {1, 1, 4};  // shortest side 16 smallest spacings (the longest: 64)
     const Ramp r = only_ramp(default_transfer_function(v));
     // Median: the 2048th sample is value 127 (bin 127); 99 %: the 4056th is 253 (bin 253).
     EXPECT_EQ(r.pos, (127.0f / 256 + 254.0f / 256) / 2);
     EXPECT_EQ(r.width, 127.0f / 256);
-    EXPECT_EQ(r.opacity, 0.0625f);
+    EXPECT_EQ(r.opacity, 0.25f);
 }
 
 TEST(TfAuto, FloatDataUsesTheValueRangeAndSkipsNaN) {
@@ -80,7 +80,8 @@ TEST(TfAuto, FloatDataUsesTheValueRangeAndSkipsNaN) {
 
 TEST(TfAuto, NoFiniteSampleRampsOverTheDomain) {
     Spec s;
-    s.dims = {200, 1, 1};
+    s.dims = {201, 1, 1};
+    s.spacing = {1, 1000, 1000};  // shortest side: 201 smallest spacings
     s.type = SampleType::f64;
     s.channels[0].range = {-1.0, 1.0};
     Volume v = Volume::allocate(s);
@@ -88,7 +89,7 @@ TEST(TfAuto, NoFiniteSampleRampsOverTheDomain) {
     const Ramp r = only_ramp(default_transfer_function(v));
     EXPECT_EQ(r.pos, 0.0f);
     EXPECT_EQ(r.width, 2.0f);
-    EXPECT_EQ(r.opacity, 0.02f);  // 4 / 200 is below the floor
+    EXPECT_EQ(r.opacity, 0.02f);  // 4 / 201 is below the floor
 }
 
 // Issue 12 item 9: an RT dose grid (uint32 795,000 .. 1,254,000) fell into one
@@ -124,6 +125,23 @@ TEST(TfAuto, RangeFallsBackToTheDomainForOneValue) {
     EXPECT_EQ(tf_range(v), (Range{0, 1}));
 }
 
+// A few outliers do not squeeze the presets: their top is the 99.5th percentile.
+TEST(TfAuto, PresetRangeLeavesOutliersAbove) {
+    Spec s;
+    s.dims = {10, 10, 10};
+    s.type = SampleType::u16;
+    s.reset_ranges();
+    Volume v = Volume::allocate(s);
+    auto p = v.samples<std::uint16_t>(0);
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = static_cast<std::uint16_t>(i < 995 ? i % 100 : 4095);
+    EXPECT_EQ(tf_range(v), (Range{0, 4095.0 / 65535}));
+    // The 995th sample, 99, is in bin 99 of 4096 over 0 .. 4095/65535.
+    EXPECT_EQ(preset_range(v), (Range{0, (4095.0 / 65535) * 100.0 / 4096}));
+    // No outliers: the top bin's edge is the maximum itself.
+    for (std::size_t i = 995; i < p.size(); ++i) p[i] = 99;
+    EXPECT_EQ(preset_range(v), tf_range(v));
+}
+
 TEST(TfAuto, ClassifiesNothing) {
     const Range dom{0, 1};
     TransferFunction none;  // Virvo's usual: no widgets at all
@@ -142,10 +160,10 @@ TEST(TfAuto, ClassifiesNothing) {
 
     // Narrower than the 4096 probes' spacing: seen at its centre.
     TransferFunction needle;
-    needle.widgets.push_back({"p", Peak{.pos = 0.30001f, .top = 0.0f, .bottom = 1e-6f, .opacity = 1.0f}});
+    needle.widgets.push_back({"p", Peak{.pos = 0.30001f, .top = 0.0f, .bottom = 1e-6f, .opacity = 1.0f, .color = std::nullopt}});
     EXPECT_FALSE(classifies_nothing(needle, dom));
     TransferFunction outside;
-    outside.widgets.push_back({"p", Peak{.pos = 2.0f, .top = 0.0f, .bottom = 0.5f, .opacity = 1.0f}});
+    outside.widgets.push_back({"p", Peak{.pos = 2.0f, .top = 0.0f, .bottom = 0.5f, .opacity = 1.0f, .color = std::nullopt}});
     EXPECT_TRUE(classifies_nothing(outside, dom));
 
     TransferFunction table;
@@ -154,6 +172,26 @@ TEST(TfAuto, ClassifiesNothing) {
     EXPECT_TRUE(classifies_nothing(table, dom));
     table.table[4 * 200 + 3] = 1;
     EXPECT_FALSE(classifies_nothing(table, dom));
+}
+
+// The opacity follows the thinnest side: a slab of two slices is drawn as
+// opaque as a cube of two voxels (issue 12 item 9: thin DICOM stacks were faint).
+TEST(TfAuto, OpacityFollowsTheShortestSide) {
+    Spec s;
+    s.dims = {100, 100, 2};
+    EXPECT_EQ(auto_opacity(s), 1.0f);
+    s.dims = {100, 100, 40};
+    EXPECT_EQ(auto_opacity(s), 0.1f);
+    s.spacing = {0.5, 0.5, 2};  // sides 50, 50, 80 mm: 100 d0 of 0.5 mm
+    EXPECT_EQ(auto_opacity(s), 0.04f);
+    s.dims = {1000, 1000, 1000};
+    s.spacing = {1, 1, 1};
+    EXPECT_EQ(auto_opacity(s), 0.02f);
+    // The presets scale with it: grey's top is one unit, bone's eight (at most 1).
+    EXPECT_EQ(only_ramp(*tf_preset("grey", {0, 1}, 0.04f)).opacity, 0.04f);
+    EXPECT_EQ(only_ramp(*tf_preset("hot", {0, 1}, 0.04f)).opacity, 0.08f);
+    EXPECT_EQ(only_ramp(*tf_preset("bone", {0, 1}, 0.04f)).opacity, 0.32f);
+    EXPECT_EQ(only_ramp(*tf_preset("bone", {0, 1}, 0.5f)).opacity, 1.0f);
 }
 
 TEST(TfAuto, Presets) {

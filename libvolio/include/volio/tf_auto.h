@@ -21,16 +21,27 @@ Range tf_domain(const Spec& spec, std::uint32_t channel);
 // in mapped units; nullopt when the frame has no finite sample there.
 std::optional<Range> tf_data_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t channel = 0);
 // The range the histogram TF and the presets are laid over: tf_data_range()
-// when it is not a single value, else tf_domain().
+// cut to tf_domain() (float samples outside it render clamped) when that leaves
+// more than a single value, else tf_domain().
 Range tf_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t channel = 0);
+
+// The range the presets are laid over: tf_range() with its top lowered to the
+// 99.5th percentile of the finite samples (the upper edge of its bin of 4096),
+// so that a few outliers do not squeeze the data into the preset's lowest part.
+Range preset_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t channel = 0);
+
+// The histogram TF's opacity per unit length d0 (the smallest spacing):
+// min(1, max(0.02, 4 / S)), S the shortest side of the box (voxels x spacing)
+// in units of d0, so that a ray across the thinnest side through plateau values
+// reaches about 98 %. The presets scale with it.
+float auto_opacity(const Spec& spec);
 
 // The transfer function "auto" for frame `frame`, channel `channel` of `v`
 // (spec/TF.md §5 gives the rule): a white ascending ramp from the median to the
 // 99th percentile of the non-background samples (256 bins over tf_range(), the
 // data's own range; bin 0 is background when it holds at least 10 % of the
-// finite samples), with an opacity per unit length of min(1, max(0.02, 4 / L)),
-// L the longest side of the volume in units of its smallest spacing. No finite
-// sample: a ramp over the whole domain.
+// finite samples), with the opacity auto_opacity(). No finite sample: a ramp
+// over the whole domain.
 TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame = 0,
                                            std::uint32_t channel = 0);
 
@@ -41,7 +52,9 @@ bool classifies_nothing(const TransferFunction& tf, Range domain);
 
 // The presets, in the order `--help` lists them: grey, hot, bone, cool-warm.
 std::span<const std::string_view> tf_preset_names();
-// Preset `name` laid over the domain [lo, hi]; nullopt for an unknown name.
-std::optional<TransferFunction> tf_preset(std::string_view name, Range domain);
+// Preset `name` laid over the domain [lo, hi], its opacities multiples of
+// `unit` (grey and cool-warm 1, hot 2, bone 8, at most 1; callers pass
+// auto_opacity() of the volume); nullopt for an unknown name.
+std::optional<TransferFunction> tf_preset(std::string_view name, Range domain, float unit = 0.1f);
 
 }  // namespace volio

@@ -20,15 +20,16 @@ Ramp ramp(float lo, float hi, float opacity) {
     return Ramp{.pos = (lo + hi) / 2, .width = hi - lo, .ascending = true, .opacity = opacity};
 }
 
-// The longest side of the box in units of the smallest spacing (the TF's d0).
-double longest_side_in_d0(const Spec& s) {
-    double d0 = 0, longest = 0;
+// The shortest side of the box in units of the smallest spacing (the TF's d0).
+double shortest_side_in_d0(const Spec& s) {
+    double d0 = 0, shortest = 0;
     for (int a = 0; a < 3; ++a) {
         const double sp = s.spacing[a] > 0 && std::isfinite(s.spacing[a]) ? s.spacing[a] : 1.0;
+        const double side = static_cast<double>(s.dims[a]) * sp;
         d0 = a == 0 ? sp : std::min(d0, sp);
-        longest = std::max(longest, static_cast<double>(s.dims[a]) * sp);
+        shortest = a == 0 ? side : std::min(shortest, side);
     }
-    return longest / d0;
+    return shortest / d0;
 }
 
 }  // namespace
@@ -83,9 +84,41 @@ std::optional<Range> tf_data_range(const Volume& v, std::uint64_t frame, std::ui
 }
 
 Range tf_range(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    const Range dom = tf_domain(v.spec, channel);
     const auto r = tf_data_range(v, frame, channel);
-    if (r && r->max > r->min) return *r;
-    return tf_domain(v.spec, channel);
+    if (!r) return dom;
+    // Float samples outside the channel's range render clamped to it.
+    const double lo = std::max(r->min, std::min(dom.min, dom.max)), hi = std::min(r->max, std::max(dom.min, dom.max));
+    return hi > lo ? Range{lo, hi} : dom;
+}
+
+Range preset_range(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    const Range r = tf_range(v, frame, channel);
+    if (!(r.max > r.min)) return r;
+    // The top: the upper edge of the bin (of 4096 over r) holding the
+    // ceil(0.995 n)-th finite sample; a few outliers (a fieldmap's wrapped
+    // phase at 4095 over data below 300) must not squeeze the data into the
+    // preset's lowest tenth.
+    constexpr std::size_t bins = 4096;
+    std::vector<std::uint64_t> hist(bins, 0);
+    std::uint64_t total = 0;
+    const double width = r.max - r.min;
+    for_each_mapped(v, frame, channel, [&](double x) {
+        const double u = (x - r.min) / width * bins;
+        ++hist[static_cast<std::size_t>(std::clamp(u, 0.0, double(bins - 1)))];
+        ++total;
+    });
+    const auto need = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(0.995 * static_cast<double>(total))));
+    std::uint64_t seen = 0;
+    std::size_t b = 0;
+    for (; b < bins; ++b)
+        if ((seen += hist[b]) >= need) break;
+    const double top = b + 1 >= bins ? r.max : r.min + width * static_cast<double>(b + 1) / bins;
+    return Range{r.min, top};
+}
+
+float auto_opacity(const Spec& s) {
+    return static_cast<float>(std::min(1.0, std::max(0.02, 4.0 / shortest_side_in_d0(s))));
 }
 
 TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
@@ -106,8 +139,7 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
 
     TransferFunction tf;
     tf.name = "auto";
-    const double side = longest_side_in_d0(s);
-    const float opacity = static_cast<float>(std::min(1.0, std::max(0.02, 4.0 / side)));
+    const float opacity = auto_opacity(s);
     const std::size_t first = total > 0 && hist[0] * 10 >= total ? 1 : 0;  // skip the background
     std::uint64_t kept = 0;
     for (std::size_t b = first; b < kBins; ++b) kept += hist[b];
@@ -150,24 +182,25 @@ std::span<const std::string_view> tf_preset_names() {
     return names;
 }
 
-std::optional<TransferFunction> tf_preset(std::string_view name, Range domain) {
+std::optional<TransferFunction> tf_preset(std::string_view name, Range domain, float unit) {
+    const auto op = [&](float factor) { return std::min(1.0f, factor * unit); };
     const double lo = domain.min, width = domain.max > domain.min ? domain.max - domain.min : 1.0;
     const auto at = [&](double u) { return static_cast<float>(lo + u * width); };
     TransferFunction tf;
     tf.name = std::string(name);
     if (name == "grey") {  // white, opacity growing with the value
-        tf.widgets.push_back({"ramp", ramp(at(0.0), at(1.0), 0.1f)});
+        tf.widgets.push_back({"ramp", ramp(at(0.0), at(1.0), op(1))});
     } else if (name == "hot") {  // black body: red, yellow, white
         tf.colors = {{at(0.0), {0.5f, 0.0f, 0.0f}}, {at(0.4), {1.0f, 0.0f, 0.0f}},
                      {at(0.7), {1.0f, 1.0f, 0.0f}}, {at(1.0), {1.0f, 1.0f, 1.0f}}};
-        tf.widgets.push_back({"ramp", ramp(at(0.1), at(1.0), 0.2f)});
+        tf.widgets.push_back({"ramp", ramp(at(0.1), at(1.0), op(2))});
     } else if (name == "bone") {  // the upper values nearly opaque (CT bone, bright MRI)
         tf.colors = {{at(0.5), {0.9f, 0.85f, 0.7f}}, {at(1.0), {1.0f, 1.0f, 1.0f}}};
-        tf.widgets.push_back({"ramp", ramp(at(0.5), at(0.8), 0.8f)});
+        tf.widgets.push_back({"ramp", ramp(at(0.5), at(0.8), op(8))});
     } else if (name == "cool-warm") {  // diverging blue - grey - red, low opacity
         tf.colors = {{at(0.0), {0.23f, 0.3f, 0.75f}}, {at(0.5), {0.87f, 0.87f, 0.87f}},
                      {at(1.0), {0.7f, 0.02f, 0.15f}}};
-        tf.widgets.push_back({"ramp", ramp(at(0.0), at(1.0), 0.1f)});
+        tf.widgets.push_back({"ramp", ramp(at(0.0), at(1.0), op(1))});
     } else {
         return std::nullopt;
     }

@@ -252,7 +252,7 @@ TEST(PerspMip, MatchesReferenceMip) {
         o.mode = Mode::mip;
         const Image img = render_ok(r, o);
         std::printf("mip %s: RMSE %.5f alpha %.4f/%.4f\n", c.name, rmse(img, ref), mean_alpha(img), mean_alpha(ref));
-        EXPECT_LT(rmse(img, ref), c.limit) << c.name;
+        EXPECT_LT(rmse(img, ref), c.limit * test::mip_scale(blob_tf())) << c.name;
         EXPECT_TRUE(all_finite(img));
         EXPECT_GT(mean_alpha(ref), 0.004) << c.name;
     }
@@ -265,7 +265,7 @@ TEST(PerspMip, MatchesReferenceMip) {
         const Image img = render_ok(r, o);
         std::printf("mip ml D %g: RMSE %.5f alpha %.4f/%.4f\n", distance, rmse(img, ref), mean_alpha(img),
                     mean_alpha(ref));
-        EXPECT_LT(rmse(img, ref), distance > 50 ? 0.0055 : 0.0029);  // measured 0.00456, 0.00241
+        EXPECT_LT(rmse(img, ref), (distance > 50 ? 0.0055 : 0.0029) * test::mip_scale(blob_tf()));  // measured 0.00456, 0.00241 (x 1/0.15 since)
         EXPECT_GT(mean_alpha(ref), 0.04);
     }
 }
@@ -281,7 +281,7 @@ TEST(PerspStress, ClippedAndMipAcrossThe45DegreeSwitch) {
     // inside, D 10: 0.0143, 0.0066, 0.0037 (errors 0.027/0.031, 0.0074/0.0057,
     // 0.0038/0.0013). Limits: plus about 20%.
     const auto limit = [](double distance, Mode m) {
-        if (m == Mode::mip) return 0.0045;
+        if (m == Mode::mip) return 0.0045 * test::mip_scale(blob_tf());
         if (distance > 50) return m == Mode::shearwarp ? 0.013 : 0.026;
         return m == Mode::shearwarp ? 0.017 : 0.008;
     };
@@ -373,7 +373,8 @@ TEST(PerspStress, NanAndInfinityVoxels) {
             // post-classification: the orthographic shearwarp is 0.2066 off here
             // (0.0404 without them). Limits: plus about 17%.
             const double limit[2][3] = {{0.155, 0.066, 0.0095}, {0.20, 0.039, 0.0056}};
-            EXPECT_LT(rmse(img, ref), limit[distance > 50 ? 0 : 1][static_cast<int>(m) - 1])
+            EXPECT_LT(rmse(img, ref), limit[distance > 50 ? 0 : 1][static_cast<int>(m) - 1] *
+                                          (m == Mode::mip ? test::mip_scale(blob_tf()) : 1.0))
                 << distance << " mode " << static_cast<int>(m);
         }
     }
@@ -399,7 +400,8 @@ TEST(PerspStress, AnisotropicSpacingClippedAndMip) {
             // the eye inside, D 30: 0.0855, 0.0444, 0.0049 (without the plane the
             // shearwarp is 0.0793 off: pre-classification across 4 mm voxels).
             const double limit[2][3] = {{0.028, 0.0051, 0.0035}, {0.099, 0.052, 0.0058}};
-            EXPECT_LT(rmse(img, ref), limit[distance > 100 ? 0 : 1][static_cast<int>(m) - 1])
+            EXPECT_LT(rmse(img, ref), limit[distance > 100 ? 0 : 1][static_cast<int>(m) - 1] *
+                                          (m == Mode::mip ? test::mip_scale(blob_tf()) : 1.0))
                 << distance << " mode " << static_cast<int>(m);
         }
     }

@@ -133,7 +133,8 @@ TEST(RenderShearWarp, ContinuousAcrossThePrincipalAxisSwitch) {
         auto b = r.render(view(m, 45.1, 0, 64, marschner_lobb_tf()));
         ASSERT_TRUE(a.ok() && b.ok());
         std::printf("az 44.9 vs 45.1 RMSE: mode %d %.4f (reference %.4f)\n", int(m), rmse(*a, *b), ref_step);
-        EXPECT_LT(rmse(*a, *b), 0.01) << "mode " << int(m);  // measured 0.0018, 0.0063 (quality 1.5), 0.0076
+        // measured 0.0018, 0.0063 (quality 1.5), 0.0076 (mip, x 1/0.6 since: 0.0126)
+        EXPECT_LT(rmse(*a, *b), 0.01 * (m == Mode::mip ? mip_scale(marschner_lobb_tf()) : 1.0)) << "mode " << int(m);
     }
 }
 
@@ -286,7 +287,7 @@ TEST(RenderShearWarp, MaximumIntensityProjection) {
         auto img = r.render(view(Mode::mip, c.az, c.el, 48, blob_tf()));
         ASSERT_TRUE(ref.ok() && img.ok());
         std::printf("mip %g,%g RMSE %.5f\n", c.az, c.el, rmse(*ref, *img));
-        EXPECT_LT(rmse(*ref, *img), 3e-4);  // measured at most 0.0002
+        EXPECT_LT(rmse(*ref, *img), 3e-4 * mip_scale(blob_tf()));  // measured at most 0.0002 (x 1/0.15 since)
     }
 }
 

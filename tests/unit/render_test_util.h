@@ -19,6 +19,15 @@ inline Options view(Mode mode, double az, double el, int size, const TransferFun
     return o;
 }
 
+// MIP draws the TF's most opaque value at full intensity (spec/render.md 2.4):
+// its images, and their errors, are those at the TF's own opacity times this,
+// 1 / the largest opacity (limits measured before that change scale with it).
+inline double mip_scale(const TransferFunction& tf) {
+    float top = 0;
+    for (int i = 0; i <= 4096; ++i) top = std::max(top, evaluate(tf, i / 4096.0).a);
+    return top > 0 ? 1.0 / top : 1.0;
+}
+
 inline double max_abs_diff(const Image& a, const Image& b) {
     double m = 0;
     for (std::size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, std::abs(double(a.rgba[i]) - b.rgba[i]));

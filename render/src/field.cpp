@@ -134,6 +134,8 @@ Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel,
         f.lo = ch.mapped.min;
         f.hi = ch.mapped.max;
     }
+    f.dom_lo = is_float(s.type) ? f.lo : ch.mapped.min;
+    f.dom_hi = is_float(s.type) ? f.hi : ch.mapped.max;
     f.frame = frame;
     f.channel = channel;
     f.data_colour = s.channels.size() >= 3;

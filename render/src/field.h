@@ -21,6 +21,9 @@ struct Field {
     // range (integers up to 8 bits), the frame's data (wider integers whose
     // samples differ) or the channel's value range (floats).
     double raw_lo = 0, raw_inv = 1;
+    // The channel's whole mapped range (= lo, hi unless t spans the data): where
+    // a lookup-table TF and discrete colour bands lie.
+    double dom_lo = 0, dom_hi = 1;
     std::vector<float> t;           // normalised scalar per voxel, x fastest; finite, in [0, 1]
                                     // (empty until fill_values(): the classification of 8-bit
                                     // data reads the bytes)

@@ -50,10 +50,10 @@ struct Integrals {
 
 }  // namespace
 
-PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n) {
+PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n, double dom_lo, double dom_hi) {
     Integrals in;
     in.m = (n - 1) * fine_per_cell + 1;
-    const TfTable fine = make_tf_table(tf, lo, hi, in.m);
+    const TfTable fine = make_tf_table(tf, lo, hi, in.m, dom_lo, dom_hi);
     in.tau.resize(in.m);
     in.col.resize(3 * in.m);
     in.T.assign(in.m, 0.0);

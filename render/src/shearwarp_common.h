@@ -77,7 +77,10 @@ struct PreintTable {
     // with both ends below `visible_lo` or both above `visible_hi` looks up zeros.
     float visible_lo = 2, visible_hi = -1;
 };
-PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n);
+PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n, double dom_lo, double dom_hi);
+inline PreintTable make_preint_table(const TransferFunction& tf, double lo, double hi, int n) {
+    return make_preint_table(tf, lo, hi, n, lo, hi);
+}
 
 // 2^x for x <= 0 (relative error below 1e-7; 0 below -126). Inline, and the
 // integer part by truncation (x - 1/2 < 0 truncates to round-to-nearest):

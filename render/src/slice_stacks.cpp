@@ -39,12 +39,12 @@ const Field& SliceStacks::values() {
 }
 
 const TfTable& SliceStacks::classify_table() {
-    if (!classify_) classify_ = make_tf_table(tf_, field_->lo, field_->hi, 4096);
+    if (!classify_) classify_ = make_tf_table(tf_, field_->lo, field_->hi, 4096, field_->dom_lo, field_->dom_hi);
     return *classify_;
 }
 
 const TfTable& SliceStacks::fine_table() {
-    if (!fine_) fine_ = make_tf_table(tf_, field_->lo, field_->hi, 65537);
+    if (!fine_) fine_ = make_tf_table(tf_, field_->lo, field_->hi, 65537, field_->dom_lo, field_->dom_hi);
     return *fine_;
 }
 
@@ -169,7 +169,7 @@ const ScalarStack& SliceStacks::scalars(int axis) {
 
 PreintTable& SliceStacks::preint(int n) {
     n = std::clamp(n, 2, 1024);
-    if (!preint_ || preint_->n != n) preint_ = std::make_unique<PreintTable>(make_preint_table(tf_, field_->lo, field_->hi, n));
+    if (!preint_ || preint_->n != n) preint_ = std::make_unique<PreintTable>(make_preint_table(tf_, field_->lo, field_->hi, n, field_->dom_lo, field_->dom_hi));
     return *preint_;
 }
 

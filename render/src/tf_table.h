@@ -56,6 +56,12 @@ struct TfTable {
 };
 
 // evaluate() at x = lo + i / (n - 1) * (hi - lo); opacities clamped to [0, 1].
-TfTable make_tf_table(const TransferFunction& tf, double lo, double hi, int n);
+// [dom_lo, dom_hi] is the channel's whole mapped range, where a lookup-table TF
+// and discrete colour bands lie (wider than [lo, hi] for wide integers, whose t
+// spans their data: spec/render.md §1).
+TfTable make_tf_table(const TransferFunction& tf, double lo, double hi, int n, double dom_lo, double dom_hi);
+inline TfTable make_tf_table(const TransferFunction& tf, double lo, double hi, int n) {
+    return make_tf_table(tf, lo, hi, n, lo, hi);
+}
 
 }  // namespace volio::render

@@ -499,7 +499,7 @@ void expect_quantisation_passes(const std::string& original, const std::string& 
 
 TEST(ValidateAgainst, EightBitQuantisationPasses) {
     TempDir dir;
-    // samples/ramp16.avf: uint16 (mapping 0..1) whose data span 0..65535 * 0.998...
+    // samples/ramp16.avf: uint16 (mapping 0..1) whose data do not span the type.
     const std::string sample = (samples_dir() / "ramp16.avf").string();
     auto in = volio::open(sample);
     ASSERT_TRUE(in.ok()) << in.error().to_string();
@@ -507,6 +507,7 @@ TEST(ValidateAgainst, EightBitQuantisationPasses) {
     ASSERT_TRUE(sv.ok());
     const Range dr = *data_range(*sv, 0);
     expect_quantisation_passes(sample, (dir / "ramp16_8.xvf").string(), Range{dr.min / 65535, dr.max / 65535});
+    expect_quantisation_passes(sample, (dir / "ramp16_8.avf").string(), Range{dr.min / 65535, dr.max / 65535});
 
     // 12-bit MR in uint16 (corpus): samples 0..max of 4095, mapping 0..1 over 0..65535.
     if (corpus_dir().empty()) GTEST_SKIP() << "shared corpus not found; the sample alone was checked";
@@ -519,7 +520,6 @@ TEST(ValidateAgainst, EightBitQuantisationPasses) {
     const Range mr_range = *data_range(*mv, 0);
     EXPECT_LE(mr_range.max, 4095.0);
     expect_quantisation_passes(mr, (dir / "mr8.xvf").string(), Range{mr_range.min / 65535, mr_range.max / 65535});
-    expect_quantisation_passes(mr, (dir / "mr8.avf").string(), Range{mr_range.min / 65535, mr_range.max / 65535});
 }
 
 }  // namespace

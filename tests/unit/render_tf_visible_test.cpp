@@ -190,4 +190,31 @@ TEST(TfVisible, WideIntegersRenderOverTheirData) {
     }
 }
 
+// A lookup-table TF stays over the channel's whole mapped range when t spans
+// a wide integer's data: uint16 samples 1000..3000 are all at the table's
+// transparent start, and render nothing.
+TEST(TfVisible, TableTfStaysOverTheMappedRange) {
+    Spec s;
+    s.dims = {8, 8, 8};
+    s.type = SampleType::u16;
+    s.reset_ranges();
+    Volume v = Volume::allocate(s);
+    auto p = v.samples<std::uint16_t>(0);
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = static_cast<std::uint16_t>(1000 + (i * 37) % 2001);
+    TransferFunction table;
+    table.table.assign(4 * 256, 255);
+    for (std::size_t i = 0; i < 128; ++i) table.table[4 * i + 3] = 0;  // transparent below 0.5
+    render::Renderer r(v);
+    for (render::Mode mode : {render::Mode::shearwarp, render::Mode::preintegrated, render::Mode::mip,
+                              render::Mode::reference}) {
+        render::Options o;
+        o.mode = mode;
+        o.width = o.height = 16;
+        o.tf = table;
+        auto img = r.render(o);
+        ASSERT_TRUE(img.ok());
+        EXPECT_EQ(render::image_content(*img).max_luminance, 0.0) << static_cast<int>(mode);
+    }
+}
+
 }  // namespace

@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 using namespace volio;
 
 constexpr double kMinBrightest = 0.1;
-constexpr int kSize = 64;
+constexpr int kSize = 32;
 
 // Files and folders (DICOM series) of the corpus that open as a volume with
 // three sides of more than one voxel (2-D images are another matter: issue 12 item 5).

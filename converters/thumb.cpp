@@ -62,6 +62,7 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
         t.error = tf.take_error();
         return t;
     }
+    print_tf_note("thumb", path, *tf);
     t.tf_source = tf->source;
     opts.tf = std::move(tf->tf);
     if (!args.has("--view")) {
@@ -282,15 +283,17 @@ const Command& thumb_command() {
         .description =
             "Reads one time step of IN (--frame, default 0), classifies it with a transfer\n"
             "function and renders it (spec/render.md) into an N x N PNG, 8-bit RGB over\n"
-            "black. The transfer function is --tf FILE's, a --preset, else the file's own,\n"
-            "else one made from the data's histogram (a white ramp from the median to the\n"
-            "99th percentile of the non-background values). The default view shows the\n"
-            "data as an image viewer does (row 0 at the top, column 0 at the left, slice 0\n"
-            "in front), turned 30 degrees about the vertical and tilted 20 towards the top\n"
-            "(--view 150,-20,180 in render's conventions), orthographic, in shear-warp\n"
-            "mode; a 2-D input (one axis of one voxel) is drawn face-on as the image it\n"
-            "is, filling the thumbnail, its colour the transfer function's at the\n"
-            "opacity relative to its most opaque value. With --sheet, every IN becomes\n"
+            "black. The transfer function is --tf FILE's, a --preset, else the file's own\n"
+            "(unless it has no opacity anywhere, as most Virvo files': a note says so), else\n"
+            "one made from the data's histogram (a white ramp from the median to the 99th\n"
+            "percentile of the non-background values; presets and histogram span the data's\n"
+            "range, not the type's). The default view shows the data as an image viewer\n"
+            "does (row 0 at the top, column 0 at the left, slice 0 in front), turned 30\n"
+            "degrees about the vertical and tilted 20 towards the top (--view 150,-20,180\n"
+            "in render's conventions), orthographic, in shear-warp mode; a 2-D input (one\n"
+            "axis of one voxel) is drawn face-on as the image it is, filling the thumbnail,\n"
+            "its colour the transfer function's at the opacity relative to its most opaque\n"
+            "value. With --sheet, every IN becomes\n"
             "one cell of a grid with its file name underneath; an input that cannot be read\n"
             "is reported, shown as ERROR, and decides the exit status. With -o DIR/, each IN\n"
             "becomes DIR/NAME.png (NAME: its file name without the extension), in one\n"

@@ -560,7 +560,8 @@ const Command& convert_command() {
             "after the other as the time steps of OUT; --frame and --frames count over all\n"
             "of them. Without --as-frames, several FILEs of a format that reads file lists\n"
             "(DICOM: the slices of a series) are one input, in any order, as is @LIST (a\n"
-            "text file naming one path a line, relative to its folder). Progress goes to\n"
+            "text file naming one path a line, relative to its folder); it must hold one\n"
+            "series, or --series picks one (validate and info check each). Progress goes to\n"
             "stderr when it is a terminal; nothing is printed on success unless --verbose.",
         .options = with_reader_options(
             {

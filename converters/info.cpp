@@ -207,7 +207,15 @@ Json tf_json(const TransferFunction& tf) {
     return o;
 }
 
-std::string text_block(const std::string& path, const OpenedVolume& ov, bool tfs) {
+// What reading the volume in full would be refused for (validate, convert ...);
+// info itself reads no voxel, so the memory limit does not stop it.
+std::optional<Error> over_memory(const OpenedVolume& ov, const Limits& limits) {
+    Status st = check_memory(ov.spec, limits, "");
+    if (st) return std::nullopt;
+    return st.take_error();
+}
+
+std::string text_block(const std::string& path, const OpenedVolume& ov, bool tfs, const Limits& limits) {
     const Spec& sp = ov.spec;
     std::string s;
     field(s, "path", printable(path));
@@ -241,6 +249,8 @@ std::string text_block(const std::string& path, const OpenedVolume& ov, bool tfs
                                   : std::string("none"));
     field(s, "file bytes", std::to_string(ov.source->size()));
     field(s, "bytes per frame", std::to_string(sp.bytes_per_frame()));
+    if (auto over = over_memory(ov, limits))
+        field(s, "memory", printable(over->message) + "; validate and convert refuse it");
     if (sp.metadata.empty()) {
         field(s, "metadata", "none");
     } else {
@@ -297,13 +307,15 @@ struct PartLead {
 void lead_json(Json& j, const PartLead* lead) {
     if (!lead) return;
     j.set("index", lead->index);
+    j.set("number", lead->part->number.empty() ? Json() : Json(lead->part->number));
     j.set("id", lead->part->id);
     Json sel = Json::object();
     for (const auto& [k, v] : lead->part->select) sel.set(k, v);
     j.set("select", std::move(sel));
 }
 
-Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs, const PartLead* lead = nullptr) {
+Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs, const Limits& limits,
+                 const PartLead* lead = nullptr) {
     const Spec& sp = ov.spec;
     Json j = Json::object();
     j.set("schema", "volio-info/1");
@@ -357,6 +369,7 @@ Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs, cons
     j.set("icon", sp.icon.size);
     j.set("file_bytes", ov.source->size());
     j.set("bytes_per_frame", sp.bytes_per_frame());
+    j.set("over_memory_limit", over_memory(ov, limits).has_value());
     j.set("metadata", metadata_json(sp));
     Json notes = Json::array();
     for (const Note& n : ov.reader->notes()) {
@@ -387,7 +400,11 @@ Json json_error(const std::string& path, const Error& e, const PartLead* lead = 
 int run(const Command& cmd, const Args& args) {
     auto read = read_options_from(args);
     if (!read) return report(cmd.name, read.error());
-    const ReadOptions& ro = *read;
+    // No voxel is read: a volume over the memory limit is shown (and said to be
+    // over it), not refused.
+    ReadOptions ro = *read;
+    ro.limits.header_only = true;
+    const Limits& limits = read->limits;
     const bool json = args.has("--json");
     const bool tfs = args.has("--tf");
 
@@ -413,8 +430,8 @@ int run(const Command& cmd, const Args& args) {
         }
         if (opened->parts.empty()) {
             const OpenedVolume& ov = *opened->volumes.front();
-            if (json) results.push_back(json_object(in.name, ov, tfs));
-            else emit(text_block(in.name, ov, tfs));
+            if (json) results.push_back(json_object(in.name, ov, tfs, limits));
+            else emit(text_block(in.name, ov, tfs, limits));
             continue;
         }
         // Several volumes in one input (DICOM series): one block per part, each
@@ -424,17 +441,18 @@ int run(const Command& cmd, const Args& args) {
         Json list = Json::array();
         for (std::size_t i = 0; i < parts.size(); ++i) {
             auto& r = opened->volumes[i];
-            const std::string index = cat(std::to_string(i + 1), " of ", std::to_string(parts.size()));
+            const std::string index = cat("#", std::to_string(i + 1), " of ", std::to_string(parts.size()));
             if (!r) keep_first_failure(status, report(cmd.name, r.error()));
             if (json) {
                 PartLead lead{i + 1, &parts[i]};
-                list.push(r ? json_object(in.name, *r, tfs, &lead) : json_error(in.name, r.error(), &lead));
+                list.push(r ? json_object(in.name, *r, tfs, limits, &lead) : json_error(in.name, r.error(), &lead));
             } else {
                 std::string head;
                 field(head, kind, cat(index, " (", select_text(parts[i].select), ")"));
+                field(head, cat(kind, " number"), parts[i].number.empty() ? "none" : printable(parts[i].number));
                 field(head, "id", printable(parts[i].id));
                 if (r) {
-                    emit(head + text_block(in.name, *r, tfs));
+                    emit(head + text_block(in.name, *r, tfs, limits));
                 } else {
                     field(head, "path", printable(in.name));
                     field(head, "error", printable(r.error().to_string()));
@@ -468,12 +486,16 @@ const Command& info_command() {
             "orientation, frame duration, range and mapping per channel, compression,\n"
             "transfer functions, icon, file size, metadata and the reader's notes.\n"
             "Only the header is parsed (and checked against the limits); voxel data is\n"
-            "never read, so this is fast on any file size. A failing FILE is reported on\n"
-            "stderr and the others are still shown; the exit status is that of the first\n"
-            "failure. An input of several volumes (a folder or DICOMDIR of several DICOM\n"
-            "series) prints one block per volume, each led by the option that picks it\n"
-            "(--series N) and its id. Several DICOM files, or @LIST (one path a line),\n"
-            "are one input, as a folder holding them would be (USAGE.md \"Inputs\").",
+            "never read, so this is fast on any file size. The memory limit does not\n"
+            "apply: a volume over it is shown, with a line \"memory:\" saying that validate\n"
+            "and convert refuse it. A failing FILE is reported on stderr and the others\n"
+            "are still shown; the exit status is that of the first failure. An input of\n"
+            "several volumes (a folder or DICOMDIR of several DICOM series, or DICOM files\n"
+            "of several series) prints one block per volume, each led by its place in the\n"
+            "list and the option that picks it (--series '#K'), its number (DICOM:\n"
+            "SeriesNumber, which --series N picks) and its id. Several DICOM files, or\n"
+            "@LIST (one path a line), are one input, as a folder holding them would be\n"
+            "(USAGE.md \"Inputs\").",
         .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per input (an array when several),\n"
@@ -482,8 +504,9 @@ const Command& info_command() {
                              "widgets and their parameters, lookup tables"},
                 {"--format", "F", "read with format F instead of detecting it\n"
                                   "(`volio formats` lists the names)"},
-                {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
-                                         "T: base 1024; default min(32G, half the RAM))"},
+                {"--max-memory", "SIZE", "the memory limit to report volumes against (suffix K, M,\n"
+                                         "G, T: base 1024; default min(32G, half the RAM)); it\n"
+                                         "still bounds what reading a header allocates (icons)"},
             }, /*show_phi=*/true),
         .min_positional = 1,
         .max_positional = SIZE_MAX,

@@ -287,8 +287,8 @@ struct ReaderFlag {
 };
 const std::vector<ReaderFlag>& reader_flags() {
     static const std::vector<ReaderFlag> flags{
-        {{"--series", "ID", "DICOM: read series ID (its SeriesInstanceUID, or its number\n"
-                            "as `volio info` lists them)"}, "series"},
+        {{"--series", "ID", "DICOM: read series ID: its SeriesNumber N, its SeriesInstanceUID,\n"
+                            "or '#K', the K-th as `volio info` lists them (quote the #)"}, "series"},
         {{"--allow-irregular", "", "DICOM: keep a series with gaps, uneven spacing or\n"
                                    "duplicates (the real positions go into the metadata)"}, "allow-irregular"},
         {{"--rescale", "", "DICOM: apply RescaleSlope/Intercept (int16 when the result\n"
@@ -426,6 +426,23 @@ std::vector<Input> inputs_from(const std::vector<std::string>& args, const ReadO
     return inputs;
 }
 
+namespace {
+
+// `word` as a shell reads it back: single-quoted unless it is plain ('#2' is
+// a comment unquoted).
+std::string shell_word(const std::string& word) {
+    const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+               std::string_view("._-+,:/=@%").find(c) != std::string_view::npos;
+    });
+    if (plain) return word;
+    std::string q = "'";
+    for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+}  // namespace
+
 std::string select_text(const FormatOptions& select) {
     std::string s;
     for (const auto& [k, v] : select) {
@@ -433,7 +450,7 @@ std::string select_text(const FormatOptions& select) {
         const ReaderFlag* flag = nullptr;
         for (const ReaderFlag& f : reader_flags())
             if (f.key == k) flag = &f;
-        s += flag ? cat(flag->spec.name, " ", v) : cat("--read-option ", k, "=", v);
+        s += flag ? cat(flag->spec.name, " ", shell_word(v)) : cat("--read-option ", shell_word(cat(k, "=", v)));
     }
     return s;
 }

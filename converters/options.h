@@ -129,7 +129,8 @@ std::vector<Input> inputs_from(const std::vector<std::string>& args, const ReadO
 // folder, blank lines and lines starting with '#' skipped. Errors name the list
 // (and the line of a listed file that does not exist).
 Result<std::vector<std::string>> read_list_file(const std::string& list);
-// The command-line form of reader options that select something ("--series 2").
+// The command-line form of reader options that select something ("--series '#2'",
+// values quoted for a shell where they need it).
 std::string select_text(const FormatOptions& select);
 
 // --- output helpers ---------------------------------------------------------------

@@ -24,8 +24,15 @@ struct Problem {
     std::string message;
 };
 
+// Which volume of an input of several (DICOM series) a verdict is about.
+struct Lead {
+    std::size_t index = 0, count = 0;  // its place (1-based) among `count`
+    Part part;
+};
+
 struct Verdict {
     std::string path;
+    std::optional<Lead> lead;  // a part of `path`; none for an input of one volume
     std::string format;  // empty when the file could not be opened
     Spec spec;
     std::vector<Problem> problems;
@@ -67,39 +74,30 @@ std::string where(const Spec& s, const Finding& f) {
     return w;
 }
 
-Verdict check(const Input& in, const ReadOptions& ro, bool strict) {
-    const std::string& path = in.name;
-    Verdict v;
-    v.path = path;
-    auto fail = [&](const Error& e) {
-        v.error = e;
-        v.problems.push_back({errc_name(e.code), true, e.offset, e.message});
-        v.status = exit_code(e.code);
-    };
-    if (in.error) {
-        fail(*in.error);
-        return v;
-    }
-    auto ov = in.paths.size() == 1 ? volio::open(in.paths.front(), ro) : volio::open_files(in.paths, ro);
-    if (!ov) {
-        fail(ov.error());
-        return v;
-    }
-    v.format = std::string(ov->format->name);
-    v.spec = ov->spec;
-    const Spec& s = ov->spec;
+void fail(Verdict& v, const Error& e) {
+    v.error = e;
+    v.problems.push_back({errc_name(e.code), true, e.offset, e.message});
+    v.status = exit_code(e.code);
+}
+
+// Decodes every frame of an opened volume (one frame buffer, reused): the notes,
+// the NaN and infinite samples, and the verdict.
+void check_volume(Verdict& v, OpenedVolume& ov, bool strict) {
+    v.format = std::string(ov.format->name);
+    v.spec = ov.spec;
+    const Spec& s = ov.spec;
     Finding nan, inf;
     Status read_status;
     {
         FrameBuffer buf(s.bytes_per_frame());
         for (std::uint64_t f = 0; f < s.frames && read_status.ok(); ++f) {
-            read_status = ov->read_frame(f, buf.bytes());
+            read_status = ov.read_frame(f, buf.bytes());
             if (!read_status.ok()) break;
             if (s.type == SampleType::f32) scan<float>(buf.data(), buf.size(), f, nan, inf);
             else if (s.type == SampleType::f64) scan<double>(buf.data(), buf.size(), f, nan, inf);
         }
     }
-    for (const Note& n : ov->reader->notes()) v.problems.push_back({n.code, false, n.offset, n.message});
+    for (const Note& n : ov.reader->notes()) v.problems.push_back({n.code, false, n.offset, n.message});
     const std::uint64_t samples = s.voxels_per_frame() * s.channel_count() * s.frames;
     if (nan.count)
         v.problems.push_back({"nan-samples", false, std::nullopt,
@@ -110,15 +108,53 @@ Verdict check(const Input& in, const ReadOptions& ro, bool strict) {
                               std::to_string(inf.count) + " of " + std::to_string(samples) +
                                   " samples are infinite (" + where(s, inf) + ")"});
     if (!read_status.ok()) {
-        fail(read_status.error());
+        fail(v, read_status.error());
     } else if (strict && !v.problems.empty()) {
         v.status = exit_code(Errc::validation_failed);
     }
-    return v;
+}
+
+// One verdict per volume of the input: one, or one per part (the series of a
+// folder, a DICOMDIR or DICOM files named together), each checked as if it were
+// an input of its own.
+std::vector<Verdict> check(const Input& in, const ReadOptions& ro, bool strict) {
+    Verdict v;
+    v.path = in.name;
+    if (in.error) {
+        fail(v, *in.error);
+        return {v};
+    }
+    auto opened = volio::open_parts(in.paths, ro);
+    if (!opened) {
+        fail(v, opened.error());
+        return {v};
+    }
+    if (opened->parts.empty()) {
+        check_volume(v, *opened->volumes.front(), strict);
+        return {v};
+    }
+    std::vector<Verdict> out;
+    for (std::size_t i = 0; i < opened->parts.size(); ++i) {
+        Verdict pv;
+        pv.path = in.name;
+        pv.lead = Lead{i + 1, opened->parts.size(), opened->parts[i]};
+        auto& ov = opened->volumes[i];
+        if (ov) check_volume(pv, *ov, strict);
+        else fail(pv, ov.error());
+        out.push_back(std::move(pv));
+    }
+    return out;
+}
+
+// "series #2 of 3" for a part, "" otherwise.
+std::string lead_text(const Verdict& v) {
+    if (!v.lead) return "";
+    return cat(" [", v.lead->part.kind, " #", std::to_string(v.lead->index), " of ", std::to_string(v.lead->count),
+               v.lead->part.number.empty() ? "" : cat(", number ", printable(v.lead->part.number)), "]");
 }
 
 std::string text_report(const Verdict& v, bool strict) {
-    std::string s = printable(v.path) + ": ";
+    std::string s = printable(v.path) + lead_text(v) + ": ";
     if (v.error) {
         Error e = *v.error;
         if (e.file == v.path) e.file.clear();  // the path leads the line already
@@ -147,6 +183,15 @@ Json json_report(const Verdict& v, bool strict) {
     Json j = Json::object();
     j.set("schema", "volio-validate/1");
     j.set("path", v.path);
+    if (v.lead) {
+        // As volio-info/1 leads a part: what picks it.
+        j.set("index", v.lead->index);
+        j.set("number", v.lead->part.number.empty() ? Json() : Json(v.lead->part.number));
+        j.set("id", v.lead->part.id);
+        Json sel = Json::object();
+        for (const auto& [k, val] : v.lead->part.select) sel.set(k, val);
+        j.set("select", std::move(sel));
+    }
     j.set("format", v.format.empty() ? Json() : Json(v.format));
     j.set("ok", v.status == 0);
     j.set("exit_code", v.status);
@@ -226,11 +271,16 @@ int run(const Command& cmd, const Args& args) {
     int status = 0;
     std::vector<Json> results;
     for (const Input& in : inputs_from(args.positional, ro)) {
-        Verdict v = check(in, ro, strict);
-        if (*against && !v.error) check_against(v, **against, ro);
-        keep_first_failure(status, v.status);
-        if (json) results.push_back(json_report(v, strict));
-        else out(text_report(v, strict));
+        for (Verdict& v : check(in, ro, strict)) {
+            // A part is compared as its select options open it alone.
+            ReadOptions part_ro = ro;
+            if (v.lead) part_ro.options.insert(part_ro.options.end(), v.lead->part.select.begin(),
+                                               v.lead->part.select.end());
+            if (*against && !v.error) check_against(v, **against, part_ro);
+            keep_first_failure(status, v.status);
+            if (json) results.push_back(json_report(v, strict));
+            else out(text_report(v, strict));
+        }
     }
     if (json) out(json_document(std::move(results)) + "\n");
     return status;
@@ -257,10 +307,13 @@ const Command& validate_command() {
             "transfer function chosen from ORIGINAL as thumb does); a FILE whose lowest\n"
             "PSNR is below --min-psnr (default 40 dB) fails with render-psnr (exit 1).\n"
             "Several DICOM files, or @LIST (one path a line), are one input (USAGE.md\n"
-            "\"Inputs\"); a folder of several series needs --series (exit 2).",
+            "\"Inputs\"). An input of several volumes (DICOM files, a folder or a DICOMDIR\n"
+            "of several series) is checked volume by volume, each with its own line\n"
+            "\"INPUT [series #K of M, number N]: ...\" (and JSON object), as if it were an\n"
+            "input of its own; --series picks one instead.",
         .options = with_reader_options(
             {
-                {"--json", "", "one JSON object per FILE (an array when several),\n"
+                {"--json", "", "one JSON object per volume (an array when several),\n"
                                "schema \"volio-validate/1\" (spec/cli-json.md)"},
                 {"--strict", "", "treat every note as an error (exit 1)"},
                 {"--against", "ORIGINAL", "also compare renderings of each FILE with ORIGINAL's"},

@@ -177,17 +177,112 @@ TEST(InfoCli, JsonErrorIsAnObjectPerFile) {
     EXPECT_TRUE(contains(r.err, missing)) << r.err;
 }
 
-TEST(InfoCli, MaxMemoryIsEnforcedAndNamed) {
+// info reads no voxel: the memory limit is reported, not enforced (validate keeps it).
+TEST(InfoCli, MaxMemoryIsReportedNotEnforced) {
     TempDir dir;
     std::string p = rvf_file(dir, "c.rvf", 32, 32, 32);  // 32 KiB of voxels
     auto r = run_cli({"info", p, "--max-memory", "1K"});
-    EXPECT_EQ(r.exit_code, 6) << r.err;
-    EXPECT_TRUE(contains(r.err, "--max-memory")) << r.err;
-    // Exactly the size passes, one byte less does not.
-    EXPECT_EQ(run_cli({"info", p, "--max-memory", "32K"}).exit_code, 0);
-    EXPECT_EQ(run_cli({"info", p, "--max-memory", "32768"}).exit_code, 0);
-    EXPECT_EQ(run_cli({"info", p, "--max-memory", "32767"}).exit_code, 6);
-    EXPECT_EQ(run_cli({"info", p, "--max-memory=64G"}).exit_code, 0);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    auto f = text_fields(r.out);
+    EXPECT_EQ(f["dims"], "32x32x32");
+    EXPECT_EQ(f["memory"], "volume needs 32.0 KiB, over the memory limit of 1.0 KiB (raise it with "
+                           "--max-memory); validate and convert refuse it");
+    // Exactly the size is within it, one byte less is not.
+    for (const char* at : {"32K", "32768", "64G"}) {
+        auto ok = run_cli({"info", p, "--max-memory", at});
+        EXPECT_EQ(ok.exit_code, 0) << at;
+        EXPECT_EQ(text_fields(ok.out).count("memory"), 0u) << at << "\n" << ok.out;
+        EXPECT_EQ(run_cli({"validate", p, "--max-memory", at}).exit_code, 0) << at;
+    }
+    auto under = run_cli({"info", p, "--max-memory", "32767"});
+    EXPECT_EQ(under.exit_code, 0);
+    EXPECT_EQ(text_fields(under.out)["memory"], "volume needs 32.0 KiB, over the memory limit of 32.0 KiB (raise it "
+                                                "with --max-memory); validate and convert refuse it");
+    auto v = run_cli({"validate", p, "--max-memory", "32767"});
+    EXPECT_EQ(v.exit_code, 6) << v.out;
+    EXPECT_TRUE(contains(v.out, "--max-memory")) << v.out;
+    auto j = run_cli({"info", "--json", p, "--max-memory", "1K"});
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+    VOLIO_PARSE_JSON(doc, j.out);
+    EXPECT_EQ(doc["bytes_per_frame"].u64(), 32768u);
+    EXPECT_TRUE(doc["over_memory_limit"].b);
+    auto jok = run_cli({"info", "--json", p});
+    VOLIO_PARSE_JSON(dok, jok.out);
+    EXPECT_EQ(dok["over_memory_limit"].kind, JValue::Kind::boolean);
+    EXPECT_FALSE(dok["over_memory_limit"].b);
+}
+
+// Every reader's header passes for info over the memory limit; validate refuses it.
+TEST(InfoCli, EveryFormatsHeaderIsShownOverTheMemoryLimit) {
+    TempDir dir;
+    std::vector<std::string> names{"v.rvf", "v.xvf", "v.nrrd", "v.tif"};
+    if (avf_available()) names.push_back("v.avf");
+    for (const std::string& name : names) {
+        const std::string p = write_volume(dir, name, pattern_volume(16, 16, 16, 1, 1, SampleType::u8));
+        auto r = run_cli({"info", p, "--max-memory", "1K"});
+        EXPECT_EQ(r.exit_code, 0) << name << ": " << r.err;
+        EXPECT_EQ(text_fields(r.out)["dims"], "16x16x16") << name;
+        EXPECT_TRUE(contains(text_fields(r.out)["memory"], "volume needs 4.0 KiB, over the memory limit of 1.0 KiB"))
+            << name << "\n" << r.out;
+        EXPECT_EQ(run_cli({"validate", p, "--max-memory", "1K"}).exit_code, 6) << name;
+        EXPECT_EQ(run_cli({"convert", p, (dir / ("o-" + name + ".nrrd")).string(), "--max-memory", "1K"}).exit_code, 6)
+            << name;
+        EXPECT_FALSE(fs::exists(dir / ("o-" + name + ".nrrd"))) << name;
+    }
+}
+
+// A 40 GiB dataset (sparse here: the bytes exist but take no disk) is over the
+// default memory limit (at most 32 GiB): info shows it, validate and convert refuse it.
+TEST(InfoCli, AFortyGibDatasetIsShownNotRefused) {
+    TempDir dir;
+    const std::uint64_t voxels = std::uint64_t{4096} * 4096 * 2560;  // 40 GiB of uint8
+    const std::string rvf = (dir / "big.rvf").string();
+    write_file_bytes(rvf, {std::byte{0x10}, std::byte{0x00}, std::byte{0x10}, std::byte{0x00}, std::byte{0x0A},
+                           std::byte{0x00}});
+    fs::resize_file(rvf, 6 + voxels);
+    const std::string nrrd = (dir / "big.nrrd").string();
+    const std::string header = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4096 4096 2560\nencoding: raw\n\n";
+    {
+        std::ofstream f(nrrd, std::ios::binary);
+        f << header;
+    }
+    fs::resize_file(nrrd, header.size() + voxels);
+    for (const std::string& p : {rvf, nrrd}) {
+        auto r = run_cli({"info", p});
+        ASSERT_EQ(r.exit_code, 0) << p << ": " << r.err;
+        auto f = text_fields(r.out);
+        EXPECT_EQ(f["dims"], "4096x4096x2560") << p;
+        EXPECT_EQ(f["bytes per frame"], "42949672960") << p;
+        EXPECT_TRUE(f["memory"].starts_with("volume needs 40.0 GiB, over the memory limit of ")) << r.out;
+        EXPECT_TRUE(f["memory"].ends_with("; validate and convert refuse it")) << r.out;
+        auto j = run_cli({"info", "--json", p});
+        ASSERT_EQ(j.exit_code, 0) << j.err;
+        VOLIO_PARSE_JSON(doc, j.out);
+        EXPECT_EQ(doc["bytes_per_frame"].u64(), voxels);
+        EXPECT_TRUE(doc["over_memory_limit"].b);
+        auto v = run_cli({"validate", p});
+        EXPECT_EQ(v.exit_code, 6) << v.out;
+        EXPECT_TRUE(contains(v.out, "volume needs 40.0 GiB, over the memory limit")) << v.out;
+        const std::string out = (dir / "out.xvf").string();
+        auto c = run_cli({"convert", p, out});
+        EXPECT_EQ(c.exit_code, 6) << c.err;
+        EXPECT_FALSE(fs::exists(out));
+    }
+    // The header's own sanity still holds for info: the per-axis limit, a file
+    // too short for what it declares.
+    const std::string wide = (dir / "wide.nrrd").string();
+    {
+        std::ofstream f(wide, std::ios::binary);
+        f << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2000000 1 1\nencoding: raw\n\n";
+    }
+    auto w = run_cli({"info", wide});
+    EXPECT_EQ(w.exit_code, 6) << w.err;
+    EXPECT_TRUE(contains(w.err, "over the limit of 1048576 per axis")) << w.err;
+    fs::resize_file(rvf, 6 + voxels - 1);
+    auto cut = run_cli({"info", rvf});
+    EXPECT_EQ(cut.exit_code, 5) << cut.err;
+    EXPECT_TRUE(contains(cut.err, "truncated")) << cut.err;
 }
 
 TEST(InfoCli, TrailingBytesAreANote) {

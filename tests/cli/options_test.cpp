@@ -95,10 +95,11 @@ TEST(OptionsCli, OptionsGoAnywhereAndDoubleDashEndsThem) {
 TEST(OptionsCli, SizesTakeSuffixes) {
     TempDir dir;
     std::string p = write_volume(dir, "c.rvf", pattern_volume(16, 16, 16, 1, 1, SampleType::u8));
+    // validate holds the volume against the limit (info only reports it).
     for (const char* ok : {"4096", "4K", "4k", "4KiB", "4KB", "1M", "0.5M", "1G", "1T", "4096B"})
-        EXPECT_EQ(run_cli({"info", p, "--max-memory", ok}).exit_code, 0) << ok;
+        EXPECT_EQ(run_cli({"validate", p, "--max-memory", ok}).exit_code, 0) << ok;
     for (const char* small : {"4095", "3K", "0.001M"})
-        EXPECT_EQ(run_cli({"info", p, "--max-memory", small}).exit_code, 6) << small;
+        EXPECT_EQ(run_cli({"validate", p, "--max-memory", small}).exit_code, 6) << small;
     for (const char* bad : {"", "K", "12Q", "-1", "1KK", "0", "99999999999T", "1 K"}) {
         auto r = run_cli({"info", p, "--max-memory", bad});
         EXPECT_EQ(r.exit_code, 2) << bad;

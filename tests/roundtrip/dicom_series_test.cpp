@@ -47,6 +47,7 @@ struct SeriesSpec {
     std::vector<int> skip;               // slice indices left out (gaps)
     int time_points = 1;
     std::string uid = "1.2.826.0.1.3680043.9.9999.1";
+    std::string number;                  // SeriesNumber; none when empty
     E_TransferSyntax xfer = EXS_BigEndianExplicit;
     bool junk_high_bits = true;          // 12 bits stored, bits 12..15 random
     bool trailing_padding = false;       // DataSetTrailingPadding after the pixel data
@@ -76,6 +77,7 @@ void write_slice(const SeriesSpec& s, const fs::path& file, int z, int t, int in
     ds->putAndInsertString(DCM_SOPInstanceUID, dcmGenerateUniqueIdentifier(uid));
     ds->putAndInsertString(DCM_StudyInstanceUID, "1.2.826.0.1.3680043.9.9999.100");
     ds->putAndInsertString(DCM_SeriesInstanceUID, s.uid.c_str());
+    if (!s.number.empty()) ds->putAndInsertString(DCM_SeriesNumber, s.number.c_str());
     ds->putAndInsertString(DCM_Modality, "CT");
     ds->putAndInsertString(DCM_PatientName, "Secret^Patient");
     ds->putAndInsertString(DCM_PatientID, "ID-12345");
@@ -351,7 +353,7 @@ TEST(DicomSeries, MixedSizesAreRefused) {
     EXPECT_NE(r.error().message.find("9x5"), std::string::npos) << r.error().message;
 }
 
-TEST(DicomSeries, SeveralSeriesAreListedAndPickedByUidOrNumber) {
+TEST(DicomSeries, SeveralSeriesAreListedAndPickedByUidOrPlace) {
     volio::test::TempDir tmp;
     SeriesSpec a;
     write_series(a, tmp.path() / "a");
@@ -363,10 +365,10 @@ TEST(DicomSeries, SeveralSeriesAreListedAndPickedByUidOrNumber) {
     auto r = volio::open(tmp.path().string());
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.error().code, volio::Errc::usage);
-    EXPECT_NE(r.error().message.find("1: " + a.uid), std::string::npos) << r.error().message;
-    EXPECT_NE(r.error().message.find("2: " + b.uid), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("#1: " + a.uid), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("#2: " + b.uid), std::string::npos) << r.error().message;
     volio::ReadOptions ro;
-    ro.options = {{"series", "2"}};
+    ro.options = {{"series", "#2"}};
     auto two = volio::read(tmp.path().string(), ro);
     ASSERT_TRUE(two.ok()) << two.error().to_string();
     expect_voxels(*two, b);
@@ -374,10 +376,13 @@ TEST(DicomSeries, SeveralSeriesAreListedAndPickedByUidOrNumber) {
     auto one = volio::read(tmp.path().string(), ro);
     ASSERT_TRUE(one.ok()) << one.error().to_string();
     expect_voxels(*one, a);
-    ro.options = {{"series", "3"}};
-    auto none = volio::open(tmp.path().string(), ro);
-    ASSERT_FALSE(none.ok());
-    EXPECT_EQ(none.error().code, volio::Errc::usage);
+    for (const char* bad : {"#3", "#0", "#", "#x", "# 1", "3", "2", "x"}) {
+        ro.options = {{"series", bad}};
+        auto none = volio::open(tmp.path().string(), ro);
+        ASSERT_FALSE(none.ok()) << bad;
+        EXPECT_EQ(none.error().code, volio::Errc::usage) << bad;
+        EXPECT_NE(none.error().message.find("the input holds: #1: " + a.uid), std::string::npos) << none.error().message;
+    }
 }
 
 // A DICOMDIR names its images relative to its folder; names leading out are refused.
@@ -494,11 +499,14 @@ struct TwoSeries {
 };
 
 // Series 2 (4 slices, tilted) has slice 1 left out with `gap_in_b`: 3 files, 4 positions.
+// SeriesNumbers 3 and 8: neither is the series' place in the list.
 TwoSeries write_two_series(const fs::path& dir, bool gap_in_b = false) {
     TwoSeries t;
+    t.a.number = "3";
     t.files_a = write_series(t.a, dir / "a");
     t.b = tilted();
     t.b.uid = "1.2.826.0.1.3680043.9.9999.2";
+    t.b.number = "8";
     t.b.nz = 4;
     t.b.seed = 3;
     if (gap_in_b) t.b.skip = {1};
@@ -513,10 +521,11 @@ TEST(DicomCli, InfoOnAFolderOfSeveralSeriesPrintsEverySeries) {
     auto r = volio::test::run_cli({"info", dir});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.err, "");
-    const std::size_t second = r.out.find(info_line("series", "2 of 2 (--series 2)"));
+    const std::size_t second = r.out.find(info_line("series", "#2 of 2 (--series '#2')"));
     ASSERT_NE(second, std::string::npos) << r.out;
     const std::string one = r.out.substr(0, second), two = r.out.substr(second);
-    EXPECT_EQ(one.rfind(info_line("series", "1 of 2 (--series 1)"), 0), 0u) << one;
+    EXPECT_EQ(one.rfind(info_line("series", "#1 of 2 (--series '#1')"), 0), 0u) << one;
+    EXPECT_TRUE(has_line(one, info_line("series number", "3"))) << one;
     EXPECT_TRUE(has_line(one, info_line("id", t.a.uid))) << one;
     EXPECT_TRUE(has_line(one, info_line("dims", "7x5x6"))) << one;
     EXPECT_TRUE(has_line(one, info_line("type", "int16"))) << one;
@@ -526,12 +535,18 @@ TEST(DicomCli, InfoOnAFolderOfSeveralSeriesPrintsEverySeries) {
     EXPECT_TRUE(has_line(one, "dicom.Modality = CT\n")) << one;
     EXPECT_TRUE(has_line(one, "dicom.SeriesDescription = generated\n")) << one;
     EXPECT_TRUE(has_line(one, "dicom.TransferSyntaxUID = 1.2.840.10008.1.2.2\n")) << one;
+    EXPECT_TRUE(has_line(two, info_line("series number", "8"))) << two;
     EXPECT_TRUE(has_line(two, info_line("id", t.b.uid))) << two;
     EXPECT_TRUE(has_line(two, info_line("dims", "7x5x4"))) << two;
     EXPECT_TRUE(has_line(two, "dicom.images = 4\n")) << two;
-    // Each block is what `info --series N` prints, after the two lines that pick it.
-    auto picked = volio::test::run_cli({"info", dir, "--series", "2"});
+    EXPECT_TRUE(has_line(two, "dicom.SeriesNumber = 8\n")) << two;
+    // Each block is what `info --series '#K'` prints, after the three lines that pick it;
+    // --series N is the SeriesNumber.
+    auto picked = volio::test::run_cli({"info", dir, "--series", "#2"});
     ASSERT_EQ(picked.exit_code, 0) << picked.err;
+    auto by_number = volio::test::run_cli({"info", dir, "--series", "8"});
+    ASSERT_EQ(by_number.exit_code, 0) << by_number.err;
+    EXPECT_EQ(by_number.out, picked.out);
     const std::size_t body = two.find("path:");
     ASSERT_NE(body, std::string::npos);
     EXPECT_EQ(two.substr(body), picked.out);
@@ -552,10 +567,11 @@ TEST(DicomCli, InfoOnAFolderOfSeveralSeriesPrintsEverySeries) {
         const auto& e = series[i];
         EXPECT_EQ(e["index"].u64(), i + 1);
         EXPECT_EQ(e["id"].str, i == 0 ? t.a.uid : t.b.uid);
-        EXPECT_EQ(e["select"]["series"].str, std::to_string(i + 1));
+        EXPECT_EQ(e["select"]["series"].str, "#" + std::to_string(i + 1));
+        EXPECT_EQ(e["number"].str, i == 0 ? "3" : "8");
         EXPECT_EQ(e["dims"][2].u64(), i == 0 ? 6u : 4u);
         EXPECT_EQ(e["metadata"]["dicom.SeriesInstanceUID"].str, i == 0 ? t.a.uid : t.b.uid);
-        auto single = volio::test::run_cli({"info", "--json", dir, "--series", std::to_string(i + 1)});
+        auto single = volio::test::run_cli({"info", "--json", dir, "--series", "#" + std::to_string(i + 1)});
         ASSERT_EQ(single.exit_code, 0) << single.err;
         auto s1 = volio::test::cli::parse_json(single.out);
         ASSERT_TRUE(s1);
@@ -564,22 +580,27 @@ TEST(DicomCli, InfoOnAFolderOfSeveralSeriesPrintsEverySeries) {
             ASSERT_TRUE(e.has(k)) << k;
             EXPECT_TRUE(same_json(e[k], v)) << k;
         }
-        EXPECT_EQ(e.size(), s1->size() + 3);  // index, id, select
+        EXPECT_EQ(e.size(), s1->size() + 4);  // index, number, id, select
     }
     // --series by UID still picks one.
     auto by_uid = volio::test::run_cli({"info", dir, "--series", t.b.uid});
     ASSERT_EQ(by_uid.exit_code, 0) << by_uid.err;
     EXPECT_EQ(by_uid.out, picked.out);
 
-    // convert and validate still want a choice: usage (2), the series listed.
+    // convert still wants a choice: usage (2), the series listed with both numbers.
     auto c = volio::test::run_cli({"convert", dir, (tmp.path() / "out.xvf").string()});
     EXPECT_EQ(c.exit_code, 2);
-    EXPECT_NE(c.err.find("1: " + t.a.uid), std::string::npos) << c.err;
-    EXPECT_NE(c.err.find("2: " + t.b.uid), std::string::npos) << c.err;
+    EXPECT_NE(c.err.find("2 series; pick one with --series N (its SeriesNumber), --series '#K' (the K-th in "
+                         "this list) or --series UID"), std::string::npos) << c.err;
+    EXPECT_NE(c.err.find("#1: " + t.a.uid + "  CT  7x5  6 image(s)  SeriesNumber 3  \"generated\""),
+              std::string::npos) << c.err;
+    EXPECT_NE(c.err.find("#2: " + t.b.uid + "  CT  7x5  4 image(s)  SeriesNumber 8"), std::string::npos) << c.err;
     EXPECT_FALSE(fs::exists(tmp.path() / "out.xvf"));
+    // validate checks each series, as if each were an input of its own.
     auto v = volio::test::run_cli({"validate", dir});
-    EXPECT_EQ(v.exit_code, 2);
-    EXPECT_NE(v.out.find("2: " + t.b.uid), std::string::npos) << v.out;
+    EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+    EXPECT_EQ(v.out, dir + " [series #1 of 2, number 3]: ok (dicom, 7x5x6, 1 frame)\n" +
+                         dir + " [series #2 of 2, number 8]: ok (dicom, 7x5x4, 1 frame)\n");
 }
 
 TEST(DicomCli, InfoOnADicomdirOfSeveralSeriesPrintsEverySeries) {
@@ -593,13 +614,13 @@ TEST(DicomCli, InfoOnADicomdirOfSeveralSeriesPrintsEverySeries) {
     auto r = volio::test::run_cli({"info", dicomdir});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     // Numbered in the order the DICOMDIR lists them: series b first.
-    const std::size_t second = r.out.find(info_line("series", "2 of 2 (--series 2)"));
+    const std::size_t second = r.out.find(info_line("series", "#2 of 2 (--series '#2')"));
     ASSERT_NE(second, std::string::npos) << r.out;
     EXPECT_TRUE(has_line(r.out.substr(0, second), info_line("id", t.b.uid))) << r.out;
     EXPECT_TRUE(has_line(r.out.substr(0, second), info_line("dims", "7x5x4"))) << r.out;
     EXPECT_TRUE(has_line(r.out.substr(second), info_line("id", t.a.uid))) << r.out;
     EXPECT_TRUE(has_line(r.out.substr(second), info_line("dims", "7x5x6"))) << r.out;
-    auto c = volio::test::run_cli({"convert", dicomdir, (tmp.path() / "o.xvf").string(), "--series", "2"});
+    auto c = volio::test::run_cli({"convert", dicomdir, (tmp.path() / "o.xvf").string(), "--series", "#2"});
     ASSERT_EQ(c.exit_code, 0) << c.err;
     auto v = volio::read((tmp.path() / "o.xvf").string());
     ASSERT_TRUE(v.ok()) << v.error().to_string();
@@ -614,14 +635,14 @@ TEST(DicomCli, InfoOfSeveralSeriesReportsASeriesThatFailsAndTheOthers) {
     EXPECT_EQ(r.exit_code, 7) << r.err;  // unsupported: series 2 has a gap
     EXPECT_NE(r.err.find("about 1 slice(s) missing at a spacing of 1.370001 mm"), std::string::npos) << r.err;
     EXPECT_TRUE(has_line(r.out, info_line("dims", "7x5x6"))) << r.out;
-    const std::size_t second = r.out.find(info_line("series", "2 of 2 (--series 2)"));
+    const std::size_t second = r.out.find(info_line("series", "#2 of 2 (--series '#2')"));
     ASSERT_NE(second, std::string::npos) << r.out;
     EXPECT_NE(r.out.find("\nerror:", second), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("irregular series", second), std::string::npos) << r.out;
     // With --allow-irregular every series opens; the irregular one says why.
     auto a = volio::test::run_cli({"info", dir, "--allow-irregular"});
     ASSERT_EQ(a.exit_code, 0) << a.err;
-    const std::size_t at = a.out.find(info_line("series", "2 of 2 (--series 2)"));
+    const std::size_t at = a.out.find(info_line("series", "#2 of 2 (--series '#2')"));
     ASSERT_NE(at, std::string::npos) << a.out;
     EXPECT_TRUE(has_line(a.out.substr(at), info_line("dims", "7x5x3"))) << a.out;  // the 3 files, as they lie
     EXPECT_TRUE(has_line(a.out.substr(at), "missing-slices: about 1 slice(s) missing at a spacing of 1.370001 mm\n"))
@@ -775,9 +796,257 @@ TEST(DicomCli, FilesOfTwoSeriesTogetherAreGroupedLikeAFolder) {
     };
     EXPECT_EQ(strip(r.out), strip(folder.out));
     EXPECT_TRUE(has_line(r.out, info_line("id", t.a.uid))) << r.out;
+    // validate: one line per series, named by the input (the first file named) and the series.
     cmd[0] = "validate";
     auto v = volio::test::run_cli(cmd);
-    EXPECT_EQ(v.exit_code, 2) << v.out;
+    EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+    const std::string input = t.files_b[0].string() + " (and 9 more files)";
+    EXPECT_EQ(v.out, input + " [series #1 of 2, number 3]: ok (dicom, 7x5x6, 1 frame)\n" + input +
+                         " [series #2 of 2, number 8]: ok (dicom, 7x5x4, 1 frame)\n");
+}
+
+// Four unrelated series in four folders: a plain one, one with gantry tilt (a
+// note), one with a gap (refused: unsupported) and a lone slice of another size.
+struct FourSeries {
+    std::vector<SeriesSpec> specs;
+    std::vector<std::string> files;  // every file, in the order written
+};
+
+FourSeries write_four_series(const fs::path& dir) {
+    FourSeries f;
+    SeriesSpec a;
+    a.number = "3";
+    SeriesSpec b;
+    b.uid = "1.2.826.0.1.3680043.9.9999.2";
+    b.number = "5";
+    b.shift = {0.3, 0, 0};
+    b.seed = 4;
+    SeriesSpec c;
+    c.uid = "1.2.826.0.1.3680043.9.9999.3";
+    c.number = "7";
+    c.skip = {2};
+    SeriesSpec d;
+    d.uid = "1.2.826.0.1.3680043.9.9999.4";
+    d.nx = 9;
+    d.ny = 4;
+    d.nz = 1;
+    d.seed = 5;
+    f.specs = {a, b, c, d};
+    const char* folders[] = {"a", "b", "c", "d"};
+    for (std::size_t i = 0; i < 4; ++i)
+        for (const auto& p : write_series(f.specs[i], dir / folders[i])) f.files.push_back(p.string());
+    return f;
+}
+
+TEST(DicomCli, ValidateChecksTheSeriesOfDicomFilesOneByOne) {
+    volio::test::TempDir tmp;
+    const FourSeries four = write_four_series(tmp.path());
+    ASSERT_EQ(four.files.size(), 18u);  // 6 + 6 + 5 + 1
+    std::vector<std::string> cmd{"validate"};
+    cmd.insert(cmd.end(), four.files.begin(), four.files.end());
+    auto r = volio::test::run_cli(cmd);
+    // Each series has its line; the exit status is the first failure's (series #3: unsupported).
+    EXPECT_EQ(r.exit_code, 7) << r.out << r.err;
+    const std::string input = four.files.front() + " (and 17 more files)";
+    const std::string lines[] = {
+        input + " [series #1 of 4, number 3]: ok (dicom, 7x5x6, 1 frame)\n",
+        input + " [series #2 of 4, number 5]: ok (dicom, 7x5x6, 1 frame)\n  warning: gantry-tilt: ",
+        // The error names the series' own first file.
+        input + " [series #3 of 4, number 7]: FAILED: " + (tmp.path() / "c" / "im000.dcm").string() +
+            ": irregular series; slice spacing is not uniform",
+        input + " [series #4 of 4]: ok (dicom, 9x4x1, 1 frame)\n",
+    };
+    std::size_t at = 0;
+    for (const std::string& line : lines) {
+        const std::size_t found = r.out.find(line, at);
+        ASSERT_NE(found, std::string::npos) << line << "\nin\n" << r.out;
+        at = found + line.size();
+    }
+    EXPECT_EQ(r.out.rfind(lines[0], 0), 0u) << r.out;
+    // --strict: the note fails series #2 first (1).
+    cmd.push_back("--strict");
+    auto strict = volio::test::run_cli(cmd);
+    EXPECT_EQ(strict.exit_code, 1) << strict.out;
+    EXPECT_NE(strict.out.find(input + " [series #2 of 4, number 5]: FAILED: 1 note under --strict (dicom, 7x5x6)\n"),
+              std::string::npos) << strict.out;
+    cmd.pop_back();
+
+    // JSON: one object per series, led by what picks it, each what the series' files alone give.
+    cmd.push_back("--json");
+    auto j = volio::test::run_cli(cmd);
+    EXPECT_EQ(j.exit_code, 7);
+    std::string why;
+    auto doc = volio::test::cli::parse_json(j.out, &why);
+    ASSERT_TRUE(doc) << why << "\n" << j.out;
+    ASSERT_EQ(doc->size(), 4u) << j.out;
+    const std::size_t first_file[] = {0, 6, 12, 17}, file_count[] = {6, 6, 5, 1};
+    const char* numbers[] = {"3", "5", "7", nullptr};
+    const int codes[] = {0, 0, 7, 0};
+    for (std::size_t i = 0; i < 4; ++i) {
+        const auto& e = (*doc)[i];
+        EXPECT_EQ(e["schema"].str, "volio-validate/1");
+        EXPECT_EQ(e["path"].str, input);
+        EXPECT_EQ(e["index"].u64(), i + 1);
+        if (numbers[i]) EXPECT_EQ(e["number"].str, numbers[i]);
+        else EXPECT_TRUE(e["number"].is_null());
+        EXPECT_EQ(e["id"].str, four.specs[i].uid);
+        EXPECT_EQ(e["select"]["series"].str, "#" + std::to_string(i + 1));
+        EXPECT_EQ(e["exit_code"].u64(), static_cast<std::uint64_t>(codes[i]));
+        EXPECT_EQ(e["ok"].b, codes[i] == 0);
+        std::vector<std::string> alone{"validate", "--json"};
+        alone.insert(alone.end(), four.files.begin() + static_cast<std::ptrdiff_t>(first_file[i]),
+                     four.files.begin() + static_cast<std::ptrdiff_t>(first_file[i] + file_count[i]));
+        auto a = volio::test::run_cli(alone);
+        EXPECT_EQ(a.exit_code, codes[i]) << a.out;
+        auto one = volio::test::cli::parse_json(a.out);
+        ASSERT_TRUE(one) << a.out;
+        for (const char* k : {"format", "ok", "exit_code"}) EXPECT_TRUE(same_json(e[k], (*one)[k])) << i << " " << k;
+        ASSERT_EQ(e["problems"].size(), (*one)["problems"].size()) << i;
+        for (std::size_t p = 0; p < e["problems"].size(); ++p) {
+            EXPECT_EQ(e["problems"][p]["code"].str, (*one)["problems"][p]["code"].str) << i;
+            EXPECT_EQ(e["problems"][p]["severity"].str, (*one)["problems"][p]["severity"].str) << i;
+        }
+    }
+    EXPECT_EQ((*doc)[1]["problems"][0]["code"].str, "gantry-tilt");
+    EXPECT_EQ((*doc)[2]["problems"][0]["code"].str, "unsupported");
+    cmd.pop_back();
+
+    // info: one block per series, each led by its place and its SeriesNumber.
+    cmd[0] = "info";
+    auto info = volio::test::run_cli(cmd);
+    EXPECT_EQ(info.exit_code, 7) << info.err;
+    EXPECT_TRUE(has_line(info.out, info_line("series", "#4 of 4 (--series '#4')") + info_line("series number", "none") +
+                                       info_line("id", four.specs[3].uid)))
+        << info.out;
+    EXPECT_TRUE(has_line(info.out, info_line("series", "#2 of 4 (--series '#2')") + info_line("series number", "5")))
+        << info.out;
+
+    // convert: the files are one input, which must be one series; it says so and how to pick one.
+    std::vector<std::string> conv{"convert"};
+    conv.insert(conv.end(), four.files.begin(), four.files.end());
+    conv.push_back((tmp.path() / "o.xvf").string());
+    auto c = volio::test::run_cli(conv);
+    EXPECT_EQ(c.exit_code, 2);
+    EXPECT_NE(c.err.find("the 18 files named are one input and hold 4 series; pick one with --series N (its "
+                         "SeriesNumber), --series '#K' (the K-th in this list) or --series UID: #1: " +
+                         four.specs[0].uid),
+              std::string::npos)
+        << c.err;
+    EXPECT_FALSE(fs::exists(tmp.path() / "o.xvf"));
+    // Picked by SeriesNumber, by place, by UID.
+    const std::pair<std::string, std::size_t> picks[] = {{"3", 0}, {"#4", 3}, {four.specs[1].uid, 1}, {"5", 1}};
+    for (const auto& [pick, which] : picks) {
+        std::vector<std::string> one = conv;
+        one.push_back("--series");
+        one.push_back(pick);
+        auto o = volio::test::run_cli(one);
+        ASSERT_EQ(o.exit_code, 0) << pick << ": " << o.err;
+        auto v = volio::read((tmp.path() / "o.xvf").string());
+        ASSERT_TRUE(v.ok()) << v.error().to_string();
+        EXPECT_EQ(v->spec.dims[0], four.specs[which].nx) << pick;
+        EXPECT_EQ(v->spec.dims[2], four.specs[which].nz) << pick;
+        expect_voxels(*v, four.specs[which]);
+    }
+}
+
+TEST(DicomCli, SeriesNumberNamesTheSeriesAndASharedOneIsRefused) {
+    volio::test::TempDir tmp;
+    SeriesSpec a;
+    a.number = "4";
+    write_series(a, tmp.path() / "a");
+    SeriesSpec b = tilted();
+    b.uid = "1.2.826.0.1.3680043.9.9999.2";
+    b.number = "4";
+    b.nz = 4;
+    b.seed = 3;
+    write_series(b, tmp.path() / "b");
+    SeriesSpec c;
+    c.uid = "1.2.826.0.1.3680043.9.9999.3";
+    c.number = "1";
+    c.nz = 3;
+    c.seed = 9;
+    write_series(c, tmp.path() / "c");
+    const std::string dir = tmp.path().string();
+    auto dims_of = [&](const std::vector<std::string>& pick) {
+        std::vector<std::string> cmd{"info", "--json", dir};
+        cmd.insert(cmd.end(), pick.begin(), pick.end());
+        auto r = volio::test::run_cli(cmd);
+        if (r.exit_code != 0) return std::string("exit ") + std::to_string(r.exit_code);
+        auto doc = volio::test::cli::parse_json(r.out);
+        return doc ? std::to_string((*doc)["dims"][2].u64()) + " " + (*doc)["metadata"]["dicom.SeriesInstanceUID"].str
+                   : std::string("bad json");
+    };
+    // --series 1 is SeriesNumber 1 (series c, #3 in the list), not the first in the list.
+    EXPECT_EQ(dims_of({"--series", "1"}), "3 " + c.uid);
+    EXPECT_EQ(dims_of({"--series", "#1"}), "6 " + a.uid);
+    EXPECT_EQ(dims_of({"--series=#2"}), "4 " + b.uid);
+    EXPECT_EQ(dims_of({"--series", b.uid}), "4 " + b.uid);
+    EXPECT_EQ(dims_of({"--series", "001"}), "3 " + c.uid);  // an IS value: leading zeros are the same number
+    // SeriesNumber 4 names two series: refused, both named, and the spellings that pick one.
+    for (const char* cmd : {"info", "validate", "convert"}) {
+        std::vector<std::string> args{cmd, dir};
+        if (std::string(cmd) == "convert") args.push_back((tmp.path() / "o.nrrd").string());
+        args.push_back("--series");
+        args.push_back("4");
+        auto r = volio::test::run_cli(args);
+        EXPECT_EQ(r.exit_code, 2) << cmd;
+        const std::string& text = std::string(cmd) == "validate" ? r.out : r.err;
+        EXPECT_NE(text.find("SeriesNumber 4 is shared by 2 series (#1, #2); pick one with --series '#K' (its place in "
+                            "the list) or --series UID; the input holds: #1: " + a.uid),
+                  std::string::npos)
+            << cmd << ": " << text;
+        EXPECT_NE(text.find("#2: " + b.uid + "  CT  7x5  4 image(s)  SeriesNumber 4"), std::string::npos) << text;
+    }
+    EXPECT_FALSE(fs::exists(tmp.path() / "o.nrrd"));
+    // A number no series has; a place past the list.
+    auto none = volio::test::run_cli({"info", dir, "--series", "2"});
+    EXPECT_EQ(none.exit_code, 2);
+    EXPECT_NE(none.err.find("no series has SeriesNumber 2 (for #2 in the list: --series '#2'); the input holds: #1: "),
+              std::string::npos) << none.err;
+    auto past = volio::test::run_cli({"info", dir, "--series", "#4"});
+    EXPECT_EQ(past.exit_code, 2);
+    EXPECT_NE(past.err.find("--series '#4': a place in the list is #1 to #3; the input holds:"), std::string::npos)
+        << past.err;
+    // info lists both numbers, in text and JSON.
+    auto r = volio::test::run_cli({"info", dir});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(has_line(r.out, info_line("series", "#3 of 3 (--series '#3')") + info_line("series number", "1") +
+                                    info_line("id", c.uid)))
+        << r.out;
+    auto j = volio::test::run_cli({"info", "--json", dir});
+    auto doc = volio::test::cli::parse_json(j.out);
+    ASSERT_TRUE(doc) << j.out;
+    EXPECT_EQ((*doc)["series"][2]["index"].u64(), 3u);
+    EXPECT_EQ((*doc)["series"][2]["number"].str, "1");
+    EXPECT_EQ((*doc)["series"][2]["select"]["series"].str, "#3");
+}
+
+// The shared corpus' series given file by file, all together: each series is
+// checked on its own, as `validate` of its folder would.
+TEST(DicomCli, ValidateOnCorpusFilesOfSeveralSeries) {
+    VOLIO_REQUIRE_CORPUS();
+    const fs::path root = volio::test::corpus_dir() / "real" / "dicom";
+    const char* folders[] = {"ct_5slices_16x16", "mr_sag_fieldmap_5slices", "mr_sag_t1_35slices"};
+    std::vector<std::string> cmd{"validate"};
+    for (const char* f : folders) {
+        if (!fs::is_directory(root / f)) GTEST_SKIP() << "corpus folder missing: " << (root / f).string();
+        std::vector<std::string> names;
+        for (const auto& e : fs::directory_iterator(root / f)) names.push_back(e.path().string());
+        std::sort(names.begin(), names.end());
+        cmd.insert(cmd.end(), names.begin(), names.end());
+    }
+    auto r = volio::test::run_cli(cmd);
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    std::size_t lines = 0;
+    for (std::size_t at = 0; (at = r.out.find(" of 3", at)) != std::string::npos; ++at) ++lines;
+    EXPECT_EQ(lines, 3u) << r.out;
+    for (const char* f : folders) {
+        auto alone = volio::test::run_cli({"validate", (root / f).string()});
+        ASSERT_EQ(alone.exit_code, 0) << alone.out;
+        // "DIR: ok (dicom, WxHxD, 1 frame)": the same verdict in the series' line.
+        const std::string verdict = alone.out.substr(alone.out.find(": ok (dicom, "));
+        EXPECT_NE(r.out.find(verdict.substr(0, verdict.find('\n') + 1)), std::string::npos) << f << "\n" << r.out;
+    }
 }
 
 }  // namespace

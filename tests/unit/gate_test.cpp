@@ -146,6 +146,41 @@ TEST(Gate, TotalOverMaxTotalBytesNamesMaxMemory) {
     EXPECT_TRUE(contains(st.error().message, "3.9 KiB")) << st.error().message;  // 4000 bytes
 }
 
+TEST(Gate, HeaderOnlyLiftsTheMemoryLimitAndNothingElse) {
+    Limits lim;
+    lim.max_total_bytes = 1000;
+    lim.header_only = true;
+    const Spec big = make_spec(100, 100, 100);  // 1e6 bytes
+    EXPECT_TRUE(check_spec(big, lim, plenty(), "f").ok());
+    // check_memory says what a full read would meet, whatever header_only says.
+    Status m = volio::check_memory(big, lim, "big.rvf", 6);
+    ASSERT_FALSE(m.ok());
+    EXPECT_EQ(m.error().code, Errc::limit_exceeded);
+    EXPECT_EQ(m.error().file, "big.rvf");
+    EXPECT_EQ(m.error().offset, std::optional<std::uint64_t>(6));
+    EXPECT_EQ(m.error().message, "volume needs 976.6 KiB, over the memory limit of 1000 B (raise it with --max-memory)");
+    EXPECT_TRUE(volio::check_memory(make_spec(10, 10, 10), lim, "f").ok());
+    // The header's sanity is still checked: what the file can hold, axes, counts, overflow.
+    Status cut = check_spec(big, lim, Evidence{999, false, 6}, "f");
+    ASSERT_FALSE(cut.ok());
+    EXPECT_EQ(cut.error().code, Errc::corrupt);
+    lim.max_axis = 64;
+    Status axis = check_spec(big, lim, plenty(), "f");
+    ASSERT_FALSE(axis.ok());
+    EXPECT_EQ(axis.error().code, Errc::limit_exceeded);
+    EXPECT_TRUE(contains(axis.error().message, "per axis")) << axis.error().message;
+    lim.max_axis = kMax64;
+    Status frames = check_spec(make_spec(1, 1, 1, lim.max_frames + 1), lim, plenty(), "f");
+    ASSERT_FALSE(frames.ok());
+    EXPECT_TRUE(contains(frames.error().message, "time steps")) << frames.error().message;
+    Status wrap = check_spec(make_spec(std::uint64_t{1} << 32, std::uint64_t{1} << 32, std::uint64_t{1} << 1, 1, 1,
+                                       SampleType::f64),
+                             lim, plenty(), "f");
+    ASSERT_FALSE(wrap.ok());
+    EXPECT_EQ(wrap.error().code, Errc::limit_exceeded);
+    EXPECT_EQ(wrap.error().message, "volume needs more than 16 EiB");
+}
+
 TEST(Gate, DefaultMaxTotalBytesIsCappedAt32GiB) {
     std::uint64_t d = Limits::default_max_total_bytes();
     EXPECT_GT(d, 0u);

@@ -34,7 +34,8 @@ using FormatOptions = std::vector<std::pair<std::string, std::string>>;
 struct Part {
     std::string kind;       // what the format calls its parts, singular ("series")
     std::string id;         // stable identifier (DICOM: the SeriesInstanceUID)
-    FormatOptions select;   // the reader options that open this part alone ({"series", "2"})
+    FormatOptions select;   // the reader options that open this part alone ({"series", "#2"})
+    std::string number;     // the format's own number for it (DICOM: SeriesNumber); "" when none
 };
 
 class Reader;

@@ -38,6 +38,18 @@ std::string human_bytes(std::uint64_t b) {
 
 }  // namespace
 
+Status check_memory(const Spec& spec, const Limits& limits, const std::string& file,
+                    std::uint64_t header_offset) {
+    std::uint64_t total = 0;
+    const bool ok = checked_mul(spec.dims[0], spec.dims[1], total) && checked_mul(total, spec.dims[2], total) &&
+                    checked_mul(total, spec.bytes_per_voxel(), total) && checked_mul(total, spec.frames, total);
+    if (ok && total <= limits.max_total_bytes) return Status::success();
+    return Status(make_error(Errc::limit_exceeded, file, header_offset,
+                             "volume needs " + (ok ? human_bytes(total) : std::string("more than 16 EiB")) +
+                                 ", over the memory limit of " + human_bytes(limits.max_total_bytes) +
+                                 " (raise it with --max-memory)"));
+}
+
 // Beyond this declared size a compressed payload must not claim more than
 // 10000:1 (OpenImageIO's decompression-bomb rule).
 constexpr std::uint64_t kRatioCheckAbove = std::uint64_t{1} << 30;
@@ -81,11 +93,9 @@ Status check_spec(const Spec& spec, const Limits& limits, const Evidence& eviden
             Errc::corrupt, file, evidence.data_offset,
             "header declares " + std::to_string(total) + " bytes of voxel data but only " +
                 std::to_string(evidence.available_bytes) + " bytes follow (truncated file?)"));
-    if (!ok || total > limits.max_total_bytes)
-        return fail(Errc::limit_exceeded,
-                    "volume needs " + (ok ? human_bytes(total) : std::string("more than 16 EiB")) +
-                        ", over the memory limit of " + human_bytes(limits.max_total_bytes) +
-                        " (raise it with --max-memory)");
+    // More than 16 EiB is no header a file can back, whatever the caller reads.
+    if (!ok) return fail(Errc::limit_exceeded, "volume needs more than 16 EiB");
+    if (!limits.header_only) VOLIO_TRY(check_memory(spec, limits, file, header_offset));
     if (evidence.compressed && total > kRatioCheckAbove && total / kMaxRatio > evidence.available_bytes)
         return Status(make_error(
             Errc::corrupt, file, evidence.data_offset,

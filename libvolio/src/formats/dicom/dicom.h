@@ -198,8 +198,18 @@ Result<std::vector<std::string>> dicomdir_files(DcmDataset& ds, const std::strin
 Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& files, const Limits& limits,
                                             bool show_phi, std::vector<Finding>& skipped, bool strict);
 
-// "1: 1.2.3... (CT, 35 images, "desc")" one per line.
+// " #1: 1.2.3...  CT  512x512  35 image(s)  SeriesNumber 4  "desc"", the series
+// joined by "; ": how the errors list them.
 std::string series_list(const std::vector<SeriesEntry>& series);
+
+// The SeriesNumber of a series (its first image's) when it is an integer.
+std::optional<std::int64_t> series_number(const SeriesEntry& series);
+
+// The series the reader option `series` names (spec/DICOM.md "Several series"):
+// "#K" the K-th in the list (1-based), else a SeriesInstanceUID, else a
+// SeriesNumber, which must name exactly one. Usage errors list the series.
+Result<std::size_t> pick_series(const std::vector<SeriesEntry>& series, const std::string& value,
+                                const std::string& name);
 
 }  // namespace volio::dicom
 

@@ -3,7 +3,7 @@
 // series' slices on all cores.
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
+#include <optional>
 #include <map>
 
 #include "dcmtk/config/osconfig.h"
@@ -98,27 +98,34 @@ public:
                 return make_error(Errc::usage, files[i], std::nullopt, "named twice in the list of files");
         auto series = scan_files(files, limits, show_phi_, skipped_, /*strict=*/true);
         if (!series) return series.take_error();
+        files_named_ = files.size();
         return open_series(std::move(*series), limits);
     }
 
     std::vector<Part> parts() const override {
         std::vector<Part> out;
-        for (std::size_t i = 0; i < unchosen_.size(); ++i)
-            out.push_back({"series", unchosen_[i].uid, {{"series", std::to_string(i + 1)}}});
+        for (std::size_t i = 0; i < unchosen_.size(); ++i) {
+            const auto number = series_number(unchosen_[i]);
+            std::string place(1, '#');
+            place += std::to_string(i + 1);
+            out.push_back({"series", unchosen_[i].uid, {{"series", place}},
+                           number ? std::to_string(*number) : std::string()});
+        }
         return out;
     }
 
     Result<OpenedPart> open_part(std::size_t i, const Limits& limits) override {
         if (i >= unchosen_.size()) return make_error(Errc::internal, name_, std::nullopt, "open_part: no such part");
         auto r = std::make_unique<DicomReader>();
-        r->name_ = name_;
-        r->series_ = std::to_string(i + 1);
+        // Of files named one by one, the part is named by its own first file (its
+        // errors then point into it); a folder's or DICOMDIR's parts keep its name.
+        r->name_ = files_named_ && !unchosen_[i].slices.empty() ? unchosen_[i].slices.front().file : name_;
         r->allow_irregular_ = allow_irregular_;
         r->rescale_ = rescale_;
         r->invert_ = invert_;
         r->show_phi_ = show_phi_;
         r->skipped_ = skipped_;
-        auto spec = r->open_series(unchosen_, limits);
+        auto spec = r->open_series(unchosen_, limits, i);
         if (!spec) return spec.take_error();
         return OpenedPart{std::move(r), std::move(*spec)};
     }
@@ -151,23 +158,28 @@ public:
     }
 
 private:
-    Result<Spec> open_series(std::vector<SeriesEntry> series, const Limits& limits) {
+    // `chosen`: the series open_part() asks for; else the option `series` picks one,
+    // or the input must hold only one.
+    Result<Spec> open_series(std::vector<SeriesEntry> series, const Limits& limits,
+                             std::optional<std::size_t> chosen = std::nullopt) {
         if (series.empty()) return make_error(Errc::unknown_format, name_, std::nullopt, "no DICOM image found");
         std::size_t pick = 0;
-        if (!series_.empty()) {
-            auto it = std::find_if(series.begin(), series.end(), [&](const SeriesEntry& s) { return s.uid == series_; });
-            char* end = nullptr;
-            const unsigned long n = std::strtoul(series_.c_str(), &end, 10);
-            if (it != series.end()) pick = static_cast<std::size_t>(it - series.begin());
-            else if (end && *end == 0 && n >= 1 && n <= series.size()) pick = n - 1;
-            else
-                return make_error(Errc::usage, name_, std::nullopt,
-                                  "no series '" + series_ + "'; the input holds:" + series_list(series));
+        if (chosen) {
+            pick = *chosen;
+        } else if (!series_.empty()) {
+            auto p = pick_series(series, series_, name_);
+            if (!p) return p.take_error();
+            pick = *p;
         } else if (series.size() > 1) {
             unchosen_ = series;  // parts(): the caller may open each on its own
+            // Files named one by one are one input here (converters/USAGE.md "Inputs"): say so.
+            const std::string what = files_named_ ? "the " + std::to_string(files_named_) +
+                                                        " files named are one input and hold "
+                                                  : std::string();
             return make_error(Errc::usage, name_, std::nullopt,
-                              std::to_string(series.size()) + " series; pick one with --series UID or --series N:" +
-                                  series_list(series));
+                              what + std::to_string(series.size()) +
+                                  " series; pick one with --series N (its SeriesNumber), --series '#K' (the K-th "
+                                  "in this list) or --series UID:" + series_list(series));
         }
         headers_ = std::move(series[pick].slices);
         for (auto& f : skipped_) note(f.code, std::nullopt, f.message);
@@ -333,6 +345,7 @@ private:
     }
 
     std::string name_, series_;
+    std::size_t files_named_ = 0;  // open_files(): how many
     bool allow_irregular_ = false, rescale_ = false, invert_ = false, show_phi_ = false;
     std::vector<std::byte> bytes_;
     Loaded single_;

@@ -164,13 +164,75 @@ std::string series_list(const std::vector<SeriesEntry>& series) {
         std::size_t images = 0;
         for (const auto& sl : series[i].slices) images += sl.frames;
         s += i ? "; " : " ";
+        s += '#';
         s += std::to_string(i + 1) + ": " + (series[i].uid.empty() ? "(no SeriesInstanceUID)" : series[i].uid) +
              "  " + (h.modality.empty() ? "?" : h.modality) + "  " + std::to_string(h.px.cols) + "x" +
              std::to_string(h.px.rows) + "  " + std::to_string(images) + " image(s)";
-        if (!h.series_number.empty()) s += "  series " + h.series_number;
+        if (!h.series_number.empty()) s += "  SeriesNumber " + h.series_number;
         if (!h.description.empty()) s += "  \"" + h.description + "\"";
     }
     return s;
+}
+
+namespace {
+
+// An integer string (DICOM IS: "5", " +5 ", "005"); nullopt when it is none.
+std::optional<std::int64_t> integer_text(std::string_view t) {
+    while (!t.empty() && t.front() == ' ') t.remove_prefix(1);
+    while (!t.empty() && t.back() == ' ') t.remove_suffix(1);
+    bool negative = false;
+    if (!t.empty() && (t.front() == '+' || t.front() == '-')) {
+        negative = t.front() == '-';
+        t.remove_prefix(1);
+    }
+    if (t.empty() || t.size() > 18) return std::nullopt;
+    std::int64_t v = 0;
+    for (char c : t) {
+        if (c < '0' || c > '9') return std::nullopt;
+        v = v * 10 + (c - '0');
+    }
+    return negative ? -v : v;
+}
+
+}  // namespace
+
+std::optional<std::int64_t> series_number(const SeriesEntry& series) {
+    if (series.slices.empty()) return std::nullopt;
+    return integer_text(series.slices.front().series_number);
+}
+
+Result<std::size_t> pick_series(const std::vector<SeriesEntry>& series, const std::string& value,
+                                const std::string& name) {
+    auto refuse = [&](std::string why) {
+        return make_error(Errc::usage, name, std::nullopt, why + "; the input holds:" + series_list(series));
+    };
+    if (value.starts_with('#')) {
+        // The place in the list, as `volio info` and the lists here number it.
+        const auto k = integer_text(std::string_view(value).substr(1));
+        if (!k || value[1] == ' ' || value[1] == '+' || *k < 1 || static_cast<std::uint64_t>(*k) > series.size())
+            return refuse("--series '" + value + "': a place in the list is #1 to #" + std::to_string(series.size()));
+        return static_cast<std::size_t>(*k - 1);
+    }
+    for (std::size_t i = 0; i < series.size(); ++i)
+        if (series[i].uid == value) return i;
+    const auto n = integer_text(value);
+    if (!n)
+        return refuse("no series '" + value +
+                      "' (--series takes a SeriesNumber, a SeriesInstanceUID, or '#K' for the K-th in the list)");
+    std::vector<std::size_t> hits;
+    for (std::size_t i = 0; i < series.size(); ++i)
+        if (series_number(series[i]) == n) hits.push_back(i);
+    if (hits.size() == 1) return hits.front();
+    if (hits.empty()) {
+        std::string why = "no series has SeriesNumber " + std::to_string(*n);
+        if (*n >= 1 && static_cast<std::uint64_t>(*n) <= series.size())
+            why += " (for #" + std::to_string(*n) + " in the list: --series '#" + std::to_string(*n) + "')";
+        return refuse(why);
+    }
+    std::string which;
+    for (std::size_t i : hits) which += (which.empty() ? "#" : ", #") + std::to_string(i + 1);
+    return refuse("SeriesNumber " + std::to_string(*n) + " is shared by " + std::to_string(hits.size()) +
+                  " series (" + which + "); pick one with --series '#K' (its place in the list) or --series UID");
 }
 
 }  // namespace volio::dicom

@@ -114,10 +114,11 @@ public:
         VOLIO_TRY(check_spec(s, limits, {available, compressed, 0}, src.name()));
 
         // At most this many pages can be real: each needs an IFD of its own, and
-        // all of them together must fit the memory limit.
+        // all of them together must fit the memory limit (unless only the header
+        // is wanted: then the IFDs the file holds bound the walk).
         const std::uint64_t page_bytes = s.bytes_per_slice();
         std::uint64_t cap = std::max<std::uint64_t>(1, src.size() / kMinIfdBytes);
-        cap = std::min(cap, std::max<std::uint64_t>(1, limits.max_total_bytes / page_bytes));
+        if (!limits.header_only) cap = std::min(cap, std::max<std::uint64_t>(1, limits.max_total_bytes / page_bytes));
         std::uint64_t axis_frames = 0;
         if (checked_mul(limits.max_axis, limits.max_frames, axis_frames)) cap = std::min(cap, axis_frames);
 

@@ -1047,6 +1047,27 @@ TEST(DicomCli, ValidateOnCorpusFilesOfSeveralSeries) {
         const std::string verdict = alone.out.substr(alone.out.find(": ok (dicom, "));
         EXPECT_NE(r.out.find(verdict.substr(0, verdict.find('\n') + 1)), std::string::npos) << f << "\n" << r.out;
     }
+    // misc/: seven unrelated files, six series. Two files share a SeriesInstanceUID
+    // (one image, two encodings with different BitsStored): that series fails and
+    // says how its files differ; the five others are ok; exit 7 (unsupported).
+    const fs::path misc = root / "misc";
+    if (!fs::is_directory(misc)) GTEST_SKIP() << "corpus folder missing: " << misc.string();
+    std::vector<std::string> files{"validate"};
+    for (const auto& e : fs::directory_iterator(misc)) files.push_back(e.path().string());
+    std::sort(files.begin() + 1, files.end());
+    ASSERT_EQ(files.size(), 8u);
+    auto m = volio::test::run_cli(files);
+    EXPECT_EQ(m.exit_code, 7) << m.out;
+    const std::string input = files[1] + " (and 6 more files)";
+    EXPECT_NE(m.out.find(input + " [series #1 of 6, number 2]: FAILED: " + files[1] +
+                         ": mixed image sizes or pixel formats in one series: 512x512 16-bit (14 stored, high bit 13) "
+                         "signed 1-sample MONOCHROME2 (1), 512x512 16-bit (16 stored, high bit 15) signed 1-sample "
+                         "MONOCHROME2 (1)\n"),
+              std::string::npos) << m.out;
+    std::size_t ok = 0;
+    for (std::size_t at = 0; (at = m.out.find(" of 6, number ", at)) != std::string::npos; ++at)
+        if (m.out.compare(m.out.find("]: ", at), 7, "]: ok (") == 0) ++ok;
+    EXPECT_EQ(ok, 5u) << m.out;
 }
 
 }  // namespace

@@ -194,9 +194,14 @@ private:
         for (const SliceHeader& h : headers_) {
             if (!(h.px == h0.px)) {
                 std::map<std::string, std::size_t> sizes;
+                // Every field that can differ, so that the groups listed differ visibly.
                 for (const SliceHeader& x : headers_)
                     ++sizes[std::to_string(x.px.cols) + "x" + std::to_string(x.px.rows) + " " +
-                            std::to_string(x.px.bits_allocated) + "-bit " + x.px.photometric_text];
+                            std::to_string(x.px.bits_allocated) + "-bit (" + std::to_string(x.px.bits_stored) +
+                            " stored, high bit " + std::to_string(x.px.high_bit) + ") " +
+                            (x.px.is_signed ? "signed " : "") + std::to_string(x.px.samples) + "-sample " +
+                            (x.px.planar ? "planar " : "") + (x.px.float_bits ? "float " : "") +
+                            x.px.photometric_text];
                 std::string list;
                 for (const auto& [k, n] : sizes) {
                     if (!list.empty()) list += ", ";

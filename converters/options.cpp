@@ -287,8 +287,9 @@ struct ReaderFlag {
 };
 const std::vector<ReaderFlag>& reader_flags() {
     static const std::vector<ReaderFlag> flags{
-        {{"--series", "ID", "DICOM: read series ID: its SeriesNumber N, its SeriesInstanceUID,\n"
-                            "or '#K', the K-th as `volio info` lists them (quote the #)"}, "series"},
+        {{"--series", "ID", "DICOM: read series ID: its SeriesNumber N, its\n"
+                            "SeriesInstanceUID, or '#K' (quoted: the K-th as\n"
+                            "`volio info` lists them)"}, "series"},
         {{"--allow-irregular", "", "DICOM: keep a series with gaps, uneven spacing or\n"
                                    "duplicates (the real positions go into the metadata)"}, "allow-irregular"},
         {{"--rescale", "", "DICOM: apply RescaleSlope/Intercept (int16 when the result\n"

@@ -146,7 +146,7 @@ std::vector<Verdict> check(const Input& in, const ReadOptions& ro, bool strict) 
     return out;
 }
 
-// "series #2 of 3" for a part, "" otherwise.
+// " [series #2 of 3, number 5]" for a part, "" otherwise.
 std::string lead_text(const Verdict& v) {
     if (!v.lead) return "";
     return cat(" [", v.lead->part.kind, " #", std::to_string(v.lead->index), " of ", std::to_string(v.lead->count),

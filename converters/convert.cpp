@@ -236,7 +236,7 @@ Result<std::vector<std::string>> expand_inputs(const Plan& p) {
     std::vector<std::string> all;
     for (const std::string& in : p.ins) {
         std::error_code ec;
-        if (fs::is_directory(in, ec)) {
+        if (!is_std_stream(in) && fs::is_directory(in, ec)) {
             auto files = numbered_files(in);
             if (!files) return files.take_error();
             all.insert(all.end(), files->begin(), files->end());
@@ -277,7 +277,7 @@ Result<Inputs> scan_inputs(const Plan& p) {
     for (std::size_t i = 0; i < in.paths.size(); ++i) {
         // One input open at a time: only its header is parsed here.
         auto ov = p.files.size() > 1 ? volio::open_files(p.files, p.read)
-                                     : volio::open(p.files.empty() ? in.paths[i] : p.files.front(), p.read);
+                                     : open_input(p.files.empty() ? in.paths[i] : p.files.front(), p.read);
         if (!ov) return ov.take_error();
         if (i == 0) {
             in.spec = ov->spec;
@@ -403,7 +403,7 @@ Result<Volume> read_inputs(const Plan& p, Inputs& inputs, std::uint64_t first, s
         if (end <= first) continue;
         const std::uint64_t a = std::max(first, at) - at;
         const std::uint64_t n = std::min(end, first + count) - at - a;
-        auto ov = volio::open(inputs.paths[i], p.read);
+        auto ov = open_input(inputs.paths[i], p.read);
         if (!ov) return ov.take_error();
         if (std::string what = mismatch(inputs.spec, ov->spec); !what.empty() || ov->spec.frames != inputs.frames[i])
             return make_error(Errc::cannot_open, inputs.paths[i], std::nullopt,
@@ -421,6 +421,13 @@ Result<Volume> read_inputs(const Plan& p, Inputs& inputs, std::uint64_t first, s
 }
 
 Status convert(const Plan& p) {
+    // OUT "-": the file goes to stdout, which then carries nothing else.
+    const bool to_stdout = is_std_stream(p.out);
+    if (to_stdout && p.write.format.empty())
+        return usage_error("OUT - (stdout) needs --format F: there is no extension to tell the format by");
+    if (to_stdout && ::isatty(1))
+        return usage_error("stdout is a terminal: volume data is not text; redirect it (> FILE, | PROGRAM) "
+                           "or name OUT");
     auto fmt = writer_for(p.out, p.write);
     if (!fmt) return fmt.take_error();
     if (p.flavor && (*fmt)->name != "xvf")
@@ -459,20 +466,22 @@ Status convert(const Plan& p) {
         spec->icon.size = *p.icon;
         spec->icon.rgba.assign(std::size_t{*p.icon} * *p.icon * 4, 0);
     }
-    // The same checks volio::write() makes, before the voxels are read.
-    for (Status st : {writer->accepts(*spec), writer->accepts_path(p.out)})
+    // The same checks volio::write() makes, before the voxels are read (the
+    // library checks the destination again when it creates the file).
+    OutputKind kind = OutputKind::stream;
+    if (!to_stdout) {
+        auto k = output_kind(p.out, p.write.no_clobber);
+        if (!k) return k.take_error();
+        kind = *k;
+    }
+    for (Status st : {writer->accepts(*spec), to_stdout ? Status::success() : writer->accepts_path(p.out),
+                      kind == OutputKind::stream ? writer->accepts_stream(*spec, p.out) : Status::success()})
         if (!st) {
             Error e = st.take_error();
             e.file = p.out;
             return e;
         }
     if (p.icon) spec->icon = Icon{};
-    // The library checks again when it creates the file; this is only to fail
-    // before the (possibly long) read.
-    std::error_code ec;
-    if (p.write.no_clobber && std::filesystem::exists(p.out, ec))
-        return make_error(Errc::output_exists, p.out, std::nullopt,
-                          "exists and --no-clobber was given");
 
     auto vol = read_inputs(p, *inputs, first, count);
     if (!vol) return vol.take_error();
@@ -512,14 +521,25 @@ Status convert(const Plan& p) {
             std::fflush(stderr);
         }
     }
-    VOLIO_TRY(volio::write(v, p.out, p.write));
+    if (to_stdout) {
+        std::fflush(stdout);
+        VOLIO_TRY(volio::write_stream(v, 1, p.out, p.write));
+    } else {
+        VOLIO_TRY(volio::write(v, p.out, p.write));
+    }
     if (p.verbose) {
+        // A stream (stdout, a FIFO, a device) has no size to show.
         std::error_code size_ec;
-        auto bytes = std::filesystem::file_size(p.out, size_ec);
-        out("wrote " + printable(p.out) + " (" + std::string((*fmt)->name) + ", " + dims_text(v.spec) +
-            ", " + std::to_string(v.spec.frames) + (v.spec.frames == 1 ? " frame, " : " frames, ") +
-            sample_type_name(v.spec.type) + ", " +
-            (size_ec ? std::string("?") : std::to_string(bytes)) + " bytes)\n");
+        auto bytes = kind == OutputKind::file ? std::filesystem::file_size(p.out, size_ec) : 0;
+        std::string line = "wrote " + printable(p.out) + " (" + std::string((*fmt)->name) + ", " +
+                           dims_text(v.spec) + ", " + std::to_string(v.spec.frames) +
+                           (v.spec.frames == 1 ? " frame, " : " frames, ") + sample_type_name(v.spec.type) +
+                           (kind == OutputKind::stream ? std::string()
+                            : size_ec                  ? std::string(", ? bytes")
+                                                       : ", " + std::to_string(bytes) + " bytes") +
+                           ")\n";
+        if (to_stdout) std::fwrite(line.data(), 1, line.size(), stderr);
+        else out(line);
     }
     return Status::success();
 }
@@ -561,10 +581,20 @@ const Command& convert_command() {
             "of them. Without --as-frames, several FILEs of a format that reads file lists\n"
             "(DICOM: the slices of a series) are one input, in any order, as is @LIST (a\n"
             "text file naming one path a line, relative to its folder). Progress goes to\n"
-            "stderr when it is a terminal; nothing is printed on success unless --verbose.",
+            "stderr when it is a terminal; nothing is printed on success unless --verbose.\n"
+            "\n"
+            "Destinations: through a symbolic link OUT's target is replaced (beside it,\n"
+            "atomically; the link stays a link). A FIFO or a character device (/dev/null) is\n"
+            "written directly, as one stream. A folder, socket, block device or dangling link\n"
+            "is refused (exit 8). OUT \"-\" writes the file to stdout: it needs --format, is\n"
+            "refused when stdout is a terminal (exit 2), and a format of several files (a\n"
+            "detached .nhdr, a PNG stack) cannot go to a stream (exit 7); stdout then carries\n"
+            "nothing else (--verbose goes to stderr). IN \"-\" reads stdin whole into memory\n"
+            "(at most --max-memory, else exit 6), the format told by the content. \"-\" is\n"
+            "always a stream, also after --; a file named \"-\" is ./-.",
         .options = with_reader_options(
             {
-                {"--format", "F", "write format F (default: from OUT's extension)"},
+                {"--format", "F", "write format F (default: from OUT's extension; OUT - needs it)"},
                 {"--in-format", "F", "read IN as format F instead of detecting it"},
                 {"--type", "T", "convert samples to T: uint8 int8 uint16 int16 uint32 int32\n"
                                 "float32 float64. To an integer type the data's range (or\n"
@@ -590,7 +620,8 @@ const Command& convert_command() {
                 {"--no-compress", "", "store the voxels uncompressed (XVF: no RLE)"},
                 {"--option", "KEY=VALUE", "a writer option of OUT's format (spec/ documents those\n"
                                                 "a format takes; most take none)", true},
-                {"--no-clobber", "", "fail (exit 9) instead of replacing an existing OUT"},
+                {"--no-clobber", "", "fail (exit 9) instead of replacing an existing OUT (a FIFO,\n"
+                                     "a device or stdout replaces nothing and is written)"},
                 {"--max-memory", "SIZE", "refuse inputs larger than SIZE bytes (suffix K, M, G,\n"
                                          "T: base 1024; default min(32G, half the RAM))"},
                 {"--verbose", "", "print \"wrote OUT (format, dims, frames, type, bytes)\""},

@@ -405,7 +405,7 @@ int run(const Command& cmd, const Args& args) {
             if (json) results.push_back(json_error(in.name, *in.error));
             continue;
         }
-        auto opened = volio::open_parts(in.paths, ro);
+        auto opened = open_input_parts(in.paths, ro);
         if (!opened) {
             keep_first_failure(status, report(cmd.name, opened.error()));
             if (json) results.push_back(json_error(in.name, opened.error()));
@@ -473,7 +473,9 @@ const Command& info_command() {
             "failure. An input of several volumes (a folder or DICOMDIR of several DICOM\n"
             "series) prints one block per volume, each led by the option that picks it\n"
             "(--series N) and its id. Several DICOM files, or @LIST (one path a line),\n"
-            "are one input, as a folder holding them would be (USAGE.md \"Inputs\").",
+            "are one input, as a folder holding them would be (USAGE.md \"Inputs\"). FILE\n"
+            "\"-\" is stdin, read whole into memory (at most --max-memory), the format told\n"
+            "by the content; a file named \"-\" is ./-.",
         .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per input (an array when several),\n"

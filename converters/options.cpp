@@ -1,6 +1,7 @@
 #include "options.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -397,7 +398,8 @@ std::vector<Input> inputs_from(const std::vector<std::string>& args, const ReadO
     std::optional<std::size_t> joined;  // the input the file-list files gather into
     std::vector<std::size_t> list_files;
     for (std::size_t j = 0; j < args.size(); ++j)
-        if (!args[j].starts_with('@') && file_list_format(args[j], ro)) list_files.push_back(j);
+        if (!args[j].starts_with('@') && !is_std_stream(args[j]) && file_list_format(args[j], ro))
+            list_files.push_back(j);
     const bool join = list_files.size() >= 2;
     std::size_t i = 0;
     for (const std::string& a : args) {
@@ -436,6 +438,43 @@ std::string select_text(const FormatOptions& select) {
         s += flag ? cat(flag->spec.name, " ", v) : cat("--read-option ", k, "=", v);
     }
     return s;
+}
+
+// --- the standard streams ----------------------------------------------------------
+
+namespace {
+
+// The standard input's bytes, read once: a command may open "-" more than once
+// (validate --against, convert --as-frames read the header, then the voxels).
+const Result<std::vector<std::byte>>& stdin_bytes(const Limits& limits) {
+    static std::optional<Result<std::vector<std::byte>>> bytes;
+    if (!bytes) {
+        if (::isatty(0))
+            bytes.emplace(usage_error("- (the standard input) is a terminal; pipe or redirect a volume "
+                                      "into it (`volio info - < FILE`)"));
+        else
+            bytes.emplace(read_stream(0, "-", limits.max_total_bytes));
+    }
+    return *bytes;
+}
+
+}  // namespace
+
+Result<OpenedVolume> open_input(const std::string& path, const ReadOptions& ro) {
+    if (!is_std_stream(path)) return volio::open(path, ro);
+    const auto& bytes = stdin_bytes(ro.limits);
+    if (!bytes) return bytes.error();
+    return volio::open(memory_source(*bytes, "-"), ro);
+}
+
+Result<OpenedParts> open_input_parts(const std::vector<std::string>& paths, const ReadOptions& ro) {
+    if (paths.size() != 1 || !is_std_stream(paths.front())) return volio::open_parts(paths, ro);
+    auto ov = open_input(paths.front(), ro);
+    if (!ov) return ov.take_error();
+    OpenedParts out;
+    out.format = ov->format;
+    out.volumes.emplace_back(std::move(*ov));
+    return out;
 }
 
 // --- output helpers ---------------------------------------------------------------

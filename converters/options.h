@@ -132,6 +132,20 @@ Result<std::vector<std::string>> read_list_file(const std::string& list);
 // The command-line form of reader options that select something ("--series 2").
 std::string select_text(const FormatOptions& select);
 
+// --- the standard streams ----------------------------------------------------------
+
+// "-" as a file argument is the standard input (an input) or output (convert's
+// OUT), as unu and coreutils read it, also after `--`; a file named "-" is
+// given as ./- (USAGE.md "Inputs").
+inline bool is_std_stream(std::string_view arg) { return arg == "-"; }
+// Opens one input path: "-" is the standard input, read whole into memory
+// (at most ro.limits.max_total_bytes, else limit_exceeded; a terminal is a
+// usage error) the first time and the same bytes every time after; the format
+// is told by content (or ro.format). Anything else: volio::open().
+Result<OpenedVolume> open_input(const std::string& path, const ReadOptions& ro);
+// volio::open_parts(), with "-" as open_input() reads it (one volume, no parts).
+Result<OpenedParts> open_input_parts(const std::vector<std::string>& paths, const ReadOptions& ro);
+
 // --- output helpers ---------------------------------------------------------------
 
 // `s` made safe for one line of terminal text: control characters and bytes

@@ -11,7 +11,7 @@
 namespace volio::cli {
 
 Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::uint64_t frame) {
-    auto ov = volio::open(path, ro);
+    auto ov = open_input(path, ro);
     if (!ov) return ov.take_error();
     if (frame >= ov->spec.frames)
         return usage_error(cat("--frame ", std::to_string(frame), ": ", printable(path), " has ",

@@ -80,7 +80,7 @@ Verdict check(const Input& in, const ReadOptions& ro, bool strict) {
         fail(*in.error);
         return v;
     }
-    auto ov = in.paths.size() == 1 ? volio::open(in.paths.front(), ro) : volio::open_files(in.paths, ro);
+    auto ov = in.paths.size() == 1 ? open_input(in.paths.front(), ro) : volio::open_files(in.paths, ro);
     if (!ov) {
         fail(ov.error());
         return v;
@@ -257,7 +257,9 @@ const Command& validate_command() {
             "transfer function chosen from ORIGINAL as thumb does); a FILE whose lowest\n"
             "PSNR is below --min-psnr (default 40 dB) fails with render-psnr (exit 1).\n"
             "Several DICOM files, or @LIST (one path a line), are one input (USAGE.md\n"
-            "\"Inputs\"); a folder of several series needs --series (exit 2).",
+            "\"Inputs\"); a folder of several series needs --series (exit 2). FILE \"-\" is\n"
+            "stdin, read whole into memory (at most --max-memory), the format told by the\n"
+            "content; a file named \"-\" is ./-.",
         .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per FILE (an array when several),\n"

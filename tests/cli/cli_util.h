@@ -3,8 +3,11 @@
 // small file helpers.
 #pragma once
 
+#include <sys/wait.h>
+
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -274,6 +277,26 @@ inline std::string write_volume(const TempDir& dir, const std::string& name, con
     Status st = volio::write(v, path);
     if (!st) throw std::runtime_error("volio::write " + path + ": " + st.error().to_string());
     return path;
+}
+
+// Runs `command` with /bin/sh in `dir` (pipes, redirections), "$VOLIO" being
+// the built CLI; its stdout and stderr are captured (stdin: /dev/null unless the
+// command redirects it). The exit code is the shell's.
+inline CommandResult run_shell(const TempDir& dir, const std::string& command) {
+    const std::string out = (dir / ".sh-stdout").string(), err = (dir / ".sh-stderr").string();
+    const std::string full = "cd '" + dir.path().string() + "' && VOLIO='" + std::string(VOLIO_CLI) +
+                             "' && export VOLIO && (" + command + ") < /dev/null > '" + out + "' 2> '" + err + "'";
+    const int status = std::system(full.c_str());
+    CommandResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    auto text = [](const std::string& p) {
+        auto b = read_file_bytes(p);
+        std::filesystem::remove(p);
+        return std::string(reinterpret_cast<const char*>(b.data()), b.size());
+    };
+    r.out = text(out);
+    r.err = text(err);
+    return r;
 }
 
 inline bool avf_available() {

@@ -4,8 +4,12 @@
 
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
 #include <sys/wait.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -474,6 +478,291 @@ TEST(AtomicFile, RelativePathInTheCurrentFolder) {
     ASSERT_TRUE(st.ok()) << st.error().to_string();
     EXPECT_EQ(read_file_bytes(tmp / "rel.rvf"), rvf_bytes(v));
     EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"rel.rvf"});
+}
+
+// --- destinations that are not regular files ---------------------------------
+
+bool is_link(const fs::path& p) { return fs::is_symlink(fs::symlink_status(p)); }
+
+// Reads a FIFO to its end on a thread, as the other side of a pipe would.
+// finish() also unblocks the reader when nothing ever opened the FIFO.
+class FifoReader {
+public:
+    explicit FifoReader(fs::path p) : path_(std::move(p)), thread_([this] {
+        int fd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0) return;
+        bytes_ = read_pipe(fd);
+        ::close(fd);
+    }) {}
+    std::string finish() {
+        int fd = ::open(path_.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+        if (fd >= 0) ::close(fd);
+        thread_.join();
+        return bytes_;
+    }
+
+private:
+    fs::path path_;
+    std::string bytes_;
+    std::thread thread_;
+};
+
+std::string as_text(const std::vector<std::byte>& b) {
+    return std::string(reinterpret_cast<const char*>(b.data()), b.size());
+}
+
+TEST(AtomicWrite, ThroughASymlinkTheTargetIsReplacedBesideItAndTheLinkStays) {
+    TempDir tmp;
+    fs::create_directory(tmp / "data");
+    fs::create_directory(tmp / "links");
+    const fs::path real = tmp / "data" / "real.rvf", link = tmp / "links" / "link.rvf";
+    write_file_bytes(real, pattern_bytes(40, 1));
+    ASSERT_EQ(::chmod(real.c_str(), 0640), 0);
+    fs::create_symlink("../data/real.rvf", link);  // relative, to another folder
+    Volume v = u8_volume(5, 4, 3);
+    volio::Status st = volio::write(v, link.string());
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    ASSERT_TRUE(is_link(link));
+    EXPECT_EQ(fs::read_symlink(link), fs::path("../data/real.rvf"));
+    EXPECT_EQ(read_file_bytes(real), rvf_bytes(v));
+    EXPECT_EQ(mode_of(real), mode_t{0640});  // the target's permissions, not the link's
+    EXPECT_EQ(entries(tmp / "data"), std::vector<std::string>{"real.rvf"});
+    EXPECT_EQ(entries(tmp / "links"), std::vector<std::string>{"link.rvf"});
+
+    // --no-clobber: the target exists, so nothing is replaced.
+    volio::WriteOptions keep;
+    keep.no_clobber = true;
+    st = volio::write(u8_volume(5, 4, 3, 2), link.string(), keep);
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::output_exists);
+    EXPECT_EQ(read_file_bytes(real), rvf_bytes(v));
+    EXPECT_TRUE(is_link(link));
+}
+
+TEST(AtomicWrite, ThroughAChainOfSymlinksTheLastTargetIsReplaced) {
+    TempDir tmp;
+    fs::create_directory(tmp / "a");
+    fs::create_directory(tmp / "b");
+    const fs::path real = tmp / "b" / "real.rvf";
+    write_file_bytes(real, pattern_bytes(10, 1));
+    fs::create_symlink(real, tmp / "a" / "second.rvf");     // absolute
+    fs::create_symlink("a/second.rvf", tmp / "first.rvf");  // relative, to the next link
+    Volume v = u8_volume(3, 3, 2);
+    volio::Status st = volio::write(v, (tmp / "first.rvf").string());
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    EXPECT_TRUE(is_link(tmp / "first.rvf"));
+    EXPECT_TRUE(is_link(tmp / "a" / "second.rvf"));
+    EXPECT_EQ(fs::read_symlink(tmp / "first.rvf"), fs::path("a/second.rvf"));
+    EXPECT_EQ(read_file_bytes(real), rvf_bytes(v));
+    EXPECT_EQ(entries(tmp / "a"), std::vector<std::string>{"second.rvf"});
+    EXPECT_EQ(entries(tmp / "b"), std::vector<std::string>{"real.rvf"});
+    EXPECT_EQ(entries(tmp.path()), (std::vector<std::string>{"a", "b", "first.rvf"}));
+}
+
+TEST(AtomicWrite, ADanglingSymlinkIsRefusedAndNothingIsCreated) {
+    TempDir tmp;
+    fs::create_symlink("missing/target.rvf", tmp / "dangling.rvf");
+    for (bool no_clobber : {false, true}) {
+        volio::WriteOptions opts;
+        opts.no_clobber = no_clobber;
+        volio::Status st = volio::write(u8_volume(2, 2, 2), (tmp / "dangling.rvf").string(), opts);
+        ASSERT_FALSE(st.ok());
+        EXPECT_EQ(st.error().code, Errc::output_failed);
+        EXPECT_EQ(st.error().file, (tmp / "dangling.rvf").string());
+        EXPECT_NE(st.error().message.find("dangling symbolic link (to 'missing/target.rvf'"), std::string::npos)
+            << st.error().message;
+        EXPECT_TRUE(is_link(tmp / "dangling.rvf"));
+        EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"dangling.rvf"});
+    }
+    auto kind = volio::output_kind((tmp / "dangling.rvf").string(), false);
+    ASSERT_FALSE(kind.ok());
+    EXPECT_EQ(kind.error().code, Errc::output_failed);
+}
+
+TEST(AtomicWrite, ALoopOfSymlinksAndALinkToAFolderAreRefused) {
+    TempDir tmp;
+    fs::create_symlink("b.rvf", tmp / "a.rvf");
+    fs::create_symlink("a.rvf", tmp / "b.rvf");
+    fs::create_directory(tmp / "dir");
+    fs::create_symlink("dir", tmp / "dir.rvf");
+    volio::Status st = volio::write(u8_volume(2, 2, 2), (tmp / "a.rvf").string());
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::output_failed);
+    EXPECT_NE(st.error().message.find("loop of symbolic links"), std::string::npos) << st.error().message;
+    st = volio::write(u8_volume(2, 2, 2), (tmp / "dir.rvf").string());
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::output_failed);
+    EXPECT_NE(st.error().message.find("is a directory"), std::string::npos) << st.error().message;
+    EXPECT_TRUE(is_link(tmp / "a.rvf"));
+    EXPECT_TRUE(is_link(tmp / "dir.rvf"));
+    EXPECT_TRUE(entries(tmp / "dir").empty());
+    EXPECT_TRUE(hidden(tmp.path()).empty());
+}
+
+TEST(AtomicWrite, AFifoIsWrittenDirectlyAndStaysAFifo) {
+    TempDir tmp;
+    const fs::path fifo = tmp / "pipe.rvf";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+    auto kind = volio::output_kind(fifo.string(), true);
+    ASSERT_TRUE(kind.ok()) << kind.error().to_string();
+    EXPECT_EQ(*kind, volio::OutputKind::stream);
+    Volume v = u8_volume(6, 5, 4);
+    // A stream replaces nothing: --no-clobber does not refuse it.
+    volio::WriteOptions opts;
+    opts.no_clobber = true;
+    FifoReader reader(fifo);
+    volio::Status st = volio::write(v, fifo.string(), opts);
+    const std::string got = reader.finish();
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    EXPECT_EQ(got, as_text(rvf_bytes(v)));
+    EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
+    EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"pipe.rvf"});
+}
+
+TEST(AtomicWrite, AStreamOfSeveralSlicesIsOneFileOrRefusedBeforeItIsOpened) {
+    TempDir tmp;
+    Volume v = u8_volume(4, 3, 5);
+    // PNM: several slices to a stream are one stream of images, read back as the volume.
+    const fs::path fifo = tmp / "stack.pgm";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+    FifoReader reader(fifo);
+    volio::Status st = volio::write(v, fifo.string());
+    const std::string got = reader.finish();
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    std::vector<std::byte> bytes(reinterpret_cast<const std::byte*>(got.data()),
+                                 reinterpret_cast<const std::byte*>(got.data()) + got.size());
+    auto back = volio::open(volio::memory_source(bytes, "stream"));
+    ASSERT_TRUE(back.ok()) << back.error().to_string();
+    auto vol = back->read_all();
+    ASSERT_TRUE(vol.ok()) << vol.error().to_string();
+    EXPECT_TRUE(volio::test::same_voxels(*vol, v));
+    EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"stack.pgm"});
+
+    // A detached Nrrd is two files: refused (unsupported) before the FIFO is
+    // opened (no reader here: an open would block).
+    const fs::path nhdr = tmp / "vol.nhdr";
+    ASSERT_EQ(::mkfifo(nhdr.c_str(), 0600), 0);
+    st = volio::write(v, nhdr.string());
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::unsupported);
+    EXPECT_NE(st.error().message.find("not one stream"), std::string::npos) << st.error().message;
+    EXPECT_EQ(entries(tmp.path()), (std::vector<std::string>{"stack.pgm", "vol.nhdr"}));
+}
+
+TEST(AtomicWrite, AFifoAmongTheFilesOfASetIsRefusedAndNothingIsLeft) {
+    TempDir tmp;
+    ASSERT_EQ(::mkfifo((tmp / "s1.pgm").c_str(), 0600), 0);
+    volio::Status st = volio::write(u8_volume(3, 3, 3), (tmp / "s%d.pgm").string());
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::unsupported);
+    EXPECT_EQ(st.error().file, (tmp / "s1.pgm").string());
+    EXPECT_NE(st.error().message.find("several files"), std::string::npos) << st.error().message;
+    EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"s1.pgm"});  // no slice, no temporary
+    EXPECT_TRUE(fs::is_fifo(tmp / "s1.pgm"));
+}
+
+TEST(AtomicWrite, ASymlinkToACharacterDeviceWritesTheDevice) {
+    // /dev/null through a link: no root needed, and the device must survive.
+    TempDir tmp;
+    fs::create_symlink("/dev/null", tmp / "null.rvf");
+    volio::Status st = volio::write(u8_volume(8, 8, 8), (tmp / "null.rvf").string());
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    EXPECT_TRUE(is_link(tmp / "null.rvf"));
+    EXPECT_TRUE(fs::is_character_file("/dev/null"));
+    EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"null.rvf"});
+}
+
+TEST(AtomicWrite, ACharacterDeviceNodeIsWrittenDirectly) {
+    TempDir tmp;
+    const fs::path node = tmp / "n";
+    if (::mknod(node.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0)
+        GTEST_SKIP() << "cannot make a character device (1,3) here (" << std::strerror(errno)
+                     << "; needs root or CAP_MKNOD); skipping";
+    volio::WriteOptions opts;
+    opts.format = "raw";
+    volio::Status st = volio::write(u8_volume(8, 8, 8), node.string(), opts);
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    EXPECT_TRUE(fs::is_character_file(fs::symlink_status(node)));
+    EXPECT_EQ(entries(tmp.path()), std::vector<std::string>{"n"});
+}
+
+TEST(AtomicWrite, SocketsAndBlockDevicesAreRefused) {
+    TempDir tmp;
+    const fs::path sock = tmp / "s.rvf";
+    int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    ASSERT_LT(sock.string().size(), sizeof addr.sun_path);
+    std::strcpy(addr.sun_path, sock.c_str());
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0) << std::strerror(errno);
+    volio::Status st = volio::write(u8_volume(2, 2, 2), sock.string());
+    ::close(fd);
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::output_failed);
+    EXPECT_NE(st.error().message.find("socket"), std::string::npos) << st.error().message;
+    EXPECT_TRUE(fs::is_socket(sock));
+    EXPECT_TRUE(hidden(tmp.path()).empty());
+
+    const fs::path blk = tmp / "b.rvf";
+    if (::mknod(blk.c_str(), S_IFBLK | 0600, makedev(7, 0)) != 0)
+        GTEST_SKIP() << "cannot make a block device node here (" << std::strerror(errno) << "); skipping";
+    st = volio::write(u8_volume(2, 2, 2), blk.string());
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::output_failed);
+    EXPECT_NE(st.error().message.find("block device"), std::string::npos) << st.error().message;
+    EXPECT_TRUE(fs::is_block_file(blk));
+    EXPECT_TRUE(hidden(tmp.path()).empty());
+}
+
+TEST(AtomicWrite, ADetachedNrrdThroughASymlinkPutsItsDataBesideTheTarget) {
+    TempDir tmp;
+    fs::create_directory(tmp / "store");
+    fs::create_directory(tmp / "work");
+    write_file_bytes(tmp / "store" / "real.nhdr", pattern_bytes(10, 1));
+    fs::create_symlink("../store/real.nhdr", tmp / "work" / "vol.nhdr");
+    Volume v = u8_volume(4, 3, 2);
+    volio::Status st = volio::write(v, (tmp / "work" / "vol.nhdr").string());
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    EXPECT_TRUE(is_link(tmp / "work" / "vol.nhdr"));
+    EXPECT_EQ(entries(tmp / "work"), std::vector<std::string>{"vol.nhdr"});
+    EXPECT_EQ(entries(tmp / "store"), (std::vector<std::string>{"real.nhdr", "real.raw"}));
+    EXPECT_NE(as_text(read_file_bytes(tmp / "store" / "real.nhdr")).find("data file: real.raw\n"),
+              std::string::npos);
+    auto back = volio::read((tmp / "work" / "vol.nhdr").string());
+    ASSERT_TRUE(back.ok()) << back.error().to_string();
+    EXPECT_TRUE(volio::test::same_voxels(*back, v));
+}
+
+TEST(AtomicWrite, WriteStreamToAPipe) {
+    Volume v = u8_volume(5, 5, 2);
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    std::string got;
+    std::thread reader([&] { got = read_pipe(fds[0]); });
+    volio::WriteOptions opts;
+    opts.format = "rvf";
+    volio::Status st = volio::write_stream(v, fds[1], "-", opts);
+    ::close(fds[1]);
+    reader.join();
+    ::close(fds[0]);
+    ASSERT_TRUE(st.ok()) << st.error().to_string();
+    EXPECT_EQ(got, as_text(rvf_bytes(v)));
+
+    // No format: a usage error; a format of several files: unsupported. Nothing written.
+    ASSERT_EQ(::pipe(fds), 0);
+    st = volio::write_stream(v, fds[1], "-", {});
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::usage);
+    opts.format = "nrrd";
+    opts.options = {{"detached", "1"}};
+    st = volio::write_stream(v, fds[1], "-", opts);
+    ASSERT_FALSE(st.ok());
+    EXPECT_EQ(st.error().code, Errc::unsupported);
+    EXPECT_EQ(st.error().file, "-");
+    ::close(fds[1]);
+    EXPECT_EQ(read_pipe(fds[0]), "");
+    ::close(fds[0]);
 }
 
 }  // namespace

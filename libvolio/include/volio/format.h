@@ -109,6 +109,10 @@ public:
     // all or nothing; volio::write() then calls write_files() instead of write().
     // The default: one file through a Sink.
     virtual bool writes_files(const Spec&, const std::string& /*path*/) const { return false; }
+    // Can it write `spec` as one stream named `name` (stdout, a FIFO, a device:
+    // no path beside it, nothing to take back)? Checked before any voxel is read;
+    // write() then gets the stream. The default: yes.
+    virtual Status accepts_stream(const Spec&, const std::string& /*name*/) const { return Status::success(); }
     virtual Status write_files(const Volume& volume, const std::string& path, bool no_clobber);
 };
 

@@ -76,8 +76,27 @@ struct WriteOptions {
 // Writes atomically: a temporary file in the destination folder, fsync,
 // rename. On any failure the temporary is removed and the destination is
 // untouched. Writing onto the file the volume was read from is safe.
+// Through a symbolic link the link's target is replaced so (the temporary
+// beside the target; the link stays). A FIFO or a character device (/dev/null)
+// is a stream: written directly as one file (Writer::accepts_stream), and
+// --no-clobber does not refuse it (nothing is replaced). A folder, a socket, a
+// block device or a dangling link is refused (output_failed). See output_kind().
 Status write(const Volume& volume, const std::string& path, const WriteOptions& opts = {});
+// Writes the one file of `volume` to the open descriptor `fd` (stdout, a pipe)
+// as it is made: no temporary, nothing renamed, `fd` left open. The format is
+// opts.format (there is no path to take it from: usage error without one); a
+// format that would store this volume as several files refuses (unsupported).
+// `name` is for messages ("-").
+Status write_stream(const Volume& volume, int fd, const std::string& name, const WriteOptions& opts);
 // The writer for `path` under `opts` (errors: unknown_format, unsupported).
 Result<const FormatInfo*> writer_for(const std::string& path, const WriteOptions& opts);
+
+// How volio::write() would write `path`: a file (new, regular, or a symbolic
+// link's regular target: temporary and rename) or a stream (FIFO, character
+// device). Errors as write() gives them, before anything is created: a
+// destination that cannot be written (output_failed), an existing file under
+// --no-clobber (output_exists).
+enum class OutputKind { file, stream };
+Result<OutputKind> output_kind(const std::string& path, bool no_clobber);
 
 }  // namespace volio

@@ -41,6 +41,11 @@ Result<std::unique_ptr<Source>> open_file(const std::string& path);
 // A Source over bytes the caller keeps alive.
 std::unique_ptr<Source> memory_source(std::span<const std::byte> bytes,
                                       std::string name = "<memory>");
+// Reads `fd` (stdin, a pipe) to its end into memory: at most `max_bytes`, more
+// is limit_exceeded (found after max_bytes + 1 bytes, not at the end). The bytes
+// have no path, so readers that need files beside them (a detached Nrrd's data)
+// fail as from memory. `name` is for messages ("-").
+Result<std::vector<std::byte>> read_stream(int fd, const std::string& name, std::uint64_t max_bytes);
 
 class Sink {
 public:

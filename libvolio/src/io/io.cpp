@@ -314,26 +314,56 @@ Result<const FormatInfo*> writer_for(const std::string& path, const WriteOptions
     return f;
 }
 
+namespace {
+
+Status named(Status st, const std::string& name) {
+    if (st) return st;
+    Error e = st.take_error();
+    e.file = name;
+    return e;
+}
+
+}  // namespace
+
+Result<OutputKind> output_kind(const std::string& path, bool no_clobber) {
+    auto out = classify_output(path, no_clobber);
+    if (!out) return out.take_error();
+    return out->kind;
+}
+
 Status write(const Volume& volume, const std::string& path, const WriteOptions& opts) {
     auto fmt = writer_for(path, opts);
     if (!fmt) return fmt.take_error();
     auto writer = (*fmt)->make_writer();
-    if (Status st = writer->configure(opts.options); !st) {
-        Error e = st.take_error();
-        e.file = path;
-        return e;
-    }
-    for (Status st : {writer->accepts(volume.spec), writer->accepts_path(path)})
-        if (!st) {
-            Error e = st.take_error();
-            e.file = path;
-            return e;
-        }
-    if (writer->writes_files(volume.spec, path)) return writer->write_files(volume, path, opts.no_clobber);
+    VOLIO_TRY(named(writer->configure(opts.options), path));
+    VOLIO_TRY(named(writer->accepts(volume.spec), path));
+    VOLIO_TRY(named(writer->accepts_path(path), path));
+    // A FIFO or a device takes one stream, whatever the path would make of it as
+    // a file; a set of files checks each of its own as it creates it.
+    auto kind = output_kind(path, false);
+    if (kind && *kind == OutputKind::stream)
+        VOLIO_TRY(named(writer->accepts_stream(volume.spec, path), path));
+    else if (writer->writes_files(volume.spec, path))
+        return writer->write_files(volume, path, opts.no_clobber);
     auto file = AtomicFile::create(path, opts.no_clobber);
     if (!file) return file.take_error();
     VOLIO_TRY(writer->write(volume, **file));
     return (*file)->commit();
+}
+
+Status write_stream(const Volume& volume, int fd, const std::string& name, const WriteOptions& opts) {
+    if (opts.format.empty())
+        return make_error(Errc::usage, name, std::nullopt,
+                          "a stream has no extension to tell the format by; name it (--format)");
+    auto fmt = writer_for(name, opts);
+    if (!fmt) return fmt.take_error();
+    auto writer = (*fmt)->make_writer();
+    VOLIO_TRY(named(writer->configure(opts.options), name));
+    VOLIO_TRY(named(writer->accepts(volume.spec), name));
+    VOLIO_TRY(named(writer->accepts_stream(volume.spec, name), name));
+    auto out = AtomicFile::stream(fd, name);
+    VOLIO_TRY(writer->write(volume, *out));
+    return out->commit();
 }
 
 }  // namespace volio

@@ -119,6 +119,31 @@ std::unique_ptr<Source> memory_source(std::span<const std::byte> bytes, std::str
     return std::make_unique<MemorySource>(bytes, std::move(name));
 }
 
+Result<std::vector<std::byte>> read_stream(int fd, const std::string& name, std::uint64_t max_bytes) {
+    std::vector<std::byte> bytes;
+    constexpr std::size_t kChunk = std::size_t{1} << 20;
+    for (;;) {
+        if (bytes.size() > max_bytes)
+            return make_error(Errc::limit_exceeded, name, std::nullopt,
+                              "the input holds more than " + std::to_string(max_bytes) +
+                                  " bytes, the memory limit for a stream read into memory (raise it "
+                                  "with --max-memory, or give a file)");
+        const std::size_t at = bytes.size();
+        // One byte past the limit is enough to know it is passed.
+        const std::uint64_t left = max_bytes - at;
+        bytes.resize(at + (left < kChunk ? static_cast<std::size_t>(left) + 1 : kChunk));
+        ssize_t n = ::read(fd, bytes.data() + at, bytes.size() - at);
+        if (n < 0) {
+            const int e = errno;
+            bytes.resize(at);
+            if (e == EINTR) continue;
+            return make_error(Errc::cannot_open, name, at, std::string("read failed: ") + std::strerror(e));
+        }
+        bytes.resize(at + static_cast<std::size_t>(n));
+        if (n == 0) return bytes;
+    }
+}
+
 Status Sink::overwrite(std::uint64_t, std::span<const std::byte>) {
     return make_error(Errc::internal, name(), std::nullopt, "this output cannot be rewritten");
 }

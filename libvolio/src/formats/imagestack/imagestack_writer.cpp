@@ -50,6 +50,13 @@ public:
 
     bool writes_files(const Spec&, const std::string&) const override { return true; }
 
+    Status accepts_stream(const Spec& s, const std::string& name) const override {
+        if (s.dims[2] == 1) return Status::success();
+        return make_error(Errc::unsupported, name, std::nullopt,
+                          "an image stack of " + std::to_string(s.dims[2]) +
+                              " slices is one file per slice, not one stream: write it to a path");
+    }
+
     Status accepts_path(const std::string& path) const override {
         const std::string ext = series::extension_of(path);
         if (ext == "png") return Status::success();
@@ -71,7 +78,7 @@ public:
         std::vector<std::unique_ptr<AtomicFile>> files;
         std::vector<unsigned char> png;
         for (std::uint64_t z = 0; z < nz; ++z) {
-            auto f = AtomicFile::create(names[z], no_clobber);
+            auto f = AtomicFile::create(names[z], no_clobber, /*one_of_set=*/true);
             if (!f) return f.take_error();
             VOLIO_TRY(encode(v, z, names[z], png));
             VOLIO_TRY((*f)->write(std::span(reinterpret_cast<const std::byte*>(png.data()), png.size())));
@@ -79,7 +86,7 @@ public:
         }
         for (std::size_t z = 0; z < files.size(); ++z) {
             if (Status st = files[z]->commit(); !st) {
-                for (std::size_t k = 0; k < z; ++k) std::remove(files[k]->name().c_str());  // take them back
+                for (std::size_t k = 0; k < z; ++k) std::remove(files[k]->target().c_str());  // take them back
                 return st;
             }
         }

@@ -135,24 +135,32 @@ public:
 
     bool writes_files(const Spec&, const std::string& path) const override { return detached(path); }
 
+    Status accepts_stream(const Spec&, const std::string& name) const override {
+        if (!detached(name)) return Status::success();
+        return make_error(Errc::unsupported, name, std::nullopt,
+                          "a detached Nrrd is two files (header and data), not one stream: write it to a "
+                          "path, or write an attached .nrrd");
+    }
+
     // The data file next to the header, then the header; a failure removes
-    // both, and --no-clobber refuses if either exists.
+    // both, and --no-clobber refuses if either exists. Through a symbolic link
+    // the header's target is replaced, so the data goes beside the target.
     Status write_files(const Volume& v, const std::string& path, bool no_clobber) override {
-        std::string stem = base_name(path);
+        auto head = AtomicFile::create(path, no_clobber, /*one_of_set=*/true);
+        if (!head) return head.take_error();
+        std::string stem = base_name((*head)->target());
         if (auto dot = stem.find_last_of('.'); dot != std::string::npos && dot > 0) stem.resize(dot);
         const std::string data_name = stem + (encoding_ == Encoding::gzip    ? ".raw.gz"
                                               : encoding_ == Encoding::bzip2 ? ".raw.bz2"
                                               : encoding_ == Encoding::raw   ? ".raw"
                                                                              : ".txt");
-        auto data = AtomicFile::create(parent_dir(path) + "/" + data_name, no_clobber);
+        auto data = AtomicFile::create(parent_dir((*head)->target()) + "/" + data_name, no_clobber, true);
         if (!data) return data.take_error();
-        auto head = AtomicFile::create(path, no_clobber);
-        if (!head) return head.take_error();
         VOLIO_TRY(write_data(v, **data));
         VOLIO_TRY((*head)->write(header(v.spec, data_name)));
         VOLIO_TRY((*data)->commit());
         if (Status st = (*head)->commit(); !st) {
-            std::remove((*data)->name().c_str());
+            std::remove((*data)->target().c_str());
             return st;
         }
         return Status::success();

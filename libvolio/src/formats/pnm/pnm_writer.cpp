@@ -113,7 +113,7 @@ public:
         for (std::uint64_t z = 0; z < nz; ++z) {
             auto name = series::slice_path(path, z, nz);
             if (!name) return name.take_error();
-            auto f = AtomicFile::create(*name, no_clobber);
+            auto f = AtomicFile::create(*name, no_clobber, /*one_of_set=*/true);
             if (!f) return f.take_error();
             VOLIO_TRY(write_slice(v, z, maxval, **f, scratch));
             files.push_back(std::move(*f));
@@ -122,7 +122,7 @@ public:
             Status st = files[z]->commit();
             if (!st) {
                 // Take back the slices already renamed into place.
-                for (std::size_t k = 0; k < z; ++k) std::remove(files[k]->name().c_str());
+                for (std::size_t k = 0; k < z; ++k) std::remove(files[k]->target().c_str());
                 return st;
             }
         }

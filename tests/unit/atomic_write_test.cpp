@@ -729,7 +729,9 @@ TEST(AtomicWrite, ADetachedNrrdThroughASymlinkPutsItsDataBesideTheTarget) {
     EXPECT_EQ(entries(tmp / "store"), (std::vector<std::string>{"real.nhdr", "real.raw"}));
     EXPECT_NE(as_text(read_file_bytes(tmp / "store" / "real.nhdr")).find("data file: real.raw\n"),
               std::string::npos);
-    auto back = volio::read((tmp / "work" / "vol.nhdr").string());
+    // The header found where it lives (a reader resolves `data file:` from the
+    // folder of the path it is given, as teem does).
+    auto back = volio::read((tmp / "store" / "real.nhdr").string());
     ASSERT_TRUE(back.ok()) << back.error().to_string();
     EXPECT_TRUE(volio::test::same_voxels(*back, v));
 }

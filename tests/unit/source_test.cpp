@@ -2,6 +2,7 @@
 // (registry.cpp, io.cpp), the zlib codec and the byte-order helpers.
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "codecs/endian.h"
@@ -191,6 +193,47 @@ TEST(Source, ErrorHelperNamesTheSource) {
     EXPECT_EQ(e.code, Errc::corrupt);
     EXPECT_EQ(e.file, "buf");
     EXPECT_EQ(e.to_string(), "buf: offset 2: bad thing");
+}
+
+// A pipe fed `bytes` by a thread, read by read_stream() with `limit`.
+volio::Result<std::vector<std::byte>> read_piped(const std::vector<std::byte>& bytes, std::uint64_t limit) {
+    int fds[2];
+    if (::pipe(fds) != 0) return volio::make_error(Errc::internal, "", std::nullopt, "pipe failed");
+    std::thread writer([&] {
+        std::size_t done = 0;
+        while (done < bytes.size()) {
+            ssize_t n = ::write(fds[1], bytes.data() + done, bytes.size() - done);
+            if (n <= 0) break;  // the reader stopped (EPIPE: SIGPIPE is ignored below)
+            done += static_cast<std::size_t>(n);
+        }
+        ::close(fds[1]);
+    });
+    auto r = volio::read_stream(fds[0], "-", limit);
+    ::close(fds[0]);
+    writer.join();
+    return r;
+}
+
+TEST(Source, ReadStreamReadsToTheEndWithinTheLimit) {
+    ::signal(SIGPIPE, SIG_IGN);  // the writer thread of a refused read gets EPIPE
+    const auto bytes = iota_bytes((std::size_t{3} << 20) + 5);  // across several 1 MiB reads
+    auto all = read_piped(bytes, bytes.size());
+    ASSERT_TRUE(all.ok()) << all.error().to_string();
+    EXPECT_EQ(*all, bytes);
+    auto empty = read_piped({}, 10);
+    ASSERT_TRUE(empty.ok());
+    EXPECT_TRUE(empty->empty());
+
+    auto over = read_piped(bytes, bytes.size() - 1);
+    ASSERT_FALSE(over.ok());
+    EXPECT_EQ(over.error().code, Errc::limit_exceeded);
+    EXPECT_EQ(over.error().file, "-");
+    EXPECT_TRUE(contains(over.error().message, "more than " + std::to_string(bytes.size() - 1) + " bytes"))
+        << over.error().message;
+    // Refused after limit + 1 bytes, without reading the rest.
+    auto small = read_piped(bytes, 100);
+    ASSERT_FALSE(small.ok());
+    EXPECT_EQ(small.error().code, Errc::limit_exceeded);
 }
 
 TEST(Sink, MemorySinkCollects) {

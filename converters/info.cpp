@@ -422,7 +422,7 @@ int run(const Command& cmd, const Args& args) {
             if (json) results.push_back(json_error(in.name, *in.error));
             continue;
         }
-        auto opened = volio::open_parts(in.paths, ro);
+        auto opened = open_input_parts(in.paths, ro);
         if (!opened) {
             keep_first_failure(status, report(cmd.name, opened.error()));
             if (json) results.push_back(json_error(in.name, opened.error()));
@@ -495,7 +495,8 @@ const Command& info_command() {
             "list and the option that picks it (--series '#K'), its number (DICOM:\n"
             "SeriesNumber, which --series N picks) and its id. Several DICOM files, or\n"
             "@LIST (one path a line), are one input, as a folder holding them would be\n"
-            "(USAGE.md \"Inputs\").",
+            "(USAGE.md \"Inputs\"). FILE \"-\" is stdin, read whole into memory (at most\n"
+            "--max-memory), the format told by the content; a file named \"-\" is ./-.",
         .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per input (an array when several),\n"

@@ -124,7 +124,7 @@ std::vector<Verdict> check(const Input& in, const ReadOptions& ro, bool strict) 
         fail(v, *in.error);
         return {v};
     }
-    auto opened = volio::open_parts(in.paths, ro);
+    auto opened = open_input_parts(in.paths, ro);
     if (!opened) {
         fail(v, opened.error());
         return {v};
@@ -319,7 +319,9 @@ const Command& validate_command() {
             "\"Inputs\"). An input of several volumes (DICOM files, a folder or a DICOMDIR\n"
             "of several series) is checked volume by volume, each with its own line\n"
             "\"INPUT [series #K of M, number N]: ...\" (and JSON object), as if it were an\n"
-            "input of its own; --series picks one instead.",
+            "input of its own; --series picks one instead. FILE \"-\" is stdin, read whole\n"
+            "into memory (at most --max-memory), the format told by the content; a file\n"
+            "named \"-\" is ./-.",
         .options = with_reader_options(
             {
                 {"--json", "", "one JSON object per volume (an array when several),\n"

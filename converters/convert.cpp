@@ -534,6 +534,15 @@ int run(const Command& cmd, const Args& args) {
 
 }  // namespace
 
+namespace {
+std::string_view writer_option_help() {
+    static const std::string text = format_options_help(
+        "a writer option of OUT's format (the others take none;\n"
+        "`volio formats` says what each does):", true);
+    return text;
+}
+}  // namespace
+
 const Command& convert_command() {
     static const Command c{
         .name = "convert",
@@ -588,8 +597,7 @@ const Command& convert_command() {
                 {"--xvf-flavor", "F", "XVF output: binary (default: VIRVO-XVF, keeps everything)\n"
                                       "or virvo (DeskVOX's text XVF 4.0)"},
                 {"--no-compress", "", "store the voxels uncompressed (XVF: no RLE)"},
-                {"--option", "KEY=VALUE", "a writer option of OUT's format (spec/ documents those\n"
-                                                "a format takes; most take none)", true},
+                {"--option", "KEY=VALUE", writer_option_help(), true},
                 {"--no-clobber", "", "fail (exit 9) instead of replacing an existing OUT"},
                 {"--max-memory", "SIZE", "refuse inputs larger than SIZE bytes (suffix K, M, G,\n"
                                          "T: base 1024; default min(32G, half the RAM))"},

@@ -25,6 +25,26 @@ std::string pad(std::string s, std::size_t w) {
     return s;
 }
 
+Json options_json(const std::vector<OptionInfo>& list) {
+    Json a = Json::array();
+    for (const OptionInfo& o : list) {
+        Json j = Json::object();
+        j.set("key", o.key);
+        j.set("values", o.values);
+        j.set("description", o.description);
+        a.push(std::move(j));
+    }
+    return a;
+}
+
+// "      --option KEY=VALUES  description", one line per option.
+std::string options_text(std::string_view flag, const std::vector<OptionInfo>& list, std::size_t indent) {
+    std::string s;
+    for (const OptionInfo& o : list)
+        s += cat(pad("", indent), flag, " ", o.key, "=", o.values, "  ", o.description, "\n");
+    return s;
+}
+
 int run(const Command&, const Args& args) {
     if (args.has("--json")) {
         Json j = Json::object();
@@ -40,6 +60,8 @@ int run(const Command&, const Args& args) {
             o.set("read", f->make_reader != nullptr);
             o.set("write", f->make_writer != nullptr);
             o.set("holds", f->holds);
+            o.set("write_options", options_json(f->write_options));
+            o.set("read_options", options_json(f->read_options));
             list.push(std::move(o));
         }
         j.set("formats", std::move(list));
@@ -57,6 +79,8 @@ int run(const Command&, const Args& args) {
              pad(f->make_writer ? "yes" : "no", 7) + pad(extensions_text(*f), wext) +
              std::string(f->holds) + "\n";
         s += pad("", wname) + std::string(f->description) + "\n";
+        s += options_text("--option", f->write_options, wname);
+        s += options_text("--read-option", f->read_options, wname);
     }
     out(s);
     return 0;
@@ -72,7 +96,10 @@ const Command& formats_command() {
         .description =
             "One entry per registered format: its name (for --format), the file extensions\n"
             "it is chosen by, whether it can be read and written, what it can hold, and a\n"
-            "description. Reading picks a format by content first, then by extension.",
+            "description, then the options its writer takes (volio convert --option KEY=VALUE)\n"
+            "and its reader takes (--read-option KEY=VALUE, in every command that reads;\n"
+            "the flag in brackets sets the same). VALUES is a list a|b of the values taken,\n"
+            "or the form of one. Reading picks a format by content first, then by extension.",
         .options =
             {
                 {"--json", "", "print {\"schema\": \"volio-formats/1\", \"formats\": [...]}"},

@@ -1,5 +1,7 @@
 // volio info: what the header says. Uses volio::open() only, which parses the
 // header and runs the gate; no voxel is read.
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <string>
@@ -207,6 +209,18 @@ Json tf_json(const TransferFunction& tf) {
     return o;
 }
 
+// The bytes of what was read: the file, or the files of a folder, pattern or list.
+std::uint64_t input_bytes(const OpenedVolume& ov) {
+    const std::vector<std::string> files = ov.reader->input_files();
+    if (files.empty()) return ov.source->size();
+    std::uint64_t sum = 0;
+    for (const std::string& f : files) {
+        struct stat st {};
+        if (::stat(f.c_str(), &st) == 0) sum += static_cast<std::uint64_t>(st.st_size);
+    }
+    return sum;
+}
+
 std::string text_block(const std::string& path, const OpenedVolume& ov, bool tfs) {
     const Spec& sp = ov.spec;
     std::string s;
@@ -239,7 +253,7 @@ std::string text_block(const std::string& path, const OpenedVolume& ov, bool tfs
         for (std::size_t i = 0; i < sp.transfer_functions.size(); ++i) tf_text(s, i, sp.transfer_functions[i]);
     field(s, "icon", sp.icon.size ? std::to_string(sp.icon.size) + "x" + std::to_string(sp.icon.size)
                                   : std::string("none"));
-    field(s, "file bytes", std::to_string(ov.source->size()));
+    field(s, "file bytes", std::to_string(input_bytes(ov)));
     field(s, "bytes per frame", std::to_string(sp.bytes_per_frame()));
     if (sp.metadata.empty()) {
         field(s, "metadata", "none");
@@ -355,7 +369,7 @@ Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs, cons
         j.set("transfer_function_details", std::move(list));
     }
     j.set("icon", sp.icon.size);
-    j.set("file_bytes", ov.source->size());
+    j.set("file_bytes", input_bytes(ov));
     j.set("bytes_per_frame", sp.bytes_per_frame());
     j.set("metadata", metadata_json(sp));
     Json notes = Json::array();

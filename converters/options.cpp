@@ -279,7 +279,38 @@ Result<std::string> read_format_from(const Args& args, std::string_view option) 
 
 // --- reader options ---------------------------------------------------------------
 
+std::string format_options_help(std::string_view lead, bool write) {
+    // One paragraph per format, "NAME: key=values, key=values", wrapped under the help column.
+    constexpr std::size_t kWidth = 54;
+    std::string s(lead);
+    for (const FormatInfo* f : formats()) {
+        const auto& list = write ? f->write_options : f->read_options;
+        if (list.empty()) continue;
+        const std::string head = cat("  ", f->name, ": ");
+        std::string line = head;
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const std::string item = cat(list[i].key, "=", list[i].values, i + 1 < list.size() ? "," : "");
+            if (line.size() > head.size() && line.size() + 1 + item.size() > kWidth) {
+                s += cat("\n", line);
+                line = std::string(head.size(), ' ');
+            } else if (line.size() > head.size()) {
+                line += ' ';
+            }
+            line += item;
+        }
+        s += cat("\n", line);
+    }
+    return s;
+}
+
 namespace {
+std::string_view read_option_help() {
+    static const std::string text = format_options_help(
+        "a reader option by name (`volio formats` says what each does;\n"
+        "a flag above sets the same):", false);
+    return text;
+}
+
 // Flag -> reader option key. Flags without an argument become "KEY=1".
 struct ReaderFlag {
     OptionSpec spec;
@@ -301,10 +332,17 @@ const std::vector<ReaderFlag>& reader_flags() {
                                        "folder (absolute paths, .., links out, devices)"}, "allow-external-data"},
         {{"--raw", "SPEC", "read a headerless file as WxHxD[xT]:TYPE[:cN][:big|little][:skipN]\n"
                            "(e.g. 128x128x84:uint8:skip62); implies --format raw"}, "raw"},
-        {{"--read-option", "KEY=VALUE", "pass a reader option by name (spec/ of the format lists them)",
-          true}, ""},
+        {{"--read-option", "KEY=VALUE", read_option_help(), true}, ""},
     };
     return flags;
+}
+
+// Every key some format's reader takes (FormatInfo::read_options).
+bool read_option_known(std::string_view key) {
+    for (const FormatInfo* f : formats())
+        for (const OptionInfo& o : f->read_options)
+            if (o.key == key) return true;
+    return false;
 }
 const ReaderFlag kShowPhi{{"--show-phi", "", "DICOM: print patient-identifying fields (hidden by default:\n"
                                              "CI logs are public)"}, "show-phi"};
@@ -337,6 +375,10 @@ Result<ReadOptions> read_options_from(const Args& args, std::string_view format_
             return usage_error("--read-option wants KEY=VALUE, got '" + printable(o[0]) + "'");
         ro.options.emplace_back(o[0].substr(0, eq), o[0].substr(eq + 1));
     }
+    for (const auto& [k, v] : ro.options)
+        if (!read_option_known(k))
+            return usage_error(cat("--read-option ", printable(k),
+                                   ": no format takes this option (`volio formats` lists each format's)"));
     if (args.has("--raw")) {
         if (ro.format.empty()) ro.format = "raw";
         else if (ro.format != "raw")

@@ -103,6 +103,9 @@ Result<std::string> read_format_from(const Args& args, std::string_view option =
 
 // --- reader options ---------------------------------------------------------------
 
+// The option keys of every format that has some, for --help: `lead`, then one
+// line "  NAME: key=a|b, key=..." per format (FormatInfo::write_options or read_options).
+std::string format_options_help(std::string_view lead, bool write);
 // The options every reading command takes for particular input formats (--series,
 // --raw, --allow-external-data ...), appended to `own`. `info` also gets --show-phi.
 std::vector<OptionSpec> with_reader_options(std::vector<OptionSpec> own, bool show_phi = false);

@@ -122,6 +122,26 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
 }
 
+std::string ms_text(double ms) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f ms", ms);
+    return b;
+}
+
+// Without -o and --json: what was rendered and how long each view took.
+struct ViewTime {
+    double azimuth, elevation, ms;
+};
+std::string times_text(const std::string& path, const render::Options& o, const std::string& tf,
+                       double load_ms, const std::vector<ViewTime>& views, double median_ms) {
+    std::string s = cat(printable(path), ": ", mode_name(o.mode), ", ", std::to_string(o.width), "x",
+                        std::to_string(o.height), ", tf ", printable(tf), ", read in ", ms_text(load_ms), "\n");
+    for (std::size_t i = 0; i < views.size(); ++i)
+        s += cat("view ", std::to_string(i), " (azimuth ", shortest(views[i].azimuth), ", elevation ",
+                 shortest(views[i].elevation), "): ", ms_text(views[i].ms), "\n");
+    return s + cat("median: ", ms_text(median_ms), "\n");
+}
+
 int run(const Command& cmd, const Args& args) {
     auto read = read_options_from(args);
     if (!read) return report(cmd.name, read.error());
@@ -143,8 +163,6 @@ int run(const Command& cmd, const Args& args) {
         if (auto png = is_png_path(*out_path); !png) return report(cmd.name, png.error());
         if (turntable)
             if (auto p = frame_path(*out_path, 0); !p) return report(cmd.name, p.error());
-    } else if (!turntable && !args.has("--json")) {
-        return report(cmd.name, usage_error("missing -o OUT (.png, .tif or .exr)"));
     }
 
     const std::string& path = args.positional.front();
@@ -166,6 +184,7 @@ int run(const Command& cmd, const Args& args) {
     const double az0 = opts->camera.azimuth_deg;
     Json frames = Json::array();
     std::vector<double> times;
+    std::vector<ViewTime> view_times;
     for (std::uint64_t i = 0; i < views; ++i) {
         opts->camera.azimuth_deg = az0 + kTurntableStepDeg * static_cast<double>(i);
         const auto t1 = Clock::now();
@@ -173,6 +192,7 @@ int run(const Command& cmd, const Args& args) {
         const double ms = ms_since(t1);
         if (!img) return report(cmd.name, img.error());
         times.push_back(ms);
+        view_times.push_back({opts->camera.azimuth_deg, opts->camera.elevation_deg, ms});
         Json f = Json::object();
         f.set("index", i);
         f.set("azimuth", opts->camera.azimuth_deg);
@@ -200,6 +220,8 @@ int run(const Command& cmd, const Args& args) {
         j.set("frames", std::move(frames));
         j.set("median_ms", median(times));
         out(j.dump() + "\n");
+    } else if (!out_path) {
+        out(times_text(path, *opts, tf->source, load_ms, view_times, median(times)));
     }
     return 0;
 }
@@ -237,7 +259,7 @@ const Command& render_command() {
     }();
     static const Command c{
         .name = "render",
-        .synopsis = "IN -o OUT [--size N|WxH] [--mode M] [--view AZ,EL] [--persp D,F]\n"
+        .synopsis = "IN [-o OUT] [--size N|WxH] [--mode M] [--view AZ,EL] [--persp D,F]\n"
                     "                    [--turntable N] [--json] [--tf FILE | --preset NAME] ...",
         .summary = "render a volume (one view or a turntable) to PNG, TIFF or EXR",
         .description =
@@ -246,7 +268,9 @@ const Command& render_command() {
             "renders it with the conventions of spec/render.md. The default view is\n"
             "azimuth 0, elevation 0 (looking down -z, +x right, +y up), orthographic.\n"
             "Times are of the render call alone (the first frame builds what the mode\n"
-            "caches: slice stacks, tables). Without -o, --json or --turntable only times.",
+            "caches: slice stacks, tables). Without -o nothing is written: render prints\n"
+            "what it drew and the time of each view and their median (with --json, as\n"
+            "JSON), to time the renderer.",
         .options = options,
         .min_positional = 1,
         .max_positional = 1,

@@ -164,10 +164,12 @@ int run(const Command& cmd, const Args& args) {
             return report(cmd.name, make_error(Errc::output_failed, out_path, std::nullopt,
                                                cat("cannot make the output folder: ", ec.message())));
     } else {
+        // PNG only; the shared check would offer .tif and .exr, which are render's.
         auto png = is_png_path(out_path);
-        if (!png) return report(cmd.name, png.error());
-        if (!*png)
-            return report(cmd.name, usage_error("thumb writes PNG (-o OUT.png); `volio render` writes float images"));
+        if (!png || !*png)
+            return report(cmd.name, usage_error(cat("-o ", printable(out_path),
+                                                    ": thumb writes PNG (-o OUT.png, or -o DIR/ for one each); "
+                                                    "`volio render -o OUT.tif|OUT.exr` writes float32 images")));
         if (args.positional.size() > 1 && !sheet)
             return report(cmd.name, usage_error("several inputs make one contact sheet (add --sheet) or one PNG "
                                                 "each into a folder (-o DIR/)"));

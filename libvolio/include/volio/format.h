@@ -77,6 +77,10 @@ public:
     // The default decodes the whole frame; formats with random access override it.
     virtual Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
                                std::span<std::byte> out);
+    // Every file an opened input reads when that is more than its Source (the slices
+    // of a series, a detached header's data files; the Source's own path among them),
+    // so that `volio info` can count their bytes. Empty: the Source alone.
+    virtual std::vector<std::string> input_files() const { return {}; }
     // Findings made so far (open and reads).
     const std::vector<Note>& notes() const { return notes_; }
 
@@ -132,6 +136,16 @@ enum Keeps : unsigned {
 // cover, in words: what a writer with those capabilities drops.
 std::vector<std::string> unkept(const Spec& spec, unsigned keeps);
 
+// A format option: KEY=VALUE given to a writer (`volio convert --option`) or to a
+// reader (`--read-option`; the CLI's --series, --raw ... set some). `volio formats`
+// and the commands' --help list them from here, so a key a format takes must be here.
+struct OptionInfo {
+    std::string_view key;
+    // The values it takes: a list "rle|none" (each one valid), else a form ("ID").
+    std::string_view values;
+    std::string_view description;  // one line: what it does, its default
+};
+
 struct FormatInfo {
     std::string_view name;                      // "rvf", "avf", "raw" ...
     std::string_view description;
@@ -148,6 +162,9 @@ struct FormatInfo {
     std::string_view holds;
     // Whether several files of this format can be one input (Reader::open_files).
     bool reads_file_lists = false;
+    // The option keys its writer's and its reader's configure() take.
+    std::vector<OptionInfo> write_options = {};
+    std::vector<OptionInfo> read_options = {};
 };
 
 // All registered formats, in registry order.

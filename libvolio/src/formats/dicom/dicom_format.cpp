@@ -70,6 +70,13 @@ extern const FormatInfo dicom_format{
     .holds = "read only: 8/16/32-bit integer, float32/64, 1 or 3 channels, time points; "
              "spacing, position (LPS centre), orientation, rescale, window, metadata",
     .reads_file_lists = true,
+    .read_options = {
+        {"series", "ID", "the series to read: its SeriesInstanceUID or its number as `volio info` lists them (--series)"},
+        {"allow-irregular", "1|0", "keep a series with gaps, uneven spacing or duplicates (--allow-irregular)"},
+        {"rescale", "1|0", "apply RescaleSlope/Intercept (--rescale)"},
+        {"invert-monochrome1", "1|0", "invert MONOCHROME1 images, higher is brighter (--invert-monochrome1)"},
+        {"show-phi", "1|0", "keep patient-identifying fields in the metadata (--show-phi)"},
+    },
 };
 
 }  // namespace volio

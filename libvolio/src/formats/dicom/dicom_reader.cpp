@@ -101,6 +101,13 @@ public:
         return open_series(std::move(*series), limits);
     }
 
+    std::vector<std::string> input_files() const override {
+        std::vector<std::string> files;
+        for (const SliceHeader& h : headers_)
+            if (!h.file.empty()) files.push_back(h.file);
+        return files;
+    }
+
     std::vector<Part> parts() const override {
         std::vector<Part> out;
         for (std::size_t i = 0; i < unchosen_.size(); ++i)

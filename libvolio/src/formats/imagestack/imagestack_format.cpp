@@ -76,6 +76,9 @@ extern const FormatInfo imagestack_format{
     .make_reader = imagestack::make_reader,
     .make_writer = imagestack::make_writer,
     .holds = "uint8 or uint16 images of 1 to 4 channels, one per slice; one time step; written as PNG only",
+    .read_options = {
+        {"single-file", "yes|no", "read the named file alone, not the numbered series it belongs to (default no)"},
+    },
 };
 
 }  // namespace volio

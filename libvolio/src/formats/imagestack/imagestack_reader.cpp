@@ -179,6 +179,8 @@ public:
         return open_series(*s, limits);
     }
 
+    std::vector<std::string> input_files() const override { return files_; }
+
     Status read_frame(std::uint64_t frame, std::span<std::byte> out) override {
         return read_slices(frame, 0, spec_.dims[2], out);
     }

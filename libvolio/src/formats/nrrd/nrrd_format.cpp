@@ -24,6 +24,15 @@ extern const FormatInfo nrrd_format{
     .make_writer = nrrd::make_writer,
     .holds = "every volio sample type (no 64-bit integers); channels, x, y, z, time; spacing, "
              "orientation, position; comments and key/value pairs",
+    .write_options = {
+        {"detached", "1|0", "header and data in two files, NAME.nhdr + NAME.raw (default: 1 for .nhdr, 0 for .nrrd)"},
+        {"encoding", "raw|gzip|bzip2|ascii|hex", "how the data is stored (default raw)"},
+        {"endian", "little|big", "the byte order of raw data (default little)"},
+    },
+    .read_options = {
+        {"allow-external-data", "1|0", "read detached data files outside the header's folder (--allow-external-data)"},
+        {"nrrd-endian", "little|big|header", "read the data in this byte order, whatever the header says (default header)"},
+    },
 };
 
 }  // namespace volio

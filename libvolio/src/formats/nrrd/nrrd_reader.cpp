@@ -122,6 +122,15 @@ public:
         return s;
     }
 
+    // A detached header: itself and its data files.
+    std::vector<std::string> input_files() const override {
+        std::vector<std::string> files;
+        for (const Piece& p : pieces_)
+            if (!p.path.empty()) files.push_back(p.path);
+        if (!files.empty() && src_ && !src_->path().empty()) files.insert(files.begin(), src_->path());
+        return files;
+    }
+
     Status read_frame(std::uint64_t frame, std::span<std::byte> out) override {
         if (frame >= spec_.frames || out.size() != frame_bytes_)
             return src_->error(Errc::internal, 0, "Nrrd: bad frame or buffer size");

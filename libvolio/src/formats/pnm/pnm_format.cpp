@@ -38,6 +38,9 @@ extern const FormatInfo pnm_format{
     .make_writer = pnm::make_writer,
     .holds = "uint8, uint16 (any maxval; kept as the value range); 1 (PGM) or 3 (PPM) channels; "
              "one time step; writes one file per slice",
+    .read_options = {
+        {"single-file", "yes|no", "read the named file alone, not the numbered series it belongs to (default no)"},
+    },
 };
 
 }  // namespace volio

@@ -47,6 +47,13 @@ public:
         return open_stream(src, *first, limits);
     }
 
+    std::vector<std::string> input_files() const override {
+        std::vector<std::string> files;
+        for (const Slice& s : slices_)
+            if (!s.file.empty()) files.push_back(s.file);
+        return files;
+    }
+
     Result<Spec> open_path(const std::string& path, const Limits& limits) override {
         src_ = nullptr;
         slices_.clear();

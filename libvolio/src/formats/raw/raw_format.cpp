@@ -47,6 +47,9 @@ extern const FormatInfo raw_format{
     .make_reader = raw::make_reader,
     .make_writer = make_raw_writer,
     .holds = "anything (no header, so nothing but the bytes; reading needs the layout stated or guessed)",
+    .read_options = {
+        {"raw", "WxHxD[xT]:TYPE[:cN][:big|little][:skipN]", "the layout of the file, instead of a guess from its size (--raw)"},
+    },
 };
 
 }  // namespace volio

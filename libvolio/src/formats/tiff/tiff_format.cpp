@@ -48,6 +48,12 @@ extern const FormatInfo tiff_format{
     .holds = "every sample type; any channels (8-bit RGB as RGB pages, others as ImageJ channel pages) "
              "and time steps; x/y spacing (resolution), z spacing and time step (ImageJ description); "
              "a palette as a lookup-table transfer function",
+    .write_options = {
+        {"compression", "none|deflate", "compress each page with deflate (default none)"},
+    },
+    .read_options = {
+        {"expand-palette", "1|0", "palette images as RGB, not indices plus a lookup table (--expand-palette)"},
+    },
 };
 
 }  // namespace volio

@@ -99,6 +99,10 @@ extern const FormatInfo xvf_format{
     .holds = "uint8, uint16, float32 (binary also int8/int16); any channels and time steps; spacing, "
              "position, time step, ranges, transfer functions, icon, channel names (binary: "
              "everything else in its key/value section)",
+    .write_options = {
+        {"flavor", "binary|virvo", "binary VIRVO-XVF (default, keeps everything) or DeskVOX's text XVF 4.0 (--xvf-flavor)"},
+        {"compression", "rle|none", "Virvo RLE for the voxels (default rle; --no-compress gives none)"},
+    },
 };
 
 }  // namespace volio

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -15,12 +16,17 @@ namespace {
 
 using namespace volio::cli;
 
-const Command* const kCommands[] = {&info_command(),   &convert_command(), &validate_command(),
-                                    &formats_command(), &thumb_command(),   &render_command(),
-                                    &compare_command()};
+// Made on first use, not during static initialisation: the commands' help lists
+// the formats' options, which are initialised in other translation units.
+std::span<const Command* const> commands() {
+    static const Command* const list[] = {&info_command(),   &convert_command(), &validate_command(),
+                                          &formats_command(), &thumb_command(),   &render_command(),
+                                          &compare_command()};
+    return list;
+}
 
 const Command* find_command(std::string_view name) {
-    for (const Command* c : kCommands)
+    for (const Command* c : commands())
         if (c->name == name) return c;
     return nullptr;
 }
@@ -34,7 +40,7 @@ std::string main_help() {
         "Reads, checks and converts volumetric data files.\n"
         "\n"
         "commands:\n";
-    for (const Command* c : kCommands) {
+    for (const Command* c : commands()) {
         std::string head = "  " + std::string(c->name);
         head.resize(14, ' ');
         s += head + std::string(c->summary) + "\n";

@@ -52,11 +52,13 @@ TEST(FormatsCli, ConvertHelpListsWriterOptions) {
     ASSERT_EQ(r.exit_code, 0);
     EXPECT_TRUE(contains(r.out, "  xvf: flavor=binary|virvo, compression=rle|none\n")) << r.out;
     EXPECT_TRUE(contains(r.out, "  tiff: compression=none|deflate\n"));
-    EXPECT_TRUE(contains(r.out, "  nrrd: detached=1|0,"));
+    EXPECT_TRUE(contains(r.out, "  nrrd: detached=1|0,\n"));
+    EXPECT_TRUE(contains(r.out, "        encoding=raw|gzip|bzip2|ascii|hex,\n"));
     // The readers' keys are under --read-option, in every reading command.
     for (const char* cmd : {"info", "convert", "validate", "thumb", "render", "compare"}) {
         auto h = run_cli({cmd, "--help"});
-        EXPECT_TRUE(contains(h.out, "  nrrd: allow-external-data=1|0, nrrd-endian=little|big|header\n")) << cmd;
+        EXPECT_TRUE(contains(h.out, "  nrrd: allow-external-data=1|0,\n")) << cmd;
+        EXPECT_TRUE(contains(h.out, "        nrrd-endian=little|big|header\n")) << cmd;
         EXPECT_TRUE(contains(h.out, "  pnm: single-file=yes|no\n")) << cmd;
     }
 }

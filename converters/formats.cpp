@@ -98,7 +98,7 @@ const Command& formats_command() {
             "it is chosen by, whether it can be read and written, what it can hold, and a\n"
             "description, then the options its writer takes (volio convert --option KEY=VALUE)\n"
             "and its reader takes (--read-option KEY=VALUE, in every command that reads;\n"
-            "the flag in brackets sets the same). VALUES is a list a|b of the values taken,\n"
+            "the flag in parentheses sets the same). VALUES lists the values taken, a|b,\n"
             "or the form of one. Reading picks a format by content first, then by extension.",
         .options =
             {

@@ -109,5 +109,27 @@ TEST(InfoFileBytes, CountsADetachedHeadersDataFile) {
     EXPECT_EQ(info_file_bytes(nhdr), fs::file_size(nhdr) + 32768u);
 }
 
+TEST(InfoFileBytes, CountsEveryFileOfADicomSeries) {
+    VOLIO_REQUIRE_CORPUS();
+    const fs::path folder = corpus_dir() / "real" / "dicom" / "ct_5slices_16x16";
+    if (!fs::is_directory(folder)) GTEST_SKIP() << folder << " not in the corpus";
+    std::uint64_t sum = 0;
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(folder)) {
+        sum += fs::file_size(e.path());
+        files.push_back(e.path().string());
+    }
+    ASSERT_EQ(files.size(), 5u);
+    EXPECT_EQ(info_file_bytes(folder.string()), sum);
+    // The same files named one by one are the same input.
+    std::vector<std::string> args{"info", "--json"};
+    args.insert(args.end(), files.begin(), files.end());
+    auto r = run_cli(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = parse_json(r.out);
+    ASSERT_TRUE(j);
+    EXPECT_EQ((*j)["file_bytes"].u64(), sum);
+}
+
 }  // namespace
 }  // namespace volio::test::cli

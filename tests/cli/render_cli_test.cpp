@@ -258,7 +258,8 @@ TEST(RenderCli, EveryOptionIsAFlag) {
     EXPECT_EQ(run_cli({"render", in, "-o", out, "--clip-opaque"}).exit_code, 2);
     EXPECT_EQ(run_cli({"render", in, "-o", out, "--persp", "0,30"}).exit_code, 2);
     EXPECT_EQ(run_cli({"render", in, "-o", (dir / "r.bmp").string()}).exit_code, 2);
-    EXPECT_EQ(run_cli({"render", in}).exit_code, 2) << "no -o, no --json";
+    // No -o, no --json: the times on stdout (help_promises_test.cpp checks the text).
+    EXPECT_EQ(run_cli({"render", in, "--size", "16"}).exit_code, 0) << "no -o, no --json";
 }
 
 TEST(CompareCli, KnownVoxelDifferences) {

@@ -46,8 +46,12 @@ TEST(FormatOptions, EveryListedOptionIsDescribed) {
                 EXPECT_FALSE(o.values.empty()) << f->name << " " << o.key;
                 EXPECT_FALSE(o.description.empty()) << f->name << " " << o.key;
             }
-        if (!f->make_writer) EXPECT_TRUE(f->write_options.empty()) << f->name << " has no writer";
-        if (!f->make_reader) EXPECT_TRUE(f->read_options.empty()) << f->name << " has no reader";
+        if (!f->make_writer) {
+            EXPECT_TRUE(f->write_options.empty()) << f->name << " has no writer";
+        }
+        if (!f->make_reader) {
+            EXPECT_TRUE(f->read_options.empty()) << f->name << " has no reader";
+        }
     }
 }
 

@@ -9,9 +9,12 @@
 
 #include "json.h"
 #include "options.h"
+#include "compare_report.h"
 #include "render_compare.h"
 #include "render_setup.h"
+#include "volio/compare.h"
 #include "volio/io.h"
+#include "volio/ops.h"
 
 namespace volio::cli {
 
@@ -38,7 +41,8 @@ struct Verdict {
     std::vector<Problem> problems;
     std::optional<Error> error;
     int status = 0;
-    std::optional<ImageDifference> against;  // --against: the images' differences
+    std::optional<VolumeComparison> compared;  // --against: header and voxels (spec/compare.md)
+    std::optional<ImageDifference> against;    // --against: the images' differences, when rendered
 };
 
 // Where the first non-finite sample is, for the note.
@@ -173,9 +177,10 @@ std::string text_report(const Verdict& v, bool strict) {
         if (p.offset) s += " (offset " + std::to_string(*p.offset) + ")";
         s += ": " + printable(p.message) + "\n";
     }
+    if (v.compared) s += comparison_text(*v.compared);
     if (v.against && v.status == 0)
         s += "  rendered: lowest PSNR " + (std::isinf(v.against->min_psnr_db) ? std::string("inf (identical images)")
-                                                                               : shortest(v.against->min_psnr_db) + " dB") + "\n";
+                                                                               : fixed2(v.against->min_psnr_db) + " dB") + "\n";
     return s;
 }
 
@@ -205,64 +210,128 @@ Json json_report(const Verdict& v, bool strict) {
         problems.push(std::move(o));
     }
     j.set("problems", std::move(problems));
-    if (v.against) j.set("against", image_difference_json(*v.against));
+    if (v.compared) {
+        Json a = comparison_json(*v.compared);
+        a.set("images", v.against ? image_difference_json(*v.against) : Json());
+        j.set("against", std::move(a));
+    }
     return j;
 }
 
-// The original of --against, rendered once per converted file.
+// The original of --against: opened once, compared with each FILE frame by
+// frame; frame 0 and the transfer function are loaded when a rendering is asked
+// for or the check is `values`.
 struct Against {
     std::string path;
-    Volume volume;
+    std::optional<OpenedVolume> opened;
+    std::optional<Range> data_range;  // over all frames and channels, when a FILE needs it
+    std::optional<Volume> frame0;
     TransferFunction tf;
+    bool images = false;  // --images: render whatever the check
     double min_psnr_db = 40;
 };
 
 Result<std::optional<Against>> against_from(const Args& args, const ReadOptions& ro) {
     if (!args.has("--against")) {
-        if (args.has("--min-psnr")) return usage_error("--min-psnr needs --against ORIGINAL");
+        for (const char* o : {"--min-psnr", "--images"})
+            if (args.has(o)) return usage_error(cat(o, " needs --against ORIGINAL"));
         return std::optional<Against>{};
     }
     Against a;
     a.path = args.arg("--against");
+    a.images = args.has("--images");
     if (args.has("--min-psnr")) {
         auto t = parse_finite("--min-psnr", args.arg("--min-psnr"));
         if (!t) return t.take_error();
         a.min_psnr_db = *t;
     }
-    auto v = load_frame(a.path, ro, 0);
-    if (!v) return v.take_error();
-    a.volume = std::move(*v);
-    auto tf = choose_tf(args, a.volume, 0, ro.limits);
-    if (!tf) return tf.take_error();
-    print_tf_note("validate", a.path, *tf);
-    a.tf = std::move(tf->tf);
+    auto ov = open_input(a.path, ro);
+    if (!ov) return ov.take_error();
+    a.opened.emplace(std::move(*ov));
     return std::optional<Against>{std::move(a)};
 }
 
-// Frame 0 of `v.path` and of the original drawn from the fixed views; below the
-// threshold the file fails (exit 1).
-void check_against(Verdict& v, const Against& a, const ReadOptions& ro) {
-    auto converted = load_frame(v.path, ro, 0);
-    Result<ImageDifference> d = converted ? image_difference(a.volume, *converted, a.tf, 0, render::Mode::shearwarp)
-                                          : Result<ImageDifference>(converted.take_error());
-    if (!d) {
-        v.error = d.error();
-        v.problems.push_back({errc_name(d.error().code), true, d.error().offset, d.error().message});
-        v.status = exit_code(d.error().code);
-        return;
+// The original's data range over every frame and channel: what `convert --type`
+// maps onto an integer type's full range by default.
+Result<Range> original_range(Against& a) {
+    if (a.data_range) return *a.data_range;
+    OpenedVolume& o = *a.opened;
+    std::optional<Range> all;
+    for (std::uint64_t f = 0; f < o.spec.frames; ++f) {
+        auto fr = o.read_frames(f, 1);
+        if (!fr) return fr.take_error();
+        for (std::uint32_t c = 0; c < fr->spec.channel_count(); ++c)
+            if (auto r = data_range(*fr, c))
+                all = all ? Range{std::min(all->min, r->min), std::max(all->max, r->max)} : *r;
     }
-    if (!d->reference_shows) {
-        v.problems.push_back({"render-empty", true, std::nullopt,
-                              cat("rendered against ", a.path, ": ", nothing_shown_text(*d))});
-        v.error = make_error(Errc::validation_failed, "", std::nullopt, v.problems.back().message);
-        v.status = exit_code(Errc::validation_failed);
-    } else if (d->min_psnr_db < a.min_psnr_db) {
-        v.problems.push_back({"render-psnr", true, std::nullopt,
-                              cat("rendered against ", a.path, ": PSNR ", shortest(d->min_psnr_db),
-                                  " dB is below ", shortest(a.min_psnr_db), " dB")});
-        v.error = make_error(Errc::validation_failed, "", std::nullopt, v.problems.back().message);
-        v.status = exit_code(Errc::validation_failed);
+    a.data_range = all.value_or(Range{0.0, 0.0});
+    return *a.data_range;
+}
+
+void fail_with(Verdict& v, const Error& e) {
+    v.error = e;
+    v.problems.push_back({errc_name(e.code), true, e.offset, e.message});
+    v.status = exit_code(e.code);
+}
+
+void fail_check(Verdict& v, std::string code, std::string message) {
+    v.problems.push_back({std::move(code), true, std::nullopt, message});
+    v.error = make_error(Errc::validation_failed, "", std::nullopt, std::move(message));
+    v.status = exit_code(Errc::validation_failed);
+}
+
+// FILE against the original: every header field the FILE's format holds and
+// every voxel (exact, or within a step after a type change); then, for a type
+// change or on --images, renderings from the fixed views.
+void check_against(Verdict& v, Against& a, const ReadOptions& ro, const Args& args) {
+    auto converted = open_input(v.path, ro);
+    if (!converted) return fail_with(v, converted.error());
+    CompareOptions co = compare_options_for(*converted, a.opened->spec);
+    const Spec &os = a.opened->spec, &cs = converted->spec;
+    if (!(co.held & keeps_ranges) && os.type != cs.type && !is_float(cs.type)) {
+        auto r = original_range(a);
+        if (!r) return fail_with(v, r.error());
+        co.implied_stored_range = *r;
     }
+    auto cmp = compare_volumes(*a.opened, *converted, co);
+    if (!cmp) return fail_with(v, cmp.error());
+    v.compared = std::move(*cmp);
+    const VolumeComparison& c = *v.compared;
+    if (!c.passed()) {
+        std::string m = cat("against ", a.path, " (", compare_check_name(c.check), "): ", c.problems.front());
+        if (c.problems.size() > 1) m += cat(" (and ", std::to_string(c.problems.size() - 1), " more)");
+        return fail_check(v, c.check == CompareCheck::exact ? "against-exact" : "against-values",
+                          m + first_difference_text(c));
+    }
+    if (c.check == CompareCheck::exact && !a.images) return;
+
+    if (!a.frame0) {
+        auto f = a.opened->read_frames(0, 1);
+        if (!f) return fail_with(v, f.error());
+        a.frame0.emplace(std::move(*f));
+        auto tf = choose_tf(args, *a.frame0, 0, ro.limits);
+        if (!tf) return fail_with(v, tf.error());
+        print_tf_note("validate", a.path, *tf);
+        a.tf = std::move(tf->tf);
+    }
+    auto frame = converted->read_frames(0, 1);
+    if (!frame) return fail_with(v, frame.error());
+    // Rendered as the comparison read it: in the original's physical units, and
+    // with the original's geometry where FILE's format cannot hold it.
+    Spec& fs = frame->spec;
+    if (co.implied_stored_range)
+        for (std::uint32_t ch = 0; ch < fs.channel_count(); ++ch)
+            fs.channels[ch].mapped = requantised_mapping(os, ch, *co.implied_stored_range);
+    if (!(co.held & keeps_spacing)) fs.spacing = os.spacing;
+    if (!(co.held & keeps_position)) fs.position = os.position;
+    if (!(co.held & keeps_orientation)) fs.orientation = os.orientation;
+    auto d = image_difference(*a.frame0, *frame, a.tf, 0, render::Mode::shearwarp);
+    if (!d) return fail_with(v, d.error());
+    if (!d->reference_shows)
+        fail_check(v, "render-empty", cat("rendered against ", a.path, ": ", nothing_shown_text(*d)));
+    else if (d->min_psnr_db < a.min_psnr_db)
+        fail_check(v, "render-psnr", cat("rendered against ", a.path, ": PSNR ", fixed2(d->min_psnr_db),
+                                         " dB is below ", shortest(a.min_psnr_db), " dB"));
     v.against = std::move(*d);
 }
 
@@ -282,7 +351,7 @@ int run(const Command& cmd, const Args& args) {
             ReadOptions part_ro = ro;
             if (v.lead) part_ro.options.insert(part_ro.options.end(), v.lead->part.select.begin(),
                                                v.lead->part.select.end());
-            if (*against && !v.error) check_against(v, **against, part_ro);
+            if (*against && !v.error) check_against(v, **against, part_ro, args);
             keep_first_failure(status, v.status);
             if (json) results.push_back(json_report(v, strict));
             else out(text_report(v, strict));
@@ -297,8 +366,8 @@ int run(const Command& cmd, const Args& args) {
 const Command& validate_command() {
     static const Command c{
         .name = "validate",
-        .synopsis = "FILE... [--json] [--strict] [--against ORIGINAL [--min-psnr DB]] [--format F]\n"
-                    "                      [--max-memory SIZE]",
+        .synopsis = "FILE... [--json] [--strict] [--against ORIGINAL [--images] [--min-psnr DB]]\n"
+                    "                      [--format F] [--max-memory SIZE]",
         .summary = "check each FILE completely: header, every frame's voxel data, notes",
         .description =
             "Opens each FILE, decodes every frame (one frame in memory at a time) and\n"
@@ -308,13 +377,22 @@ const Command& validate_command() {
             "one line per note on stdout. Exit status: 0 when every FILE is ok, else that\n"
             "of the first failing FILE: the error's code (3 cannot open, 4 unknown format,\n"
             "5 corrupt, 6 limit exceeded ...), or 1 when --strict fails a file for notes.\n"
-            "With --against ORIGINAL, each FILE (a conversion of ORIGINAL) and ORIGINAL are\n"
-            "also rendered (frame 0, shear-warp, 128x128, views 0,0 30,0 44,0 30,30, the\n"
-            "transfer function chosen once from ORIGINAL as thumb does and applied to both\n"
-            "in mapped units); a FILE whose lowest PSNR is below --min-psnr (default 40 dB)\n"
-            "fails with render-psnr (exit 1), and every FILE fails with render-empty when\n"
-            "ORIGINAL's renderings show nothing (no view with 1 % of its pixels 4/255\n"
-            "brighter than its darkest: blank images cannot tell volumes apart).\n"
+            "With --against ORIGINAL, each FILE (a conversion of ORIGINAL) is compared with\n"
+            "ORIGINAL (spec/compare.md): dims, time steps, channels, and the spacing,\n"
+            "position, orientation, time step and rescale that FILE's format holds (those\n"
+            "it cannot hold are named, never failed), then every voxel of every frame. When\n"
+            "the sample type and value mapping are kept the check is \"exact\": every sample\n"
+            "must be bit-equal. After a type change (convert --type) it is \"values\": each\n"
+            "sample, in physical units, within one quantisation step of the coarser side; a\n"
+            "format that stores no mapping (RVF, Nrrd, TIFF, raw, PNM, PNG) is read as\n"
+            "convert --type wrote it, ORIGINAL's data range onto the type's full range. A\n"
+            "failure names the first problem and the first differing voxel (against-exact,\n"
+            "against-values; exit 1). A \"values\" check, or --images, also renders both\n"
+            "(frame 0, shear-warp, 128x128, views 0,0 30,0 44,0 30,30, one transfer\n"
+            "function chosen from ORIGINAL as thumb does, in physical units): below\n"
+            "--min-psnr (default 40 dB) is render-psnr, and ORIGINAL's renderings showing\n"
+            "nothing (no view with 1 % of its pixels 4/255 brighter than its darkest) is\n"
+            "render-empty.\n"
             "Several DICOM files, or @LIST (one path a line), are one input (USAGE.md\n"
             "\"Inputs\"). An input of several volumes (DICOM files, a folder or a DICOMDIR\n"
             "of several series) is checked volume by volume, each with its own line\n"
@@ -327,8 +405,10 @@ const Command& validate_command() {
                 {"--json", "", "one JSON object per volume (an array when several),\n"
                                "schema \"volio-validate/1\" (spec/cli-json.md)"},
                 {"--strict", "", "treat every note as an error (exit 1)"},
-                {"--against", "ORIGINAL", "also compare renderings of each FILE with ORIGINAL's"},
-                {"--min-psnr", "DB", "--against fails a FILE below DB (default 40)"},
+                {"--against", "ORIGINAL", "also compare each FILE with ORIGINAL, header and every\n"
+                                          "voxel (spec/compare.md)"},
+                {"--images", "", "--against: also compare renderings when the check is exact"},
+                {"--min-psnr", "DB", "--against: renderings below DB fail (default 40)"},
                 {"--tf", "FILE", "--against: the transfer function of FILE (a .vtf file\n"
                                  "or a volume file's first one)"},
                 {"--preset", "NAME", "--against: use transfer function preset NAME"},

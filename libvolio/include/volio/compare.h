@@ -79,6 +79,12 @@ struct CompareOptions {
     // them are reported "not held by <target_format>" and not compared.
     unsigned held = keeps_everything;
     std::string target_format;  // its name, for those reports
+    // For a target that holds no value mapping, when the type changed to an
+    // integer one: the original's stored range that the conversion mapped onto
+    // the converted type's full range, as `volio convert --type` does (its
+    // default: the data's range over all channels). The converted samples are
+    // then read with requantised_mapping() of it (spec/compare.md §5).
+    std::optional<Range> implied_stored_range;
 };
 
 // What `format`'s writer (configured with `writer_options`) keeps of `original`'s

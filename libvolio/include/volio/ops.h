@@ -26,6 +26,13 @@ std::optional<Range> data_range(const Volume& v, std::uint32_t channel);
 Result<Volume> convert_type(const Volume& v, SampleType target,
                             std::optional<Range> range = std::nullopt);
 
+// The mapping convert_type() gives channel `channel` when the stored values
+// [stored.min, stored.max] of `source` map onto an integer type's full range:
+// the physical interval those values stood for (the source's mapping for an
+// integer source, the values themselves for a float one). A single value keeps
+// the source mapping's width (1 for a float source).
+Range requantised_mapping(const Spec& source, std::uint32_t channel, Range stored);
+
 // Keeps time steps [first, first + count).
 Result<Volume> select_frames(Volume v, std::uint64_t first, std::uint64_t count);
 

@@ -11,6 +11,7 @@
 #include "formats/xvf/xvf.h"
 #include "model/dispatch.h"
 #include "volio/compare.h"
+#include "volio/ops.h"
 
 namespace volio {
 
@@ -128,7 +129,7 @@ unsigned held_fields(const FormatInfo& format, const Spec& original, const Forma
 
 CompareOptions compare_options_for(const FormatInfo& format, const Spec& original,
                                    const FormatOptions& writer_options) {
-    return {held_fields(format, original, writer_options), std::string(format.name)};
+    return {held_fields(format, original, writer_options), std::string(format.name), std::nullopt};
 }
 
 CompareOptions compare_options_for(const OpenedVolume& converted, const Spec& original) {
@@ -206,8 +207,17 @@ VolumeComparer::VolumeComparer(const Spec& original, const Spec& converted, cons
         }
         field("mapping", same_map, same_map ? std::string("the same mapping") : detail, false);
     } else if (!same_type && !is_float(b_.type) && !b_.channels.empty()) {
-        r.notes.push_back(target + " holds no value mapping: the converted samples are taken with the "
-                                   "mapping it reads back (" + range_text(b_.channels.at(0).mapped) + ")");
+        if (options.implied_stored_range && a_.channel_count() == b_.channel_count()) {
+            for (std::uint32_t c = 0; c < b_.channel_count(); ++c)
+                b_.channels[c].mapped = requantised_mapping(a_, c, *options.implied_stored_range);
+            r.notes.push_back(target + " holds no value mapping: the converted samples are taken as volio's "
+                                       "--type maps them, the original's " +
+                              range_text(*options.implied_stored_range) + " onto the full range of " +
+                              sample_type_name(b_.type) + " (" + range_text(b_.channels.at(0).mapped) + ")");
+        } else {
+            r.notes.push_back(target + " holds no value mapping: the converted samples are taken with the "
+                                       "mapping it reads back (" + range_text(b_.channels.at(0).mapped) + ")");
+        }
     }
     r.check = same_type && same_map ? CompareCheck::exact : CompareCheck::values;
     if (held(keeps_rescale, "rescale")) {

@@ -59,6 +59,18 @@ D clamp_round(double x) {
 
 }  // namespace
 
+Range requantised_mapping(const Spec& source, std::uint32_t channel, Range stored) {
+    const bool from_float = is_float(source.type);
+    const auto [src_lo, src_hi] = natural_range(source.type);
+    const Range& m = source.channels.at(channel).mapped;
+    const auto physical = [&](double x) {
+        return from_float ? x : m.min + (x - src_lo) / (src_hi - src_lo) * (m.max - m.min);
+    };
+    const double width = from_float ? 1.0 : m.max - m.min;
+    return stored.max > stored.min ? Range{physical(stored.min), physical(stored.max)}
+                                   : Range{physical(stored.min), physical(stored.min) + width};
+}
+
 Result<Volume> convert_type(const Volume& v, SampleType target, std::optional<Range> range) {
     if (range && !(range->min < range->max) && !is_float(target))
         return make_error(Errc::usage, "", std::nullopt,
@@ -112,7 +124,6 @@ Result<Volume> convert_type(const Volume& v, SampleType target, std::optional<Ra
     // An integer target's mapping keeps the physical meaning: its full range
     // stands for what [r.min, r.max] stood for in the source (the source's
     // mapping for integers, the values themselves for floats).
-    const auto [src_lo, src_hi] = natural_range(v.spec.type);
     for (std::uint32_t c = 0; c < out.spec.channel_count(); ++c) {
         auto& ch = out.spec.channels[c];
         if (to_float) {
@@ -120,14 +131,7 @@ Result<Volume> convert_type(const Volume& v, SampleType target, std::optional<Ra
             continue;
         }
         ch.range = Range{tlo, thi};
-        const Range& m = v.spec.channels[c].mapped;
-        const auto physical = [&](double x) {
-            return is_float(v.spec.type) ? x : m.min + (x - src_lo) / (src_hi - src_lo) * (m.max - m.min);
-        };
-        // A single value (everything on tlo) keeps the source mapping's width.
-        const double width = is_float(v.spec.type) ? 1.0 : m.max - m.min;
-        ch.mapped = r.max > r.min ? Range{physical(r.min), physical(r.max)}
-                                  : Range{physical(r.min), physical(r.min) + width};
+        ch.mapped = requantised_mapping(v.spec, c, r);
     }
     return out;
 }

@@ -143,6 +143,33 @@ toff_t memory_size(thandle_t h) { return static_cast<MemoryTiff*>(h)->buffer().s
 
 int no_map(thandle_t, void**, toff_t*) { return 0; }
 
+// --- writing into a seekable Sink -------------------------------------------
+
+// libtiff reads back only the last IFD (to link the next one), which SinkTiff
+// keeps; any other read is a failure, not a silent zero.
+tmsize_t sink_read(thandle_t h, void* buf, tmsize_t n) {
+    auto* t = static_cast<SinkTiff*>(h);
+    if (n <= 0) return 0;
+    return t->get(static_cast<std::byte*>(buf), static_cast<std::size_t>(n)) ? n : -1;
+}
+
+tmsize_t sink_write(thandle_t h, void* buf, tmsize_t n) {
+    auto* t = static_cast<SinkTiff*>(h);
+    if (n <= 0) return 0;
+    if (auto st = t->put({static_cast<const std::byte*>(buf), static_cast<std::size_t>(n)}); !st) {
+        t->set_io_error(st.error());
+        return -1;
+    }
+    return n;
+}
+
+toff_t sink_seek(thandle_t h, toff_t off, int whence) {
+    auto* t = static_cast<SinkTiff*>(h);
+    return seek_to(t->pos, t->size(), off, whence);
+}
+
+toff_t sink_size(thandle_t h) { return static_cast<SinkTiff*>(h)->size(); }
+
 }  // namespace
 
 std::string Messages::last_error(const std::string& fallback) const {
@@ -204,6 +231,86 @@ bool MemoryTiff::close() {
 }
 
 MemoryTiff::~MemoryTiff() {
+    if (tif_) TIFFClose(tif_);
+}
+
+Result<std::unique_ptr<SinkTiff>> SinkTiff::create(Sink& out, const char* mode) {
+    silence_global_handlers();
+    if (!out.seekable())
+        return make_error(Errc::internal, out.name(), std::nullopt, "a TIFF is written straight only to a seekable output");
+    std::unique_ptr<SinkTiff> t(new SinkTiff(out));
+    Options opts;
+    TIFFOpenOptionsSetErrorHandlerExtR(opts.o, on_error, &t->messages_);
+    TIFFOpenOptionsSetWarningHandlerExtR(opts.o, on_warning, &t->messages_);
+    t->tif_ = TIFFClientOpenExt(out.name().c_str(), mode, t.get(), sink_read, sink_write, sink_seek, no_close,
+                                sink_size, no_map, source_unmap, opts.o);
+    if (!t->tif_) {
+        if (t->io_error_) return *t->io_error_;
+        return make_error(Errc::internal, out.name(), std::nullopt,
+                          "libtiff cannot start a file: " + t->messages_.last_error("no reason given"));
+    }
+    t->in_directory_ = false;  // the header is kept; the first page's strips are not
+    return t;
+}
+
+// Bytes at `pos`: over what is already there, then appended; a gap before them
+// (libtiff aligns IFDs to even offsets, and writes an IFD's values before the
+// IFD) is zeros until libtiff fills it.
+Status SinkTiff::put(std::span<const std::byte> bytes) {
+    // Kept copies see the overwrite too (the link written into the last IFD).
+    for (auto* list : {&previous_, &current_})
+        for (auto& k : *list) {
+            const std::uint64_t lo = std::max(pos, k.offset);
+            const std::uint64_t hi = std::min(pos + bytes.size(), k.offset + k.bytes.size());
+            if (lo < hi) std::memcpy(k.bytes.data() + (lo - k.offset), bytes.data() + (lo - pos), hi - lo);
+        }
+    if (in_directory_) current_.push_back({pos, {bytes.begin(), bytes.end()}});
+    std::uint64_t end = size();
+    static constexpr std::byte zeros[4096] = {};
+    while (pos > end) {
+        const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(sizeof zeros, pos - end));
+        VOLIO_TRY(out_->write(std::span<const std::byte>(zeros, k)));
+        end += k;
+    }
+    if (pos < end) {
+        const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(bytes.size(), end - pos));
+        VOLIO_TRY(out_->overwrite(base_ + pos, bytes.first(k)));
+        pos += k;
+        bytes = bytes.subspan(k);
+    }
+    if (!bytes.empty()) {
+        VOLIO_TRY(out_->write(bytes));
+        pos += bytes.size();
+    }
+    return Status::success();
+}
+
+void SinkTiff::directory_begins() {
+    previous_ = std::move(current_);
+    current_.clear();
+    in_directory_ = true;
+}
+
+bool SinkTiff::get(std::byte* to, std::size_t n) {
+    for (auto* list : {&current_, &previous_})
+        for (auto k = list->rbegin(); k != list->rend(); ++k)
+            if (pos >= k->offset && n <= k->bytes.size() && pos - k->offset <= k->bytes.size() - n) {
+                std::memcpy(to, k->bytes.data() + (pos - k->offset), n);
+                pos += n;
+                return true;
+            }
+    return false;
+}
+
+bool SinkTiff::close() {
+    if (!tif_) return !io_error_;
+    std::size_t before = messages_.errors.size();
+    TIFFClose(tif_);
+    tif_ = nullptr;
+    return messages_.errors.size() == before && !io_error_;
+}
+
+SinkTiff::~SinkTiff() {
     if (tif_) TIFFClose(tif_);
 }
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -54,8 +55,60 @@ private:
     std::optional<Error> io_error_;
 };
 
-// A TIFF being written into memory (libtiff seeks back to link directories,
-// and a Sink cannot seek); bytes() is the finished file after close().
+// A TIFF written straight into a seekable Sink (sink.seekable()): libtiff's
+// appends (strips, IFDs) go to the Sink as they come, and the few bytes it goes
+// back to (an IFD placed before its out-of-line values, the link from the
+// previous IFD or the header) are overwritten in place. Nothing is held but
+// what libtiff itself holds. The Sink must outlive it.
+class SinkTiff {
+public:
+    // mode: "w" (classic) or "w8" (BigTIFF).
+    static Result<std::unique_ptr<SinkTiff>> create(Sink& out, const char* mode);
+    ~SinkTiff();
+    SinkTiff(const SinkTiff&) = delete;
+    SinkTiff& operator=(const SinkTiff&) = delete;
+
+    TIFF* get() const { return tif_; }
+    Messages& messages() { return messages_; }
+    // The first error of the Sink itself (a full disk), not of libtiff.
+    const std::optional<Error>& io_error() const { return io_error_; }
+    // Flushes and closes the handle; false when libtiff or the Sink failed.
+    bool close();
+    // Bracket every TIFFWriteDirectory: linking the next IFD reads this one's
+    // entry count and link back (libtiff 4.5), so what libtiff writes inside
+    // a directory call is kept until the next directory call has ended. Strips
+    // are never kept.
+    void directory_begins();
+    void directory_ends() { in_directory_ = false; }
+
+    // For libtiff's callbacks: `pos` and size() are offsets in the TIFF, which
+    // starts at the Sink's `base_`.
+    std::uint64_t pos = 0;
+    std::uint64_t size() const { return out_->written() - base_; }
+    Status put(std::span<const std::byte> bytes);  // at pos
+    // n bytes at pos, from what is kept; false when they are not kept.
+    bool get(std::byte* to, std::size_t n);
+    void set_io_error(Error e) {
+        if (!io_error_) io_error_ = std::move(e);
+    }
+
+private:
+    explicit SinkTiff(Sink& out) : out_(&out), base_(out.written()) {}
+    struct Kept {
+        std::uint64_t offset;
+        std::vector<std::byte> bytes;
+    };
+    Sink* out_;
+    std::uint64_t base_;
+    bool in_directory_ = true;  // the header, written by the open
+    std::vector<Kept> previous_, current_;  // the last directory call's writes, this one's
+    TIFF* tif_ = nullptr;
+    Messages messages_;
+    std::optional<Error> io_error_;
+};
+
+// A TIFF being written into memory, for a Sink that cannot seek (libtiff goes
+// back to link directories); bytes() is the finished file after close().
 class MemoryTiff {
 public:
     // mode: "w" (classic) or "w8" (BigTIFF), plus libtiff's byte-order letters.

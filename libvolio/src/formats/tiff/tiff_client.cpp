@@ -253,10 +253,13 @@ Result<std::unique_ptr<SinkTiff>> SinkTiff::create(Sink& out, const char* mode) 
     return t;
 }
 
-// Bytes at `pos`: over what is already there, then appended; a gap before them
-// (libtiff aligns IFDs to even offsets, and writes an IFD's values before the
-// IFD) is zeros until libtiff fills it.
+// Bytes at `pos`. Small writes (IFDs, their values, small strips) gather in
+// a tail of up to 1 MiB, where libtiff's going back (an IFD placed before its
+// values, the link from the last IFD) costs a memcpy, not a seek of the Sink;
+// big strips at the end go to the Sink as they are. A gap before the bytes
+// (libtiff aligns IFDs to even offsets) is zeros until libtiff fills it.
 Status SinkTiff::put(std::span<const std::byte> bytes) {
+    constexpr std::size_t kTailBytes = std::size_t{1} << 20, kBigWrite = std::size_t{64} << 10;
     // Kept copies see the overwrite too (the link written into the last IFD).
     for (auto* list : {&previous_, &current_})
         for (auto& k : *list) {
@@ -265,23 +268,34 @@ Status SinkTiff::put(std::span<const std::byte> bytes) {
             if (lo < hi) std::memcpy(k.bytes.data() + (lo - k.offset), bytes.data() + (lo - pos), hi - lo);
         }
     if (in_directory_) current_.push_back({pos, {bytes.begin(), bytes.end()}});
-    std::uint64_t end = size();
-    static constexpr std::byte zeros[4096] = {};
-    while (pos > end) {
-        const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(sizeof zeros, pos - end));
-        VOLIO_TRY(out_->write(std::span<const std::byte>(zeros, k)));
-        end += k;
+    const std::uint64_t tail_at = out_->written() - base_;  // where tail_ starts in the TIFF
+    if (bytes.size() >= kBigWrite && pos >= tail_at + tail_.size()) {
+        tail_.resize(static_cast<std::size_t>(pos - tail_at));  // zeros up to pos
+        VOLIO_TRY(flush_tail());
+        VOLIO_TRY(out_->write(bytes));
+        pos += bytes.size();
+        return Status::success();
     }
-    if (pos < end) {
-        const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(bytes.size(), end - pos));
+    if (pos < tail_at) {  // before the tail: already in the Sink
+        const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(bytes.size(), tail_at - pos));
         VOLIO_TRY(out_->overwrite(base_ + pos, bytes.first(k)));
         pos += k;
         bytes = bytes.subspan(k);
     }
     if (!bytes.empty()) {
-        VOLIO_TRY(out_->write(bytes));
+        const std::size_t at = static_cast<std::size_t>(pos - tail_at);
+        if (at + bytes.size() > tail_.size()) tail_.resize(at + bytes.size());
+        std::memcpy(tail_.data() + at, bytes.data(), bytes.size());
         pos += bytes.size();
     }
+    if (tail_.size() >= kTailBytes) VOLIO_TRY(flush_tail());
+    return Status::success();
+}
+
+Status SinkTiff::flush_tail() {
+    if (tail_.empty()) return Status::success();
+    VOLIO_TRY(out_->write(tail_));
+    tail_.clear();
     return Status::success();
 }
 
@@ -307,6 +321,8 @@ bool SinkTiff::close() {
     std::size_t before = messages_.errors.size();
     TIFFClose(tif_);
     tif_ = nullptr;
+    if (!io_error_)
+        if (auto st = flush_tail(); !st) set_io_error(st.error());
     return messages_.errors.size() == before && !io_error_;
 }
 

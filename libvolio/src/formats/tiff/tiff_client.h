@@ -55,11 +55,12 @@ private:
     std::optional<Error> io_error_;
 };
 
-// A TIFF written straight into a seekable Sink (sink.seekable()): libtiff's
-// appends (strips, IFDs) go to the Sink as they come, and the few bytes it goes
-// back to (an IFD placed before its out-of-line values, the link from the
-// previous IFD or the header) are overwritten in place. Nothing is held but
-// what libtiff itself holds. The Sink must outlive it.
+// A TIFF written straight into a seekable Sink (sink.seekable()): big strips
+// go to the Sink as they come, small writes gather in a tail of up to 1 MiB,
+// and the few bytes libtiff goes back to (an IFD placed before its
+// out-of-line values, the link from the previous IFD or the header) are
+// changed in the tail or, rarely, overwritten in the Sink. Nothing of the
+// volume is held. The Sink must outlive it.
 class SinkTiff {
 public:
     // mode: "w" (classic) or "w8" (BigTIFF).
@@ -84,7 +85,7 @@ public:
     // For libtiff's callbacks: `pos` and size() are offsets in the TIFF, which
     // starts at the Sink's `base_`.
     std::uint64_t pos = 0;
-    std::uint64_t size() const { return out_->written() - base_; }
+    std::uint64_t size() const { return out_->written() - base_ + tail_.size(); }
     Status put(std::span<const std::byte> bytes);  // at pos
     // n bytes at pos, from what is kept; false when they are not kept.
     bool get(std::byte* to, std::size_t n);
@@ -102,6 +103,8 @@ private:
     std::uint64_t base_;
     bool in_directory_ = true;  // the header, written by the open
     std::vector<Kept> previous_, current_;  // the last directory call's writes, this one's
+    std::vector<std::byte> tail_;           // the TIFF's last bytes, not yet in the Sink
+    Status flush_tail();
     TIFF* tif_ = nullptr;
     Messages messages_;
     std::optional<Error> io_error_;

@@ -323,4 +323,49 @@ TEST(Rle, FastWordEncoderMatchesTheReference) {
     }
 }
 
+// Streamed in parts, the code is byte for byte the whole-input encoding: runs
+// and literals that cross a cut are not split, whatever the part size.
+TEST(Rle, StreamedIsTheWholeEncodingByteForByte) {
+    std::vector<std::byte> in(3 * 4 * 20000);  // a multiple of 1, 2, 3 and 4
+    std::uint32_t state = 7;
+    for (std::size_t i = 0; i < in.size();) {
+        state = state * 1664525u + 1013904223u;
+        const std::size_t len = 1 + (state >> 8) % 700;  // repeats past 129, literals past 128, pairs
+        const auto v = std::byte(state >> 24);
+        const int kind = (state >> 4) % 3;
+        for (std::size_t k = 0; k < len && i < in.size(); ++k, ++i)
+            in[i] = kind == 0 ? v : kind == 1 ? std::byte((i * 131) >> 3) : std::byte(i / 2);
+    }
+    for (std::size_t sym : {1u, 2u, 3u, 4u})
+        for (std::size_t part : {std::size_t{1}, std::size_t{777}, std::size_t{4096}, std::size_t{65536}}) {
+            SCOPED_TRACE("symbol " + std::to_string(sym) + ", parts of " + std::to_string(part) + " bytes");
+            auto whole = volio::rle::encode(in, sym, in.size() * 2);
+            ASSERT_TRUE(whole.has_value());
+            std::vector<std::byte> streamed;
+            std::size_t pieces = 0;
+            auto n = volio::rle::encode_streamed(
+                in, sym, in.size() * 2,
+                [&](std::span<const std::byte> p) {
+                    streamed.insert(streamed.end(), p.begin(), p.end());
+                    ++pieces;
+                    return true;
+                },
+                part);
+            ASSERT_TRUE(n.has_value());
+            EXPECT_EQ(*n, whole->size());
+            EXPECT_EQ(streamed, *whole);
+            EXPECT_GT(pieces, part < 10000 ? 10u : 0u);
+            // The size limit is the whole code's: at its size it fits, one byte less it does not.
+            auto ignore = [](std::span<const std::byte>) { return true; };
+            EXPECT_TRUE(volio::rle::encode_streamed(in, sym, whole->size(), ignore, part).has_value());
+            EXPECT_FALSE(volio::rle::encode_streamed(in, sym, whole->size() - 1, ignore, part).has_value());
+        }
+    // A refusing emit stops the stream.
+    std::size_t calls = 0;
+    EXPECT_FALSE(volio::rle::encode_streamed(
+                     in, 1, in.size() * 2, [&](std::span<const std::byte>) { return ++calls < 2; }, 1000)
+                     .has_value());
+    EXPECT_EQ(calls, 2u);
+}
+
 }  // namespace

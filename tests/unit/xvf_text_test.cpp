@@ -211,7 +211,78 @@ TEST(XvfText, IconOnlyWhenTheVolumeHasOne) {
     }
 }
 
-TEST(XvfText, RawWhenRleIsNotSmaller) {
+// Collects the output like a pipe: no seeking back, so frames are encoded whole.
+class PipeSink final : public Sink {
+public:
+    const std::string& name() const override { return name_; }
+    Status write(std::span<const std::byte> b) override {
+        data.insert(data.end(), b.begin(), b.end());
+        return Status::success();
+    }
+    using Sink::write;
+    std::uint64_t written() const override { return data.size(); }
+    std::vector<std::byte> data;
+
+private:
+    std::string name_ = "<pipe>";
+};
+
+// Frames of more than a part go out a part at a time into a seekable output;
+// the file is byte for byte the one made by encoding every frame whole (the
+// writer's layout before streaming): header, then per frame the u64 length and
+// rle::encode of the frame, or 0 and the raw frame when the code is longer.
+TEST(XvfText, StreamedFramesAreTheBytesOfWholeFrameEncoding) {
+    std::vector<Volume> volumes;
+    volumes.push_back(pattern_volume(128, 128, 72, 2, 1, SampleType::u8, 1));   // 1.2 MB frames
+    volumes.push_back(pattern_volume(100, 90, 40, 1, 2, SampleType::u16, 2));   // 4-byte voxels, 1.4 MB
+    volumes.push_back(pattern_volume(64, 64, 40, 3, 3, SampleType::f32, 3));    // 12-byte voxels, 2 MB
+    volumes.push_back(pattern_volume(256, 256, 40, 1, 1, SampleType::u8, 4));   // 2.6 MB
+    for (auto& v : volumes) add_runs(v);  // frame 0 (and 2) RLE; frame 1 noise, raw
+    for (std::size_t k = 0; k < volumes.size(); ++k) {
+        SCOPED_TRACE("volume " + std::to_string(k));
+        const Volume& v = volumes[k];
+        const auto streamed = write_xvf(v);
+        auto w = xvf::make_text_writer();
+        PipeSink pipe;
+        ASSERT_TRUE(w->write(v, pipe).ok());
+        EXPECT_EQ(streamed, pipe.data);
+        const std::string text(reinterpret_cast<const char*>(streamed.data()), streamed.size());
+        std::vector<std::byte> expected(streamed.begin(), streamed.begin() + text.find("VOXELDATA\n") + 10);
+        for (std::uint64_t f = 0; f < v.spec.frames; ++f) {
+            const auto raw = v.frames[f].bytes();
+            auto enc = rle::encode(raw, v.spec.bytes_per_voxel(), raw.size());
+            append_be(expected, enc ? enc->size() : 0, 8);
+            if (enc) expected.insert(expected.end(), enc->begin(), enc->end());
+            else expected.insert(expected.end(), raw.begin(), raw.end());
+        }
+        EXPECT_EQ(streamed, expected);
+        auto back = read_xvf(streamed);
+        ASSERT_TRUE(back.ok()) << back.error().to_string();
+        EXPECT_TRUE(same_voxels(v, *back));
+    }
+}
+
+// Virvo stores RLE when it is not longer than the raw frame: a tie is RLE.
+// Pairs of equal bytes, each pair unlike the next, encode to exactly their size.
+TEST(XvfText, RleWhenNotLongerThanRaw) {
+    for (std::uint64_t ny : {4u, 1030u}) {  // whole, and streamed (1 MiB + a bit)
+        SCOPED_TRACE(ny);
+        Volume v = pattern_volume(1024, ny, 1, 1, 1, SampleType::u8);
+        auto b = v.frames[0].bytes();
+        for (std::size_t i = 0; i < b.size(); ++i) b[i] = std::byte((i / 2) % 251);
+        const auto f = write_xvf(v);
+        const std::string s(reinterpret_cast<const char*>(f.data()), f.size());
+        const auto at = s.find("VOXELDATA\n") + 10;
+        EXPECT_EQ(endian::load_be64(f.data() + at), b.size());
+        ASSERT_EQ(f.size(), at + 8 + b.size());
+        EXPECT_EQ(f[at + 8], std::byte{128});  // a repeat of two
+        auto back = read_xvf(f);
+        ASSERT_TRUE(back.ok()) << back.error().to_string();
+        EXPECT_TRUE(same_voxels(v, *back));
+    }
+}
+
+TEST(XvfText, RawWhenRleIsLonger) {
     Volume v = pattern_volume(16, 16, 4, 2, 1, SampleType::u8);  // noise
     const auto f = write_xvf(v);
     const std::string s(reinterpret_cast<const char*>(f.data()), f.size());

@@ -321,6 +321,43 @@ std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size
     return total;
 }
 
+std::optional<std::size_t> encode_streamed(std::span<const std::byte> in, std::size_t symbol_size,
+                                           std::size_t max_out,
+                                           const std::function<bool(std::span<const std::byte>)>& emit,
+                                           std::size_t part_bytes) {
+    if (symbol_size == 0 || in.size() % symbol_size != 0) return std::nullopt;
+    // The encoder chooses the packet at symbol i from symbols i .. i + 128 and
+    // whether they exist; a packet starting this far before a cut is chosen as
+    // it would be without the cut.
+    constexpr std::size_t kLookahead = kMaxRepeat + 1;
+    const std::size_t s = symbol_size, n = in.size() / s;
+    const std::size_t part = std::max(part_bytes / s, 2 * kLookahead);
+    const std::size_t cap = part * s + part + 1;  // never more than a control byte per symbol
+    std::unique_ptr<std::byte[]> code(new std::byte[cap]);  // only the pages the code takes are touched
+    std::size_t at = 0, total = 0;
+    while (at < n) {
+        const std::size_t end = std::min(n, at + part);
+        auto size = encode_into(in.subspan(at * s, (end - at) * s), s, {code.get(), cap});
+        if (!size) return std::nullopt;
+        std::size_t keep = *size, next = end;
+        if (end < n) {  // keep the packets chosen as in one stream; the rest again next time
+            std::size_t ip = 0, sym = at;
+            while (ip < *size && sym + kLookahead <= end) {
+                const std::size_t ctl = std::to_integer<std::size_t>(code[ip]);
+                ip += ctl < 128 ? 1 + (ctl + 1) * s : 1 + s;
+                sym += ctl < 128 ? ctl + 1 : ctl - 126;
+            }
+            keep = ip;
+            next = sym;
+        }
+        if (keep > max_out - total) return std::nullopt;
+        if (!emit({code.get(), keep})) return std::nullopt;
+        total += keep;
+        at = next;
+    }
+    return total;
+}
+
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
                                              std::size_t max_out) {
     // Never more than one control byte per symbol on top of the input.

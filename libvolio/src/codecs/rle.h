@@ -36,6 +36,17 @@ std::optional<std::size_t> encode_parts(std::span<const std::byte> in, std::size
                                         const std::function<bool(std::span<const std::byte>)>& emit,
                                         const PreparePart& prepare = {});
 
+// Byte for byte the code encode() gives for all of `in` (no cut splits a run
+// or a literal), handed to `emit` a part of about `part_bytes` of input at a
+// time, on the calling thread: one part's code is held, not the whole code.
+// Each part's last packets, whose choice could depend on bytes past the cut,
+// are encoded again at the start of the next part. Returns the code size;
+// nullopt when it grows past `max_out` or `emit` returns false.
+std::optional<std::size_t> encode_streamed(std::span<const std::byte> in, std::size_t symbol_size,
+                                           std::size_t max_out,
+                                           const std::function<bool(std::span<const std::byte>)>& emit,
+                                           std::size_t part_bytes = kPartBytes);
+
 // The same into a new vector; nullopt when larger than `max_out` bytes.
 std::optional<std::vector<std::byte>> encode(std::span<const std::byte> in, std::size_t symbol_size,
                                              std::size_t max_out);

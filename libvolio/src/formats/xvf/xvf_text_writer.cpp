@@ -221,11 +221,31 @@ public:
 
 private:
     // u64 BE length, then the RLE bytes; or 0 and the raw bytes when RLE is
-    // off or not smaller. Samples are in host order, which ENDIAN names.
+    // off or longer than raw (Virvo's rule: RLE when not longer, so a tie is
+    // RLE). Samples are in host order, which ENDIAN names. A block of more
+    // than a part into a seekable output is streamed a part at a time
+    // (rle::encode_streamed: the bytes of the whole encoding) with its length
+    // written last, so its code is never held whole.
     static Status write_block(Sink& out, std::span<const std::byte> raw, std::size_t symbol, bool rle) {
         std::array<std::byte, 8> len{};
+        if (rle && !raw.empty() && out.seekable() && raw.size() > rle::kPartBytes) {
+            const std::uint64_t len_at = out.written();
+            VOLIO_TRY(out.write(len));  // 0 for now: raw if the code turns out longer
+            Status wrote;
+            auto n = rle::encode_streamed(raw, symbol, raw.size(), [&](std::span<const std::byte> piece) {
+                wrote = out.write(piece);
+                return wrote.ok();
+            });
+            if (!wrote) return wrote;
+            if (n) {
+                endian::store_be64(len.data(), *n);
+                return out.overwrite(len_at, len);
+            }
+            VOLIO_TRY(out.truncate(len_at + len.size()));
+            return out.write(raw);
+        }
         if (rle && !raw.empty()) {
-            if (auto enc = rle::encode(raw, symbol, raw.size() - 1)) {
+            if (auto enc = rle::encode(raw, symbol, raw.size())) {
                 endian::store_be64(len.data(), enc->size());
                 VOLIO_TRY(out.write(len));
                 return out.write(*enc);

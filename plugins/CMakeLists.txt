@@ -39,8 +39,10 @@ target_link_libraries(volio-dicom PRIVATE DCMTK::dcmdata DCMTK::dcmimgle DCMTK::
                       DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY})
 
 find_package(TIFF REQUIRED)
+# libdeflate deflates the writer's strips (libtiff links it too on Debian).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)
 volio_format_plugin(tiff ${VOLIO_TIFF_SOURCES})
-target_link_libraries(volio-tiff PRIVATE TIFF::TIFF)
+target_link_libraries(volio-tiff PRIVATE TIFF::TIFF PkgConfig::LIBDEFLATE)
 
 # Programs that read or write through the plugins depend on this target, so
 # that the build tree has them before the programs run.

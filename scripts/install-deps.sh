@@ -13,7 +13,7 @@ RUN_PACKAGES=(
   cmake ninja-build g++ pkg-config     # build
   zlib1g-dev libbz2-dev                 # codecs: zlib / gzip; Nrrd bzip2
   libdcmtk-dev libopenjp2-7-dev         # DICOM (DCMTK, JPEG 2000 through OpenJPEG)
-  libtiff-dev                           # TIFF
+  libtiff-dev libdeflate-dev            # TIFF (libdeflate: the writer's Deflate strips)
   libopenimageio-dev                    # 2-D image stacks, PNG/TIFF/EXR images of the renderer
 )
 # Not here on purpose: openimageio-tools (oiiotool, iv: no test or script uses

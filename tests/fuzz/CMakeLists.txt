@@ -25,7 +25,7 @@ target_compile_definitions(volio_fuzz_lib PRIVATE VOLIO_FORMATS_LINKED_IN)
 find_package(BZip2 REQUIRED)  # the Nrrd bzip2 encoding
 target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 ${CMAKE_DL_LIBS} PRIVATE volio_warnings)
 find_package(TIFF REQUIRED)
-target_link_libraries(volio_fuzz_lib PUBLIC TIFF::TIFF)
+target_link_libraries(volio_fuzz_lib PUBLIC TIFF::TIFF PkgConfig::LIBDEFLATE)
 find_package(DCMTK CONFIG REQUIRED)
 find_path(VOLIO_OPENJPEG_INCLUDE_DIR openjpeg.h PATH_SUFFIXES openjpeg-2.5 REQUIRED)
 find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)

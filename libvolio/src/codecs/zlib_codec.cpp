@@ -2,7 +2,6 @@
 
 #include <zlib.h>
 
-#include <algorithm>
 #include <limits>
 
 namespace volio::zlib_codec {
@@ -97,49 +96,6 @@ std::vector<std::byte> deflate(std::span<const std::byte> in, int level, Wrapper
     deflateEnd(&zs);
     out.resize(out_pos);
     return out;
-}
-
-struct Deflater::State {
-    z_stream zs{};
-    bool ok = false;
-};
-
-Deflater::Deflater(int level, Wrapper w) : s_(std::make_unique<State>()) {
-    s_->ok = deflateInit2(&s_->zs, level, Z_DEFLATED, window_bits(w), 8, Z_DEFAULT_STRATEGY) == Z_OK;
-}
-
-Deflater::~Deflater() {
-    if (s_->ok) deflateEnd(&s_->zs);
-}
-
-std::size_t Deflater::bound(std::size_t n) const {
-    // deflateBound per uInt-sized piece, and room for the wrapper.
-    std::size_t b = 64;
-    for (std::size_t done = 0; done < n; done += kChunk)
-        b += deflateBound(&s_->zs, static_cast<uLong>(std::min(kChunk, n - done))) + 16;
-    return b;
-}
-
-std::optional<std::size_t> Deflater::deflate(std::span<const std::byte> in, std::span<std::byte> out) {
-    if (!s_->ok || deflateReset(&s_->zs) != Z_OK) return std::nullopt;
-    z_stream& zs = s_->zs;
-    std::size_t in_pos = 0, out_pos = 0;
-    for (;;) {
-        if (zs.avail_in == 0 && in_pos < in.size()) {
-            const std::size_t n = std::min(kChunk, in.size() - in_pos);
-            zs.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(in.data() + in_pos));
-            zs.avail_in = static_cast<uInt>(n);
-            in_pos += n;
-        }
-        const std::size_t room = std::min(kChunk, out.size() - out_pos);
-        if (room == 0) return std::nullopt;
-        zs.next_out = reinterpret_cast<Bytef*>(out.data() + out_pos);
-        zs.avail_out = static_cast<uInt>(room);
-        const int rc = ::deflate(&zs, in_pos == in.size() && zs.avail_in == 0 ? Z_FINISH : Z_NO_FLUSH);
-        out_pos += room - zs.avail_out;
-        if (rc == Z_STREAM_END) return out_pos;
-        if (rc != Z_OK && rc != Z_BUF_ERROR) return std::nullopt;
-    }
 }
 
 }  // namespace volio::zlib_codec

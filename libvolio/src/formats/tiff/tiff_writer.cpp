@@ -14,7 +14,8 @@
 #include <thread>
 #include <vector>
 
-#include "codecs/zlib_codec.h"
+#include <libdeflate.h>
+
 
 #include "formats/tiff/tiff.h"
 #include "formats/tiff/tiff_client.h"
@@ -349,8 +350,16 @@ public:
                 std::size_t size = 0;
             };
             std::vector<Slot> slot(slots);
-            std::vector<std::unique_ptr<zlib_codec::Deflater>> deflaters(threads);
-            for (auto& d : deflaters) d = std::make_unique<zlib_codec::Deflater>(6);
+            // libdeflate (libtiff's own Deflate encoder here): whole strips at once,
+            // at level 6 about twice zlib's speed, and smaller.
+            struct FreeCompressor {
+                void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+            };
+            std::vector<std::unique_ptr<libdeflate_compressor, FreeCompressor>> compressors(threads);
+            for (auto& c : compressors) {
+                c.reset(libdeflate_alloc_compressor(6));
+                if (!c) return make_error(Errc::output_failed, out.name(), std::nullopt, "out of memory for a Deflate encoder");
+            }
             auto encode = [&](std::size_t i, std::size_t thread, std::size_t k) {
                 const std::uint64_t p = i / L.strips;
                 const std::uint32_t y0 = static_cast<std::uint32_t>(i % L.strips) * L.rows_per_strip;
@@ -364,11 +373,10 @@ public:
                     if (L.bps == 1) difference_rows<std::uint8_t>(sl.in.data(), rows, L);
                     else difference_rows<std::uint16_t>(sl.in.data(), rows, L);
                 }
-                zlib_codec::Deflater& d = *deflaters[thread];
-                sl.out.resize(std::max(sl.out.size(), d.bound(strip_bytes)));
-                auto n = d.deflate({sl.in.data(), rows * L.row}, sl.out);
-                sl.size = n.value_or(0);
-                return n.has_value();
+                libdeflate_compressor* c = compressors[thread].get();
+                sl.out.resize(std::max(sl.out.size(), libdeflate_zlib_compress_bound(c, strip_bytes)));
+                sl.size = libdeflate_zlib_compress(c, sl.in.data(), rows * L.row, sl.out.data(), sl.out.size());
+                return sl.size > 0;
             };
             Status status;
             auto use = [&](std::size_t i, std::size_t k) {

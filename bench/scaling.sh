@@ -12,21 +12,26 @@
 #     --runs K       runs per tool and size (default 5; the median is printed)
 #     --type T       uint8 (default) or uint16
 #     --ops A,B,...  only these operations (names as printed)
+#     --sizes "N ..." only these sides (instead of 64 ... --max)
 #
+# After every run the script calls sync (untimed): a tool that leaves a GiB of
+# dirty pages (tifffile, tiffcp, unu do not fsync; volio does, on commit)
+# would otherwise make the next run's fsync wait for that writeback too.
 # Requires, besides the build: python3 with numpy and tifffile (Debian:
 # python3-tifffile; found as /usr/bin/python3 unless $PYTHON says otherwise),
 # libtiff-tools (tiffcp), teem-apps (teem-unu) and GNU time (/usr/bin/time).
 # Peers missing are skipped (a dash in their columns). XVF has no peer here
 # (Virvo's vconv is not built on this machine).
 set -euo pipefail
-MAX=256 RUNS=5 TYPE=uint8 OPS="" B=build
+MAX=256 RUNS=5 TYPE=uint8 OPS="" SIZES="64 128 256 512 768 1024" B=build
 while [ $# -gt 0 ]; do
   case "$1" in
     --max) MAX=$2; shift 2 ;;
     --runs) RUNS=$2; shift 2 ;;
     --type) TYPE=$2; shift 2 ;;
     --ops) OPS=",$2,"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --sizes) SIZES=$2; MAX=1000000; shift 2 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) B=$1; shift ;;
   esac
 done
@@ -82,6 +87,7 @@ run1() {
   local s=${EPOCHREALTIME/./}
   /usr/bin/time -f '%M' -o "$W/mem" "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
   local e=${EPOCHREALTIME/./}
+  sync
   echo "$(( e - s )) $(tail -1 "$W/mem")"
 }
 median() { sort -n | awk '{a[NR]=$1} END {if (NR) printf "%.4f", a[int((NR+1)/2)]/1e6; else printf "-"}'; }
@@ -104,7 +110,7 @@ measure() {
   echo "$op $n $vs $ps $vk $pk" >> "$DATA"
 }
 
-for n in 64 128 256 512 768 1024; do
+for n in $SIZES; do
   [ "$n" -gt "$MAX" ] && break
   D=$W/$n; mkdir -p "$D"
   make_ct "$n" "$D/ct.raw"

@@ -48,16 +48,20 @@ const FormatInfo* find_format(std::string_view name) {
     return nullptr;
 }
 
+// The longest extension that ends the name wins: "x.nii.gz" is NIfTI's "nii.gz".
 const FormatInfo* format_for_extension(std::string_view path) {
     auto slash = path.find_last_of('/');
-    std::string_view base = slash == std::string_view::npos ? path : path.substr(slash + 1);
-    auto dot = base.find_last_of('.');
-    if (dot == std::string_view::npos || dot == 0) return nullptr;
-    std::string ext = lower(base.substr(dot + 1));
+    std::string base = lower(slash == std::string_view::npos ? path : path.substr(slash + 1));
+    const FormatInfo* best = nullptr;
+    std::size_t best_len = 0;
     for (const FormatInfo* f : kFormats)
         for (auto e : f->extensions)
-            if (e == ext) return f;
-    return nullptr;
+            if (base.size() > e.size() + 1 && e.size() > best_len && base[base.size() - e.size() - 1] == '.' &&
+                base.compare(base.size() - e.size(), e.size(), e) == 0) {
+                best = f;
+                best_len = e.size();
+            }
+    return best;
 }
 
 }  // namespace volio

@@ -26,8 +26,6 @@ enum class Endian { unspecified, little, big };
 constexpr unsigned kMaxDimension = 16;
 // A header may name at most this many data files (LIST or a %d template).
 constexpr std::uint64_t kMaxDataFiles = 65536;
-// Longest data file name accepted (longer ones are refused before any lookup).
-constexpr std::size_t kMaxNameLength = 1024;
 
 // Everything the header says, close to the text; no interpretation yet.
 struct Header {

@@ -9,16 +9,9 @@
 #include <vector>
 
 #include "formats/nrrd/nrrd.h"
+#include "io/data_files.h"
 
 namespace volio::nrrd {
-
-struct DataFile {
-    std::string path;
-    std::uint64_t size = 0;
-};
-
-// The header's data files as paths next to the header (see nrrd_data_files.cpp).
-Result<std::vector<DataFile>> resolve_data_files(const Header& h, const Source& header_src, bool allow_external);
 
 // Where one piece of data (the attached data, or one data file) starts after
 // `line skip` lines from `offset`, for raw data also after `byte skip`.

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "formats/nrrd/nrrd.h"
+#include "io/file_template.h"
 
 namespace volio::nrrd {
 
@@ -99,50 +100,6 @@ bool parse_vector(std::string_view& rest, unsigned n, std::array<double, 3>& out
         inner.remove_prefix(comma + 1);
     }
     return count == n;
-}
-
-// A data file template's one conversion: "%d" with an optional 0 flag and width.
-struct Template {
-    std::string before, after;
-    bool zero_pad = false;
-    unsigned width = 0;
-};
-
-std::optional<std::string> parse_template(std::string_view t, Template& out) {
-    bool found = false;
-    std::string* part = &out.before;
-    for (std::size_t i = 0; i < t.size(); ++i) {
-        if (t[i] != '%') {
-            *part += t[i];
-            continue;
-        }
-        if (i + 1 < t.size() && t[i + 1] == '%') {
-            *part += '%';
-            ++i;
-            continue;
-        }
-        if (found) return std::string("holds more than one % conversion");
-        std::size_t j = i + 1;
-        if (j < t.size() && t[j] == '0') { out.zero_pad = true; ++j; }
-        while (j < t.size() && std::isdigit(static_cast<unsigned char>(t[j])) && out.width < 100)
-            out.width = out.width * 10 + static_cast<unsigned>(t[j++] - '0');
-        if (j >= t.size() || (t[j] != 'd' && t[j] != 'i' && t[j] != 'u'))
-            return "holds the conversion '%" + std::string(t.substr(i + 1, std::min<std::size_t>(j + 1, t.size()) - i - 1)) +
-                   "'; only %d (with an optional 0 flag and width) is allowed";
-        found = true;
-        part = &out.after;
-        i = j;
-    }
-    if (!found) return std::string("has no %d conversion");
-    return std::nullopt;
-}
-
-std::string expand(const Template& t, std::int64_t v) {
-    std::string digits = std::to_string(v < 0 ? -v : v);
-    std::string sign = v < 0 ? "-" : "";
-    std::size_t len = digits.size() + sign.size();
-    std::string pad = len < t.width ? std::string(t.width - len, t.zero_pad ? '0' : ' ') : "";
-    return t.before + (t.zero_pad ? sign + pad + digits : pad + sign + digits) + t.after;
 }
 
 }  // namespace
@@ -376,8 +333,8 @@ Result<Header> parse_header(const Source& src, const Limits& limits) {
                 if (w.size() == 2) VOLIO_TRY(subdim(w[1]));
                 in_list = true;
             } else if (w.size() >= 4 && value.find('%') != std::string_view::npos) {
-                Template t;
-                if (auto why = parse_template(w[0], t))
+                FileTemplate t;
+                if (auto why = parse_file_template(w[0], t))
                     return fail(line_offset, "Nrrd data file template '" + std::string(w[0]) + "' " + *why);
                 std::int64_t first = 0, last = 0, step = 0;
                 constexpr std::int64_t kBound = std::int64_t{1} << 40;  // keeps the arithmetic below exact
@@ -394,7 +351,7 @@ Result<Header> parse_header(const Source& src, const Limits& limits) {
                                      "Nrrd data file template names " + std::to_string(count) +
                                          " files, more than " + std::to_string(kMaxDataFiles));
                 for (std::uint64_t i = 0; i < count; ++i)
-                    h.data_files.push_back(expand(t, first + static_cast<std::int64_t>(i) * step));
+                    h.data_files.push_back(expand_file_template(t, first + static_cast<std::int64_t>(i) * step));
             } else {
                 if (w.size() != 1 && value.find('%') == std::string_view::npos)
                     h.data_files.emplace_back(value);  // a single name with spaces

@@ -63,7 +63,7 @@ public:
         if (hd.data_files.empty()) {
             pieces_.push_back({"", src.size(), hd.data_offset, std::nullopt});
         } else {
-            auto files = resolve_data_files(hd, src, allow_external_);
+            auto files = resolve_data_files(hd.data_files, src, allow_external_, "Nrrd");
             if (!files) return files.take_error();
             std::uint64_t per_file = elements;
             if (hd.data_subdim != 0 || files->size() > 1) {

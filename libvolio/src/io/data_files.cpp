@@ -1,8 +1,4 @@
-// Detached data files: names from the header are resolved against the header's
-// folder only. Absolute names, "..", and links that lead out of the folder are
-// refused unless the reader option allow-external-data is set; anything that is
-// not a regular file (devices, FIFOs, folders) is always refused, so a header
-// can never make volio read /dev/zero forever or block on a pipe.
+// Safe resolution of the data files a header names: see data_files.h.
 #include <sys/stat.h>
 
 #include <cerrno>
@@ -10,9 +6,9 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "formats/nrrd/nrrd_data.h"
+#include "io/data_files.h"
 
-namespace volio::nrrd {
+namespace volio {
 
 namespace {
 
@@ -42,24 +38,25 @@ std::optional<std::string> real_path(const std::string& p) {
 
 }  // namespace
 
-Result<std::vector<DataFile>> resolve_data_files(const Header& h, const Source& header_src, bool allow_external) {
+Result<std::vector<DataFile>> resolve_data_files(const std::vector<std::string>& names, const Source& header_src,
+                                                 bool allow_external, const std::string& format) {
     std::vector<DataFile> out;
     const std::string header_path = header_src.path();
     const std::string hint = " (the reader option allow-external-data, --allow-external-data, permits it)";
     auto refuse = [&](const std::string& name, std::string why) -> Error {
         return make_error(Errc::unsupported, header_src.name(), std::nullopt,
-                          "Nrrd data file '" + name.substr(0, 200) + "' " + why);
+                          format + " data file '" + name.substr(0, 200) + "' " + why);
     };
     std::optional<std::string> dir_real;
     const std::string dir = header_path.empty() ? std::string() : parent_dir(header_path);
     if (!dir.empty()) dir_real = real_path(dir);
-    out.reserve(h.data_files.size());
-    for (const std::string& name : h.data_files) {
-        if (name.empty()) return make_error(Errc::corrupt, header_src.name(), std::nullopt, "Nrrd data file name is empty");
-        if (name.size() > kMaxNameLength)
+    out.reserve(names.size());
+    for (const std::string& name : names) {
+        if (name.empty()) return make_error(Errc::corrupt, header_src.name(), std::nullopt, format + " data file name is empty");
+        if (name.size() > kMaxDataFileNameLength)
             return make_error(Errc::corrupt, header_src.name(), std::nullopt,
-                              "Nrrd data file name of " + std::to_string(name.size()) + " characters (at most " +
-                                  std::to_string(kMaxNameLength) + ")");
+                              format + " data file name of " + std::to_string(name.size()) + " characters (at most " +
+                                  std::to_string(kMaxDataFileNameLength) + ")");
         if (name.find('\0') != std::string::npos) return refuse("", "holds a NUL character");
         if (name == "-") return refuse(name, "means standard input, which volio does not read data from");
         const bool absolute = name.front() == '/';
@@ -69,13 +66,13 @@ Result<std::vector<DataFile>> resolve_data_files(const Header& h, const Source& 
         }
         if (!absolute && header_path.empty())
             return make_error(Errc::cannot_open, header_src.name(), std::nullopt,
-                              "a detached Nrrd header read from memory cannot reach its data file '" +
+                              "a detached " + format + " header read from memory cannot reach its data file '" +
                                   name.substr(0, 200) + "'; open the header by its path");
         const std::string full = absolute ? name : dir + "/" + name;
         struct stat st {};
         if (::stat(full.c_str(), &st) != 0)
             return make_error(Errc::cannot_open, full, std::nullopt,
-                              std::string("Nrrd data file: cannot open: ") + std::strerror(errno));
+                              format + " data file: cannot open: " + std::strerror(errno));
         if (!S_ISREG(st.st_mode))
             return refuse(name, S_ISDIR(st.st_mode)    ? std::string("is a folder")
                                 : S_ISFIFO(st.st_mode) ? std::string("is a FIFO, not a regular file")
@@ -84,7 +81,7 @@ Result<std::vector<DataFile>> resolve_data_files(const Header& h, const Source& 
             auto real = real_path(full);
             if (!real || !dir_real)
                 return make_error(Errc::cannot_open, full, std::nullopt,
-                                  std::string("Nrrd data file: cannot resolve: ") + std::strerror(errno));
+                                  format + " data file: cannot resolve: " + std::strerror(errno));
             const std::string& d = *dir_real;
             const bool inside = real->size() > d.size() && real->compare(0, d.size(), d) == 0 &&
                                 ((*real)[d.size()] == '/' || d == "/");
@@ -95,4 +92,4 @@ Result<std::vector<DataFile>> resolve_data_files(const Header& h, const Source& 
     return out;
 }
 
-}  // namespace volio::nrrd
+}  // namespace volio

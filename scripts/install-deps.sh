@@ -27,6 +27,7 @@ TEST_PACKAGES=(
   dcmtk                                 # tests: dump2dcm, dcmcrle, dcmcjpls make DICOM test data
   libvolpack1-dev                       # benchmarks: VolPack, the shear-warp peer, and its brain data
   teem-apps dcm2niix                    # tests and benchmarks: teem's unu, dcm2niix (peers)
+  python3-nibabel                       # tests: nibabel reads the NIfTI files volio writes
 )
 
 case "$job" in

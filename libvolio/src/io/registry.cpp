@@ -17,6 +17,7 @@ extern const FormatInfo nrrd_format;
 extern const FormatInfo dicom_format;
 extern const FormatInfo pnm_format;
 extern const FormatInfo imagestack_format;
+extern const FormatInfo nifti_format;
 
 namespace {
 const FormatInfo* const kFormats[] = {
@@ -29,6 +30,7 @@ const FormatInfo* const kFormats[] = {
     &nrrd_format,
     &pnm_format,
     &imagestack_format,
+    &nifti_format,
 };
 
 std::string lower(std::string_view s) {

@@ -5,6 +5,7 @@
 // else the qform when qform_code > 0, else pixdim alone (spacing, no position
 // or orientation). Writing puts the same affine in both.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 
@@ -124,8 +125,9 @@ double det(const Mat3& m) {
 }
 
 std::string num(double v) {
-    std::string s = std::to_string(v);
-    return s;
+    char buf[40];
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
 }
 
 }  // namespace
@@ -311,16 +313,14 @@ Result<Header> from_spec(const Spec& s, int version, bool big_endian, bool pair,
     // Codes: kept from a NIfTI source, else scanner-anatomical (1) as dcm2niix writes.
     h.qform_code = h.sform_code = 1;
     for (const auto& [k, v] : s.metadata) {
-        auto code = [&](int& out) {
-            try {
-                int x = std::stoi(v);
-                if (x >= 0 && x <= 5) out = x;
-            } catch (...) {
-            }
+        auto code = [&](int& out, int max) {
+            int x = 0;
+            auto rc = std::from_chars(v.data(), v.data() + v.size(), x);
+            if (rc.ec == std::errc() && rc.ptr == v.data() + v.size() && x >= 0 && x <= max) out = x;
         };
-        if (k == "nifti:qform_code") code(h.qform_code);
-        else if (k == "nifti:sform_code") code(h.sform_code);
-        else if (k == "nifti:intent_code" && n[4] <= 1) code(h.intent_code);
+        if (k == "nifti:qform_code") code(h.qform_code, 5);
+        else if (k == "nifti:sform_code") code(h.sform_code, 5);
+        else if (k == "nifti:intent_code" && n[4] <= 1) code(h.intent_code, 32767);
         else if (k == "nifti:intent_name") h.intent_name = v;
         else if (k == "nifti:descrip") h.descrip = v;
         else if (k == "nifti:aux_file") h.aux_file = v;

@@ -89,11 +89,11 @@ public:
                     return head_src->error(Errc::cannot_open, 0,
                                            "a NIfTI header of a pair (magic \"ni" + std::to_string(h_.version) +
                                                "\") must be opened by its path, named .hdr");
-                Error last = head_src->error(Errc::cannot_open, 0, "");
+                std::optional<Error> first;  // the .img's, when neither is there
                 for (const char* ext : {".img", ".img.gz"}) {
                     auto files = resolve_data_files({base(hstem) + ext}, *head_src, false, "NIfTI");
                     if (!files) {
-                        last = files.take_error();
+                        if (!first) first = files.take_error();
                         continue;
                     }
                     auto f = open_file((*files)[0].path);
@@ -101,7 +101,7 @@ public:
                     data_file_ = std::move(*f);
                     break;
                 }
-                if (!data_file_) return last;
+                if (!data_file_) return *first;
                 data_src_ = data_file_.get();
             }
             auto dm = data_src_->read_some(0, magic);

@@ -19,8 +19,8 @@ Error encode_error(Sink& out, std::string msg) {
 
 class GzipStream final : public CompressStream {
 public:
-    explicit GzipStream(Sink& out) : out_(out), buf_(kOut) {
-        ok_ = deflateInit2(&zs_, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) == Z_OK;
+    GzipStream(Sink& out, int window_bits) : out_(out), buf_(kOut) {
+        ok_ = deflateInit2(&zs_, 6, Z_DEFLATED, window_bits, 8, Z_DEFAULT_STRATEGY) == Z_OK;
     }
     ~GzipStream() override { if (ok_) deflateEnd(&zs_); }
     Status write(std::span<const std::byte> d) override { return run(d, Z_NO_FLUSH); }
@@ -87,7 +87,8 @@ private:
 }  // namespace
 
 std::unique_ptr<CompressStream> make_compressor(Compression c, Sink& out) {
-    if (c == Compression::gzip) return std::make_unique<GzipStream>(out);
+    if (c == Compression::gzip) return std::make_unique<GzipStream>(out, 15 + 16);
+    if (c == Compression::zlib) return std::make_unique<GzipStream>(out, 15);
     return std::make_unique<Bzip2Stream>(out);
 }
 

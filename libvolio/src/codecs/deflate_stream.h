@@ -18,7 +18,7 @@ public:
     virtual Status finish() = 0;  // flushes and ends the stream (gzip: one member)
 };
 
-// gzip (level 6, a gzip wrapper) or bzip2 (block size 9) into `out`.
+// gzip (level 6, a gzip wrapper), zlib (the same, a zlib wrapper) or bzip2 (block size 9) into `out`.
 std::unique_ptr<CompressStream> make_compressor(Compression c, Sink& out);
 
 }  // namespace volio::codecs

@@ -13,7 +13,9 @@
 
 namespace volio::codecs {
 
-const char* compression_name(Compression c) { return c == Compression::gzip ? "gzip" : "bzip2"; }
+const char* compression_name(Compression c) {
+    return c == Compression::gzip ? "gzip" : c == Compression::zlib ? "zlib" : "bzip2";
+}
 
 namespace {
 
@@ -212,7 +214,7 @@ private:
 Result<std::unique_ptr<InflateStream>> open_inflate(Compression c, const Source& src, std::uint64_t start,
                                                     std::uint64_t bytes) {
     std::unique_ptr<Inflater> z;
-    if (c == Compression::gzip) {
+    if (c != Compression::bzip2) {
         auto g = std::make_unique<Zlib>();
         if (!g->ok()) return src.error(Errc::internal, start, "zlib: cannot initialise");
         z = std::move(g);

@@ -18,8 +18,10 @@
 
 namespace volio::codecs {
 
-enum class Compression { gzip, bzip2 };  // gzip: a gzip or zlib wrapper, told by its header
-const char* compression_name(Compression c);  // "gzip", "bzip2"
+// Decoding gzip (or zlib) takes either wrapper, told by its header; encoding
+// writes a gzip wrapper for gzip, a zlib one for zlib (MetaImage's CompressedData).
+enum class Compression { gzip, bzip2, zlib };
+const char* compression_name(Compression c);  // "gzip", "bzip2", "zlib"
 
 class InflateStream {
 public:

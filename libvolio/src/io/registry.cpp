@@ -18,6 +18,7 @@ extern const FormatInfo dicom_format;
 extern const FormatInfo pnm_format;
 extern const FormatInfo imagestack_format;
 extern const FormatInfo nifti_format;
+extern const FormatInfo metaimage_format;
 
 namespace {
 const FormatInfo* const kFormats[] = {
@@ -31,6 +32,7 @@ const FormatInfo* const kFormats[] = {
     &pnm_format,
     &imagestack_format,
     &nifti_format,
+    &metaimage_format,
 };
 
 std::string lower(std::string_view s) {

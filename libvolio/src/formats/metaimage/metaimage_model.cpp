@@ -1,0 +1,83 @@
+// MetaImage header <-> volume model. ITK keeps LPS, as the model does:
+// TransformMatrix row i is the direction of axis i (ITK's SetDirection(i, ...)),
+// Offset the centre of the first voxel; the model keeps the volume's centre.
+// A 2-D image gets z = (0, 0, 1); a 4-D one puts its 4th axis in the time steps.
+#include <cmath>
+
+#include "formats/metaimage/metaimage.h"
+
+namespace volio::metaimage {
+
+namespace {
+struct TypeName {
+    const char* name;
+    SampleType type;
+};
+constexpr TypeName kTypes[] = {
+    {"MET_UCHAR", SampleType::u8},   {"MET_CHAR", SampleType::i8},   {"MET_USHORT", SampleType::u16},
+    {"MET_SHORT", SampleType::i16},  {"MET_UINT", SampleType::u32},  {"MET_INT", SampleType::i32},
+    {"MET_FLOAT", SampleType::f32},  {"MET_DOUBLE", SampleType::f64},
+};
+}  // namespace
+
+std::optional<SampleType> sample_type_of(const std::string& element_type) {
+    std::string t = element_type;
+    if (t.size() > 6 && t.compare(t.size() - 6, 6, "_ARRAY") == 0) t.resize(t.size() - 6);
+    for (const auto& k : kTypes)
+        if (t == k.name) return k.type;
+    return std::nullopt;
+}
+
+const char* element_type_name(SampleType t) {
+    for (const auto& k : kTypes)
+        if (k.type == t) return k.name;
+    return "MET_UCHAR";
+}
+
+Result<Spec> to_spec(const Header& h, const std::string& file) {
+    auto fail = [&](Errc c, std::string msg) -> Error { return make_error(c, file, 0, std::move(msg)); };
+    Spec s;
+    auto type = sample_type_of(h.element_type);
+    if (!type)
+        return fail(Errc::unsupported,
+                    "MetaImage ElementType " + h.element_type.substr(0, 40) +
+                        " is not a type the volume model holds; volio reads MET_UCHAR, MET_CHAR, MET_USHORT, "
+                        "MET_SHORT, MET_UINT, MET_INT, MET_FLOAT and MET_DOUBLE (and --type converts between those)");
+    s.type = *type;
+    const unsigned n = h.ndims;
+    for (unsigned i = 0; i < 3; ++i) s.dims[i] = i < n ? h.dim_size[i] : 1;
+    s.frames = n == 4 ? h.dim_size[3] : 1;
+    s.set_channels(h.channels);
+    s.reset_ranges();
+    for (unsigned i = 0; i < std::min(n, 3u); ++i)
+        if (!h.spacing.empty()) {
+            if (!(h.spacing[i] > 0)) return fail(Errc::corrupt, "MetaImage ElementSpacing " + std::to_string(h.spacing[i]) + " is not positive");
+            s.spacing[i] = h.spacing[i];
+        }
+    if (n == 4 && !h.spacing.empty() && h.spacing[3] > 0) s.frame_duration = h.spacing[3];
+    if (!h.matrix.empty()) {
+        s.orientation = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+        for (unsigned i = 0; i < std::min(n, 3u); ++i)
+            for (unsigned j = 0; j < std::min(n, 3u); ++j) s.orientation[3 * i + j] = h.matrix[i * n + j];
+        for (int i = 0; i < 3; ++i) {
+            const double len = std::sqrt(s.orientation[3 * i] * s.orientation[3 * i] + s.orientation[3 * i + 1] * s.orientation[3 * i + 1] +
+                                         s.orientation[3 * i + 2] * s.orientation[3 * i + 2]);
+            if (!(len > 1e-6)) return fail(Errc::corrupt, "MetaImage TransformMatrix has a zero row for axis " + std::to_string(i));
+            for (int j = 0; j < 3; ++j) s.orientation[3 * i + j] /= len;
+        }
+    }
+    std::array<double, 3> origin{0, 0, 0};
+    for (unsigned j = 0; j < std::min(n, 3u) && !h.offset.empty(); ++j) origin[j] = h.offset[j];
+    for (int j = 0; j < 3; ++j) {
+        s.position[j] = origin[j];
+        for (int i = 0; i < 3; ++i)
+            s.position[j] += s.orientation[3 * i + j] * s.spacing[i] * (static_cast<double>(s.dims[i]) - 1) / 2;
+    }
+    s.compression = h.compressed ? "zlib" : "none";
+    if (!h.anatomical_orientation.empty())
+        s.metadata.emplace_back("metaimage:AnatomicalOrientation", h.anatomical_orientation);
+    for (const auto& [k, v] : h.other_fields) s.metadata.emplace_back("metaimage:" + k, v);
+    return s;
+}
+
+}  // namespace volio::metaimage

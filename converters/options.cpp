@@ -297,7 +297,7 @@ const std::vector<ReaderFlag>& reader_flags() {
          "invert-monochrome1"},
         {{"--expand-palette", "", "TIFF: palette images as RGB instead of indices plus a\n"
                                   "lookup-table transfer function"}, "expand-palette"},
-        {{"--allow-external-data", "", "Nrrd: allow detached data files outside the header's\n"
+        {{"--allow-external-data", "", "Nrrd, MetaImage: allow data files outside the header's\n"
                                        "folder (absolute paths, .., links out, devices)"}, "allow-external-data"},
         {{"--series-of", "", "PNM, image stacks, TIFF: each named slice file FILE (--series-of FILE)\n"
                              "brings the numbered series it belongs to (slice007.pgm: every\n"

@@ -28,6 +28,7 @@ TEST_PACKAGES=(
   libvolpack1-dev                       # benchmarks: VolPack, the shear-warp peer, and its brain data
   teem-apps dcm2niix                    # tests and benchmarks: teem's unu, dcm2niix (peers)
   python3-nibabel                       # tests: nibabel reads the NIfTI files volio writes
+  insighttoolkit5-examples              # tests: .mha/.mhd files ITK wrote
 )
 
 case "$job" in

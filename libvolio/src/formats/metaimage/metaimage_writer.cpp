@@ -5,7 +5,6 @@
 // NAME.raw (NAME.zraw compressed) beside it, data committed first, all or nothing.
 #include <cctype>
 #include <charconv>
-#include <cstdio>
 #include <initializer_list>
 #include <string_view>
 
@@ -13,6 +12,7 @@
 #include "codecs/endian.h"
 #include "formats/metaimage/metaimage.h"
 #include "io/atomic_file.h"
+#include "io/commit_files.h"
 
 namespace volio::metaimage {
 
@@ -118,12 +118,7 @@ public:
             h.replace(at + 21, kSizeWidth, n);
         }
         VOLIO_TRY((*head)->write(h));
-        VOLIO_TRY((*data)->commit());
-        if (Status st = (*head)->commit(); !st) {
-            std::remove((*data)->name().c_str());
-            return st;
-        }
-        return Status::success();
+        return commit_files({data->get(), head->get()});
     }
 
 private:

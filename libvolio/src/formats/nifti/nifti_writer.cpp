@@ -4,13 +4,13 @@
 // files, the data committed first, all or nothing. uint8 with 3 or 4 channels
 // is RGB24/RGBA32; other channels go to dim 5 (intent vector), after time.
 #include <algorithm>
-#include <cstdio>
 
 #include "codecs/deflate_stream.h"
 #include "codecs/endian.h"
 #include "formats/nifti/nifti.h"
 #include "formats/nifti/nifti_files.h"
 #include "io/atomic_file.h"
+#include "io/commit_files.h"
 
 namespace volio::nifti {
 
@@ -112,12 +112,7 @@ public:
             VOLIO_TRY(o.write(encode_header(*h)));
             VOLIO_TRY(o.finish());
         }
-        VOLIO_TRY((*data)->commit());
-        if (Status st = (*head)->commit(); !st) {
-            std::remove((*data)->name().c_str());
-            return st;
-        }
-        return Status::success();
+        return commit_files({data->get(), head->get()});
     }
 
 private:

@@ -7,11 +7,11 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 
 #include "codecs/endian.h"
 #include "formats/nrrd/nrrd_data.h"
 #include "io/atomic_file.h"
+#include "io/commit_files.h"
 
 namespace volio::nrrd {
 
@@ -150,12 +150,7 @@ public:
         if (!head) return head.take_error();
         VOLIO_TRY(write_data(v, **data));
         VOLIO_TRY((*head)->write(header(v.spec, data_name)));
-        VOLIO_TRY((*data)->commit());
-        if (Status st = (*head)->commit(); !st) {
-            std::remove((*data)->name().c_str());
-            return st;
-        }
-        return Status::success();
+        return commit_files({data->get(), head->get()});
     }
 
 private:

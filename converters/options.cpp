@@ -291,8 +291,9 @@ const std::vector<ReaderFlag>& reader_flags() {
                             "as `volio info` lists them)"}, "series"},
         {{"--allow-irregular", "", "DICOM: keep a series with gaps, uneven spacing or\n"
                                    "duplicates (the real positions go into the metadata)"}, "allow-irregular"},
-        {{"--rescale", "", "DICOM: apply RescaleSlope/Intercept (int16 when the result\n"
-                           "is integral and fits, float32 otherwise)"}, "rescale"},
+        {{"--rescale", "", "DICOM, NIfTI: apply the rescale (RescaleSlope/Intercept,\n"
+                           "scl_slope/scl_inter): int16 when the result is integral\n"
+                           "and fits, float32 otherwise"}, "rescale"},
         {{"--invert-monochrome1", "", "DICOM: invert MONOCHROME1 images so that higher is brighter"},
          "invert-monochrome1"},
         {{"--expand-palette", "", "TIFF: palette images as RGB instead of indices plus a\n"

@@ -321,3 +321,43 @@ TEST(NiftiNibabel, ReadsWhatVolioWrote) {
 }
 
 }  // namespace
+
+namespace {
+
+// --rescale (the reader option rescale) applies scl_slope/scl_inter: int16 when
+// integral and in range, else float32; the rescale is then gone from the spec.
+TEST(NiftiRead, RescaleOptionAppliesSlopeAndIntercept) {
+    TempDir dir;
+    volio::Volume v = pattern_volume(4, 3, 2, 2, 1, SampleType::u8, 3);
+    struct Case {
+        volio::Rescale r;
+        SampleType want;
+    };
+    for (const Case& c : {Case{{2.0, -100.0}, SampleType::i16}, Case{{0.5, 3.0}, SampleType::f32},
+                          Case{{300.0, 0.0}, SampleType::f32}}) {
+        v.spec.rescale = c.r;
+        const fs::path p = dir / "s.nii.gz";
+        ASSERT_TRUE(volio::write(v, p.string()));
+        volio::ReadOptions ro;
+        ro.options = {{"rescale", "1"}};
+        auto back = volio::read(p.string(), ro);
+        ASSERT_TRUE(back) << back.error().message;
+        EXPECT_EQ(back->spec.type, c.want);
+        EXPECT_FALSE(back->spec.rescale);
+        for (std::size_t f = 0; f < 2; ++f) {
+            auto in = v.samples<std::uint8_t>(f);
+            for (std::size_t i = 0; i < in.size(); ++i) {
+                const double want = c.r.slope * in[i] + c.r.intercept;
+                if (c.want == SampleType::i16) EXPECT_EQ(back->samples<std::int16_t>(f)[i], static_cast<std::int16_t>(want));
+                else EXPECT_EQ(back->samples<float>(f)[i], static_cast<float>(want));
+            }
+        }
+        auto kept = volio::read(p.string());  // without the option: stored values and the rescale
+        ASSERT_TRUE(kept);
+        EXPECT_TRUE(same_voxels(v, *kept));
+        ASSERT_TRUE(kept->spec.rescale);
+        EXPECT_EQ(*kept->spec.rescale, c.r);
+    }
+}
+
+}  // namespace

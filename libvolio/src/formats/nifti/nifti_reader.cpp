@@ -4,13 +4,16 @@
 // Extensions (between the header and vox_offset) are skipped unread; in a
 // gzip stream the skip is bounded by the header limit.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "codecs/endian.h"
 #include "codecs/inflate_stream.h"
 #include "formats/nifti/nifti.h"
 #include "formats/nifti/nifti_files.h"
 #include "io/data_files.h"
+#include "model/dispatch.h"
 
 namespace volio::nifti {
 
@@ -41,6 +44,16 @@ Result<std::vector<std::byte>> read_head(const Source& src, bool gz) {
 
 class NiftiReader final : public Reader {
 public:
+    Status configure(const FormatOptions& options) override {
+        for (const auto& [k, v] : options)
+            if (k == "rescale") {
+                if (v.empty() || v == "1" || v == "true" || v == "yes") rescale_ = true;
+                else if (v == "0" || v == "false" || v == "no") rescale_ = false;
+                else return make_error(Errc::usage, "", std::nullopt, "rescale takes 1 or 0, not '" + v + "'");
+            }
+        return Status::success();
+    }
+
     Result<Spec> open(const Source& src, const Limits& limits) override {
         std::array<std::byte, 4> magic{};
         auto m = src.read_some(0, magic);
@@ -147,6 +160,22 @@ public:
                 note("trailing-bytes", end, std::to_string(data_src_->size() - end) + " bytes after the NIfTI data are ignored");
         }
         swap_ = sample_size(s.type) > 1 && h_.big_endian == endian::host_is_little;
+        stored_ = s.type;
+        if (rescale_ && s.rescale) {
+            // Applied (--rescale): int16 when slope and intercept are integral and the
+            // stored type's range lands in int16, else float32 (float64 stays float64).
+            const Rescale r = *s.rescale;
+            const auto [lo, hi] = natural_range(s.type);
+            const double a = r.slope * lo + r.intercept, b = r.slope * hi + r.intercept;
+            const bool integral = !is_float(s.type) && r.slope == std::round(r.slope) && r.intercept == std::round(r.intercept);
+            s.type = integral && std::min(a, b) >= -32768.0 && std::max(a, b) <= 32767.0 ? SampleType::i16
+                     : s.type == SampleType::f64                                        ? SampleType::f64
+                                                                                        : SampleType::f32;
+            s.rescale.reset();
+            s.reset_ranges();
+            apply_ = r;
+            VOLIO_TRY(check_spec(s, limits, ev, data_src_->name(), offset_));
+        }
         spec_ = s;
         return s;
     }
@@ -154,12 +183,36 @@ public:
     Status read_frame(std::uint64_t frame, std::span<std::byte> out) override {
         if (frame >= spec_.frames || out.size() != spec_.bytes_per_frame())
             return data_src_->error(Errc::internal, 0, "NIfTI: bad frame or buffer size");
+        if (apply_) {
+            std::vector<std::byte> stored(out.size() / sample_size(spec_.type) * sample_size(stored_));
+            VOLIO_TRY(read_stored(frame, stored));
+            const Rescale r = *apply_;
+            visit_sample_type(stored_, [&](auto in_tag) {
+                using In = decltype(in_tag);
+                visit_sample_type(spec_.type, [&](auto out_tag) {
+                    using Out = decltype(out_tag);
+                    const std::size_t n = stored.size() / sizeof(In);
+                    for (std::size_t i = 0; i < n; ++i) {
+                        In v;
+                        std::memcpy(&v, stored.data() + i * sizeof(In), sizeof(In));
+                        const Out o = static_cast<Out>(r.slope * static_cast<double>(v) + r.intercept);
+                        std::memcpy(out.data() + i * sizeof(Out), &o, sizeof(Out));
+                    }
+                });
+            });
+            return Status::success();
+        }
+        return read_stored(frame, out);
+    }
+
+    // Frame `frame` as stored (in the host's byte order).
+    Status read_stored(std::uint64_t frame, std::span<std::byte> out) {
         if (layout_.planes == 1) {
             VOLIO_TRY(read_at(offset_ + frame * plane_bytes_, out));
         } else {
             // Components in dim 5 lie after all time steps: gather one plane each, then interleave.
             std::vector<std::byte> plane(plane_bytes_);
-            const std::size_t ss = sample_size(spec_.type), c = layout_.planes;
+            const std::size_t ss = sample_size(stored_), c = layout_.planes;
             const std::size_t voxels = plane_bytes_ / ss;
             for (std::size_t ch = 0; ch < c; ++ch) {
                 VOLIO_TRY(read_at(offset_ + (ch * spec_.frames + frame) * plane_bytes_, plane));
@@ -167,13 +220,13 @@ public:
                     std::memcpy(out.data() + (v * c + ch) * ss, plane.data() + v * ss, ss);
             }
         }
-        if (swap_) endian::swap_samples(out, sample_size(spec_.type));
+        if (swap_) endian::swap_samples(out, sample_size(stored_));
         return Status::success();
     }
 
     Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1, std::span<std::byte> out) override {
         const std::uint64_t slice = spec_.bytes_per_slice();
-        if (data_gz_ || layout_.planes > 1) return Reader::read_slices(frame, z0, z1, out);
+        if (data_gz_ || layout_.planes > 1 || apply_) return Reader::read_slices(frame, z0, z1, out);
         if (frame >= spec_.frames || z0 > z1 || z1 > spec_.dims[2] || out.size() != (z1 - z0) * slice)
             return data_src_->error(Errc::internal, 0, "NIfTI: bad frame or slice range");
         VOLIO_TRY(read_at(offset_ + frame * plane_bytes_ + z0 * slice, out));
@@ -206,7 +259,9 @@ private:
     Layout layout_;
     std::unique_ptr<Source> header_file_, data_file_;
     const Source* data_src_ = nullptr;
-    bool data_gz_ = false, swap_ = false;
+    bool data_gz_ = false, swap_ = false, rescale_ = false;
+    SampleType stored_ = SampleType::u8;
+    std::optional<Rescale> apply_;
     std::uint64_t offset_ = 0, plane_bytes_ = 0;
     std::unique_ptr<codecs::InflateStream> stream_;
     std::uint64_t stream_pos_ = 0;

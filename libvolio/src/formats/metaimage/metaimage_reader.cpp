@@ -41,7 +41,7 @@ public:
         Spec s = std::move(*spec);
         std::uint64_t elements = 1;
         for (auto d : h_.dim_size)
-            if (!checked_mul(elements, d, elements) || !checked_mul(elements, 1, elements))
+            if (!checked_mul(elements, d, elements))
                 return src.error(Errc::limit_exceeded, 0, "MetaImage DimSize multiplies past 2^64 samples");
         std::uint64_t bytes = 0;
         if (!checked_mul(elements, s.bytes_per_voxel(), bytes))
@@ -70,7 +70,9 @@ public:
         Evidence ev;
         ev.compressed = h_.compressed;
         for (Piece& p : pieces_) {
-            if (h_.header_size == -1 && !h_.compressed) {
+            if (h_.local) {
+                // HeaderSize skips bytes of a data file; LOCAL data follow the header.
+            } else if (h_.header_size == -1 && !h_.compressed) {
                 if (p.size < piece_bytes_ + p.start)
                     return src.error(Errc::corrupt, p.start, "MetaImage HeaderSize -1: " + (p.path.empty() ? src.name() : p.path) +
                                                                  " holds fewer than the " + std::to_string(piece_bytes_) + " bytes of data");

@@ -51,6 +51,10 @@ void set_text(char (&f)[N], const std::string& s) {
     std::memcpy(f, s.data(), std::min(s.size(), N - 1));  // always NUL-terminated
 }
 
+// NIfTI-1 keeps these codes in a char, NIfTI-2 in an int32.
+int code(char c) { return static_cast<unsigned char>(c); }
+int code(std::int32_t v) { return v; }
+
 constexpr char kMagic2Tail[] = {'\r', '\n', '\032', '\n'};
 
 // Both layouts have the same fields under the same names: one widening for both.
@@ -70,8 +74,8 @@ void widen(const H& r, Header& h) {
     h.toffset = r.toffset;
     h.slice_start = r.slice_start;
     h.slice_end = r.slice_end;
-    h.slice_code = static_cast<unsigned char>(r.slice_code);
-    h.xyzt_units = static_cast<unsigned char>(r.xyzt_units);
+    h.slice_code = code(r.slice_code);
+    h.xyzt_units = code(r.xyzt_units);
     h.dim_info = static_cast<unsigned char>(r.dim_info);
     h.intent_code = r.intent_code;
     h.intent_p1 = r.intent_p1;

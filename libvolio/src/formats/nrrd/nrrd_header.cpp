@@ -9,6 +9,8 @@
 #include <string_view>
 
 #include "formats/nrrd/nrrd.h"
+#include "io/file_template.h"
+#include "io/text_header.h"
 
 namespace volio::nrrd {
 
@@ -24,30 +26,6 @@ const char* encoding_name(Encoding e) {
 }
 
 namespace {
-
-std::string_view trim(std::string_view s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-    return s;
-}
-
-std::string lower(std::string_view s) {
-    std::string out(s);
-    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return out;
-}
-
-std::vector<std::string_view> words(std::string_view s) {
-    std::vector<std::string_view> out;
-    std::size_t i = 0;
-    while (i < s.size()) {
-        while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-        std::size_t b = i;
-        while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-        if (i > b) out.push_back(s.substr(b, i - b));
-    }
-    return out;
-}
 
 // Key/value text escapes: "\n" and "\\" (the NRRD spec's only two).
 std::string unescape(std::string_view s) {
@@ -101,50 +79,6 @@ bool parse_vector(std::string_view& rest, unsigned n, std::array<double, 3>& out
     return count == n;
 }
 
-// A data file template's one conversion: "%d" with an optional 0 flag and width.
-struct Template {
-    std::string before, after;
-    bool zero_pad = false;
-    unsigned width = 0;
-};
-
-std::optional<std::string> parse_template(std::string_view t, Template& out) {
-    bool found = false;
-    std::string* part = &out.before;
-    for (std::size_t i = 0; i < t.size(); ++i) {
-        if (t[i] != '%') {
-            *part += t[i];
-            continue;
-        }
-        if (i + 1 < t.size() && t[i + 1] == '%') {
-            *part += '%';
-            ++i;
-            continue;
-        }
-        if (found) return std::string("holds more than one % conversion");
-        std::size_t j = i + 1;
-        if (j < t.size() && t[j] == '0') { out.zero_pad = true; ++j; }
-        while (j < t.size() && std::isdigit(static_cast<unsigned char>(t[j])) && out.width < 100)
-            out.width = out.width * 10 + static_cast<unsigned>(t[j++] - '0');
-        if (j >= t.size() || (t[j] != 'd' && t[j] != 'i' && t[j] != 'u'))
-            return "holds the conversion '%" + std::string(t.substr(i + 1, std::min<std::size_t>(j + 1, t.size()) - i - 1)) +
-                   "'; only %d (with an optional 0 flag and width) is allowed";
-        found = true;
-        part = &out.after;
-        i = j;
-    }
-    if (!found) return std::string("has no %d conversion");
-    return std::nullopt;
-}
-
-std::string expand(const Template& t, std::int64_t v) {
-    std::string digits = std::to_string(v < 0 ? -v : v);
-    std::string sign = v < 0 ? "-" : "";
-    std::size_t len = digits.size() + sign.size();
-    std::string pad = len < t.width ? std::string(t.width - len, t.zero_pad ? '0' : ' ') : "";
-    return t.before + (t.zero_pad ? sign + pad + digits : pad + sign + digits) + t.after;
-}
-
 }  // namespace
 
 bool parse_u64(std::string_view s, std::uint64_t& out) {
@@ -174,11 +108,9 @@ bool parse_double(std::string_view s, double& out) {
 
 Result<Header> parse_header(const Source& src, const Limits& limits) {
     // Read up to the header limit (plus one byte, to tell "too long" from "ends here").
-    const std::uint64_t want = std::min<std::uint64_t>(src.size(), limits.max_header_bytes + 1);
-    std::string text(static_cast<std::size_t>(want), '\0');
-    auto got = src.read_some(0, std::as_writable_bytes(std::span<char>(text.data(), text.size())));
-    if (!got) return got.take_error();
-    text.resize(*got);
+    auto read = read_header_text(src, limits);
+    if (!read) return read.take_error();
+    std::string text = std::move(*read);
 
     Header h;
     auto fail = [&](std::uint64_t offset, std::string msg) -> Error {
@@ -376,8 +308,8 @@ Result<Header> parse_header(const Source& src, const Limits& limits) {
                 if (w.size() == 2) VOLIO_TRY(subdim(w[1]));
                 in_list = true;
             } else if (w.size() >= 4 && value.find('%') != std::string_view::npos) {
-                Template t;
-                if (auto why = parse_template(w[0], t))
+                FileTemplate t;
+                if (auto why = parse_file_template(w[0], t))
                     return fail(line_offset, "Nrrd data file template '" + std::string(w[0]) + "' " + *why);
                 std::int64_t first = 0, last = 0, step = 0;
                 constexpr std::int64_t kBound = std::int64_t{1} << 40;  // keeps the arithmetic below exact
@@ -394,7 +326,7 @@ Result<Header> parse_header(const Source& src, const Limits& limits) {
                                      "Nrrd data file template names " + std::to_string(count) +
                                          " files, more than " + std::to_string(kMaxDataFiles));
                 for (std::uint64_t i = 0; i < count; ++i)
-                    h.data_files.push_back(expand(t, first + static_cast<std::int64_t>(i) * step));
+                    h.data_files.push_back(expand_file_template(t, first + static_cast<std::int64_t>(i) * step));
             } else {
                 if (w.size() != 1 && value.find('%') == std::string_view::npos)
                     h.data_files.emplace_back(value);  // a single name with spaces

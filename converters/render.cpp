@@ -167,6 +167,10 @@ int run(const Command& cmd, const Args& args) {
         opts->camera.elevation_deg = v.elevation_deg;
     }
 
+    // --max-memory bounds the volume and the slice stacks kept between views together.
+    const std::uint64_t volume_bytes = vol->spec.bytes_per_frame();
+    const std::uint64_t max_total = read->limits.max_total_bytes;
+    opts->memory_budget = max_total > volume_bytes ? max_total - volume_bytes : 1;
     render::Renderer renderer(*vol);
     const double az0 = opts->camera.azimuth_deg;
     Json frames = Json::array();
@@ -235,7 +239,8 @@ const Command& render_command() {
             {"--no-clobber", "", "refuse to replace an existing output (exit 9)"},
             {"--format", "F", "read with format F instead of detecting it"},
             {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
-                                     "T: base 1024; default min(32G, half the RAM))"},
+                                     "T: base 1024; default min(32G, half the RAM)); the slice\n"
+                                     "stacks kept between views fit in SIZE less the volume"},
         };
         for (auto& v : view_options()) o.push_back(v);
         for (auto& t : tf_options()) o.push_back(t);

@@ -99,7 +99,7 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                       const IntermediateGrid& g, const CompositeSettings& s, Intermediate& out,
                       ThreadPool& pool) {
     out.reset(std::max(g.width, 0), std::max(g.height, 0));
-    if (g.empty() || slices.count <= 0 || !stack.rgba) return;
+    if (g.empty() || slices.count <= 0 || (!stack.rgba && !(stack.index && stack.palette))) return;
 
     // Weights per slice, shared by all bands (cheap: slices x (width + height)).
     SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
@@ -120,7 +120,9 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
     const float eye_segment = static_cast<float>(eye_end - s.near_depth);
     const bool eye_sample = eye_segment > 0 &&
                             in_box(f, f.eye) &&
-                            stack_sample(stack.rgba, stack.na, stack.nb, stack.nc, 4, f.eye, eye_rgba) &&
+                            (stack.rgba ? stack_sample(stack.rgba, stack.na, stack.nb, stack.nc, 4, f.eye, eye_rgba)
+                                        : stack_sample_of(stack.na, stack.nb, stack.nc, 4, f.eye, eye_rgba,
+                                                          [&](std::size_t i) { return stack.palette + 4 * stack.index[i]; })) &&
                             eye_rgba[3] > 0.5f;
     if (eye_sample) {  // the front slice keeps its own cell only
         weights.cell[0] = slice_cell(f, slices.first, s.near_depth, false);
@@ -192,10 +194,37 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                 // The first tap (or the two of a bilinear sample) written, not added to
                 // a cleared row: one pass over the row instead of three.
                 const std::size_t e0 = static_cast<std::size_t>(lo) * 4, e1 = static_cast<std::size_t>(hi + 1) * 4;
+                if (stack.index) {
+                    // Indexed: the same sums with each voxel's RGBA from the palette.
+                    const auto src_row = [&](int t) {
+                        return stack.index + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na;
+                    };
+                    const float* pal = stack.palette;
+                    const std::uint8_t* s0 = src_row(0);
+                    const float w0 = wv[0];
+                    if (rows >= 2) {
+                        const std::uint8_t* s1 = src_row(1);
+                        const float w1 = wv[1];
+                        for (int i = lo; i <= hi; ++i) {
+                            const float* p0 = pal + 4 * s0[i];
+                            const float* p1 = pal + 4 * s1[i];
+                            for (int c = 0; c < 4; ++c) row[4 * i + c] = w0 * p0[c] + w1 * p1[c];
+                        }
+                    } else {
+                        for (int i = lo; i <= hi; ++i)
+                            for (int c = 0; c < 4; ++c) row[4 * i + c] = w0 * pal[4 * s0[i] + c];
+                    }
+                    for (int t = 2; t < rows; ++t) {
+                        const float w = wv[t];
+                        const std::uint8_t* src = src_row(t);
+                        for (int i = lo; i <= hi; ++i)
+                            for (int c = 0; c < 4; ++c) row[4 * i + c] += w * pal[4 * src[i] + c];
+                    }
+                }
                 const auto src_row = [&](int t) {
                     return stack.rgba + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na * 4;
                 };
-                {
+                if (!stack.index) {
                     const std::uint16_t* s0 = src_row(0);
                     const float w0 = wv[0];
                     if (rows >= 2) {
@@ -207,7 +236,7 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
                         for (std::size_t e = e0; e < e1; ++e) row[e] = w0 * static_cast<float>(s0[e]);
                     }
                 }
-                for (int t = 2; t < rows; ++t) {
+                for (int t = 2; t < rows && !stack.index; ++t) {
                     const float w = wv[t];
                     const std::uint16_t* src = src_row(t);
                     for (std::size_t e = e0; e < e1; ++e) row[e] += w * static_cast<float>(src[e]);

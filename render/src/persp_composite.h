@@ -25,6 +25,10 @@ namespace volio::render::persp {
 // voxel (a, b) of slice c at ((c * nb + b) * na + a) * 4.
 struct StackView {
     const std::uint16_t* rgba = nullptr;
+    // Or, indexed (8-bit data): one byte per voxel at (c * nb + b) * na + a,
+    // its RGBA in the same 16-bit units at palette[4 * byte].
+    const std::uint8_t* index = nullptr;
+    const float* palette = nullptr;
     int na = 0, nb = 0, nc = 0;
     // Per slice row r = c * nb + b, its runs of non-transparent voxels:
     // [begin, end) pairs runs[run_start[r]] .. runs[run_start[r + 1]). Null:
@@ -116,8 +120,9 @@ SliceWeights slice_weights(const Factorization& f, const SliceRange& slices,
 
 // Trilinear sample of `channels` interleaved values per voxel of a permuted
 // stack at index coordinates (a, b, c); false when the point is outside it.
-template <class T>
-bool stack_sample(const T* data, int na, int nb, int nc, int channels, const Vec3& at, float* out) {
+// The same with voxel(i) the channels of voxel i = (c * nb + b) * na + a.
+template <class Voxel>
+bool stack_sample_of(int na, int nb, int nc, int channels, const Vec3& at, float* out, Voxel&& voxel) {
     const int n[3] = {na, nb, nc};
     int i0[3];
     float fr[3];
@@ -136,10 +141,14 @@ bool stack_sample(const T* data, int na, int nb, int nc, int channels, const Vec
             idx[x] = static_cast<std::size_t>(std::min(i0[x] + up, n[x] - 1));
         }
         if (w == 0) continue;
-        const T* v = data + ((idx[2] * nb + idx[1]) * na + idx[0]) * channels;
+        const auto* v = voxel((idx[2] * nb + idx[1]) * na + idx[0]);
         for (int ch = 0; ch < channels; ++ch) out[ch] += w * static_cast<float>(v[ch]);
     }
     return true;
+}
+template <class T>
+bool stack_sample(const T* data, int na, int nb, int nc, int channels, const Vec3& at, float* out) {
+    return stack_sample_of(na, nb, nc, channels, at, out, [&](std::size_t i) { return data + i * channels; });
 }
 
 // Is index point `at` (permuted) inside the drawn box?

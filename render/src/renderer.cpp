@@ -18,6 +18,8 @@ struct Renderer::Cache {
 Renderer::Renderer(const Volume& volume) : volume_(volume), cache_(std::make_unique<Cache>(volume)) {}
 Renderer::~Renderer() = default;
 
+std::size_t Renderer::stack_bytes() const { return cache_->stacks.stack_bytes(); }
+
 namespace {
 
 Error usage(std::string msg) { return make_error(Errc::usage, "", std::nullopt, std::move(msg)); }

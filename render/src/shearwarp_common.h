@@ -28,22 +28,61 @@ struct Permutation {
 };
 Permutation permutation_for(int principal_axis);
 
-// Pre-classified voxels of one permuted stack: premultiplied RGBA, 16 bits per
-// component (65535 = 1), opacity per unit length d0, and per row the runs of
-// non-transparent voxels (empty-space skipping).
+// Pre-classified voxels of one permuted stack, opacity per unit length d0, and
+// per row the runs of non-transparent voxels (empty-space skipping). Stored one
+// of two ways:
+// - indexed (8-bit single-channel data): one byte per voxel, the data value,
+//   classified through `palette` when composited. The stack along z is the
+//   volume's own bytes (no copy); along x and y a permuted copy. One byte
+//   instead of eight per voxel, and the same 16-bit values as `rgba` would hold.
+// - `rgba` (everything else): premultiplied RGBA, 16 bits per component (65535 = 1).
 struct ClassifiedStack {
     Permutation p;
     int na = 0, nb = 0, nc = 0;
     // [k][b][a][4]; not zero-filled first: classification writes every voxel.
     std::unique_ptr<std::uint16_t[], HugeFree> rgba;
-    std::vector<std::uint32_t> run_start;  // per row k * nb + b: index of its first run; nc * nb + 1 entries
+    // Indexed: [k][b][a] data bytes, into `owned_index` or the volume itself.
+    const std::uint8_t* index = nullptr;
+    std::unique_ptr<std::uint8_t[], HugeFree> owned_index;
+    // Indexed: per byte value the premultiplied RGBA in 16-bit units (as `rgba`
+    // would store it, held as float: exact, and no conversion per voxel).
+    std::vector<float> palette;  // 256 * 4
+    // Per row k * nb + b: index of its first run; nc * nb + 1 entries (empty:
+    // not classified for the current transfer function yet).
+    std::vector<std::uint32_t> run_start;
     std::vector<std::uint32_t> runs;       // [begin, end) voxel index pairs
 
+    bool indexed() const { return index != nullptr; }
     const std::uint16_t* row(int k, int b) const {
         return rgba.get() + (static_cast<std::size_t>(k) * nb + b) * na * 4;
     }
+    const std::uint8_t* index_row(int k, int b) const {
+        return index + (static_cast<std::size_t>(k) * nb + b) * na;
+    }
     std::size_t row_id(int k, int b) const { return static_cast<std::size_t>(k) * nb + b; }
+    std::size_t bytes() const;  // the memory it holds (not the volume it points into)
 };
+// The two stores of a ClassifiedStack behind one interface, for code templated
+// on it: row(k, b) is a slice row, at(row, i) the four 16-bit-unit components
+// of its voxel i.
+struct RgbaVoxels {
+    const ClassifiedStack& s;
+    using Row = const std::uint16_t*;
+    Row row(int k, int b) const { return s.row(k, b); }
+    const std::uint16_t* at(Row r, int i) const { return r + 4 * static_cast<std::size_t>(i); }
+};
+struct IndexedVoxels {
+    const ClassifiedStack& s;
+    using Row = const std::uint8_t*;
+    Row row(int k, int b) const { return s.index_row(k, b); }
+    const float* at(Row r, int i) const { return s.palette.data() + 4 * static_cast<std::size_t>(r[i]); }
+};
+// fn(RgbaVoxels or IndexedVoxels), as `s` is stored.
+template <class Fn>
+decltype(auto) with_voxels(const ClassifiedStack& s, Fn&& fn) {
+    if (s.indexed()) return fn(IndexedVoxels{s});
+    return fn(RgbaVoxels{s});
+}
 
 // The scalar t per voxel in stack order, with each row's min and max (for the
 // pre-integrated and MIP shear-warps).
@@ -54,6 +93,7 @@ struct ScalarStack {
     std::vector<float> row_min, row_max;  // per row k * nb + b
 
     const float* row(int k, int b) const { return t.data() + (static_cast<std::size_t>(k) * nb + b) * na; }
+    std::size_t bytes() const { return (t.size() + row_min.size() + row_max.size()) * sizeof(float); }
 };
 
 // The pre-integration table over (front, back) scalar pairs on an n x n grid:
@@ -183,8 +223,12 @@ public:
 
     const TfTable& classify_table();  // 4096 entries: classification of voxels
     const TfTable& fine_table();      // 65537 entries: the reference integrator
+    // The stacks are built when a frame first needs them and kept within the
+    // options' memory_budget: before one is built the least recently used
+    // others are freed until it fits (the one asked for is built regardless).
     const ClassifiedStack& classified(int principal_axis);
     const ScalarStack& scalars(int principal_axis);
+    std::size_t stack_bytes() const;  // what the kept stacks hold
     PreintTable& preint(int n);
     ThreadPool& pool() { return *pool_; }
     Intermediate& intermediate() { return intermediate_; }
@@ -207,6 +251,12 @@ private:
     std::optional<TfTable> classify_, fine_;
     std::array<std::unique_ptr<ClassifiedStack>, 3> classified_;
     std::array<std::unique_ptr<ScalarStack>, 3> scalars_;
+    // Least recently used first out: per stack (classified 0..2, scalars 3..5)
+    // the tick of its last use.
+    std::array<std::uint64_t, 6> last_use_{};
+    std::uint64_t tick_ = 0;
+    std::uint64_t budget_ = 0;  // 0: no limit
+    void make_room(std::size_t bytes, int keep);  // frees stacks other than `keep` (0..5)
     std::unique_ptr<PreintTable> preint_;
     ThreadPool* pool_ = nullptr;  // the process's pool for the options' thread count
     Intermediate intermediate_;

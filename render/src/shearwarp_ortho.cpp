@@ -219,22 +219,26 @@ struct Correction {
     }
 };
 
-// The inner loop of the standard shear-warp at one voxel per pixel: pixel i of
-// `I` samples columns i and i + 1 of the voxel rows v0 and v1 with the row's
-// constant weights (b: w0, w1 with the 1/65535 scale folded in; a: fa). The
-// b-blend of a column serves two pixels, so each voxel is read once per row.
-inline void composite_run_q1(const std::uint16_t* v0, const std::uint16_t* v1, float* I, int count, float w0,
-                             float w1, float fa, const OpacityCorrection& corr, float ert) {
 #if defined(__SSE2__)
-    const __m128i zero = _mm_setzero_si128();
+// Four voxel components in 16-bit units as floats.
+inline __m128 load_voxel(const std::uint16_t* v) {
+    return _mm_cvtepi32_ps(_mm_unpacklo_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(v)), _mm_setzero_si128()));
+}
+inline __m128 load_voxel(const float* v) { return _mm_loadu_ps(v); }
+#endif
+
+// The inner loop of the standard shear-warp at one voxel per pixel: pixel i of
+// `I` samples columns c0 + i and c0 + i + 1 of the voxel rows v0 and v1 with the
+// row's constant weights (b: w0, w1 with the 1/65535 scale folded in; a: fa). The
+// b-blend of a column serves two pixels, so each voxel is read once per row.
+template <class Voxels>
+inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename Voxels::Row v1, int c0, float* I,
+                             int count, float w0, float w1, float fa, const OpacityCorrection& corr, float ert) {
+#if defined(__SSE2__)
     const __m128 W0 = _mm_set1_ps(w0), W1 = _mm_set1_ps(w1), FA = _mm_set1_ps(fa), GA = _mm_set1_ps(1 - fa);
     const __m128 one = _mm_set1_ps(1.0f);
     auto column = [&](int i) {
-        const __m128 a = _mm_cvtepi32_ps(
-            _mm_unpacklo_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(v0 + 4 * i)), zero));
-        const __m128 b = _mm_cvtepi32_ps(
-            _mm_unpacklo_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(v1 + 4 * i)), zero));
-        return _mm_add_ps(_mm_mul_ps(W0, a), _mm_mul_ps(W1, b));
+        return _mm_add_ps(_mm_mul_ps(W0, load_voxel(vx.at(v0, c0 + i))), _mm_mul_ps(W1, load_voxel(vx.at(v1, c0 + i))));
     };
     __m128 prev = column(0);
     for (int i = 0; i < count; ++i) {
@@ -257,11 +261,13 @@ inline void composite_run_q1(const std::uint16_t* v0, const std::uint16_t* v1, f
     for (int i = 0; i < count; ++i) {
         float* px = I + 4 * i;
         if (px[3] >= ert) continue;
-        const std::uint16_t* a = v0 + 4 * i;
-        const std::uint16_t* b = v1 + 4 * i;
+        const auto* a = vx.at(v0, c0 + i);
+        const auto* a1 = vx.at(v0, c0 + i + 1);
+        const auto* b = vx.at(v1, c0 + i);
+        const auto* b1 = vx.at(v1, c0 + i + 1);
         float c[4];
         for (int e = 0; e < 4; ++e)
-            c[e] = ga * (w0 * a[e] + w1 * b[e]) + fa * (w0 * a[4 + e] + w1 * b[4 + e]);
+            c[e] = ga * (w0 * a[e] + w1 * b[e]) + fa * (w0 * a1[e] + w1 * b1[e]);
         if (c[3] <= 0) continue;
         const float r = corr.ratio(std::min(c[3], 1.0f));
         composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
@@ -271,7 +277,9 @@ inline void composite_run_q1(const std::uint16_t* v0, const std::uint16_t* v1, f
 
 // Standard shear-warp: pre-classified slices, bilinear, opacity-corrected.
 // Slice k stands for the ray segment c in [k - 1/2, k + 1/2], cut to the box.
-void composite_standard(const Job& j, const ClassifiedStack& s, const Correction& corr, int y, Scratch& sc) {
+template <class Voxels>
+void composite_standard(const Job& j, const ClassifiedStack& s, const Voxels& vx, const Correction& corr, int y,
+                        Scratch& sc) {
     const Factor& fc = j.fc;
     float* I = j.im.row(y);
     int alo = 0, ahi = fc.W - 1;  // pixels not yet opaque (early ray termination)
@@ -291,13 +299,12 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
         int x0 = std::max(rs.x0, alo), x1 = std::min(rs.x1, ahi), cut0, cut1;
         j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
         if (x0 > x1) continue;
-        const std::uint16_t* r0 = s.row(k, rs.bi);
-        const std::uint16_t* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na * 4;
+        const typename Voxels::Row r0 = vx.row(k, rs.bi), r1 = vx.row(k, rs.bi + rs.bstep);
         const bool two = rs.fb > 0 && rs.bstep;
         if (j.o.empty_space_skipping) merge_runs(s, s.row_id(k, rs.bi), s.row_id(k, rs.bi + rs.bstep), two, sc.merged);
         else sc.merged.assign({0u, static_cast<std::uint32_t>(s.na)});
         const float wb1 = rs.fb, wb0 = 1 - rs.fb, scale = 1.0f / 65535.0f;
-        const int astep = fc.na > 1 ? 4 : 0;
+        const int astep = fc.na > 1 ? 1 : 0;
         // The fast path: q = 1, a whole (or half) segment per sample,
         // both columns inside the slice.
         const OpacityCorrection* row_table = std::abs(row_frac - 1) < 1e-9     ? &corr.full
@@ -318,12 +325,14 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
                 int ai;
                 float fa;
                 column(fc, a, ai, fa);
-                const std::uint16_t* v0 = r0 + 4 * ai;
-                const std::uint16_t* v1 = r1 + 4 * ai;
+                const auto* v00 = vx.at(r0, ai);
+                const auto* v01 = vx.at(r0, ai + astep);
+                const auto* v10 = vx.at(r1, ai);
+                const auto* v11 = vx.at(r1, ai + astep);
                 const float w00 = wb0 * (1 - fa), w01 = wb0 * fa, w10 = wb1 * (1 - fa), w11 = wb1 * fa;
                 float c[4];
                 for (int e = 0; e < 4; ++e)
-                    c[e] = (w00 * v0[e] + w01 * v0[astep + e] + w10 * v1[e] + w11 * v1[astep + e]) * scale;
+                    c[e] = (w00 * v00[e] + w01 * v01[e] + w10 * v10[e] + w11 * v11[e]) * scale;
                 if (c[3] <= 0) return;
                 double frac = row_frac;
                 if (x < xi0 || x > xi1) {  // the segment crosses a side face along a
@@ -345,8 +354,8 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Correction
             for (int x = lo; x < std::min(flo, hi + 1); ++x)
                 if (I[4 * x + 3] < j.ert) generic(x);
             if (flo <= fhi)
-                composite_run_q1(r0 + 4 * (flo + ia0), r1 + 4 * (flo + ia0), I + 4 * flo, fhi - flo + 1, wb0 * scale,
-                                 wb1 * scale, fa0, *row_table, j.ert);
+                composite_run_q1(vx, r0, r1, flo + ia0, I + 4 * flo, fhi - flo + 1, wb0 * scale, wb1 * scale, fa0,
+                                 *row_table, j.ert);
             for (int x = std::max(fhi + 1, lo); x <= hi; ++x)
                 if (I[4 * x + 3] < j.ert) generic(x);
         }
@@ -647,7 +656,9 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         full.set(fc.k_len);
         half.set_half_of(full);
         const Correction corr{full, half, fc.k_len};
-        rows([&](int y, Scratch& sc) { composite_standard(job, s, corr, y, sc); });
+        with_voxels(s, [&](const auto& vx) {
+            rows([&](int y, Scratch& sc) { composite_standard(job, s, vx, corr, y, sc); });
+        });
     } else if (o.mode == Mode::preintegrated) {
         const ScalarStack& s = stacks.scalars(fc.c);
         PreintTable& tab = stacks.preint(o.preint_table_size);

@@ -10,6 +10,8 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
         const ClassifiedStack& s = stacks.classified(principal);
         persp::StackView view;
         view.rgba = s.rgba.get();
+        view.index = s.index;
+        view.palette = s.indexed() ? s.palette.data() : nullptr;
         view.na = s.na;
         view.nb = s.nb;
         view.nc = s.nc;

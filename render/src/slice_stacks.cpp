@@ -14,6 +14,7 @@ Permutation permutation_for(int c) {
 
 Status SliceStacks::prepare(const Options& o) {
     pool_ = &ThreadPool::shared(resolve_threads(o.threads));
+    budget_ = o.memory_budget;
     const bool same_field = field_ && field_->frame == o.frame && field_->channel == o.channel;
     if (!same_field) {
         auto f = make_field(volume_, o.frame, o.channel, false);  // t only when a mode needs it
@@ -25,7 +26,10 @@ Status SliceStacks::prepare(const Options& o) {
         have_tf_ = true;
         classify_.reset();
         fine_.reset();
-        for (auto& s : classified_) s.reset();
+        for (auto& s : classified_) {
+            if (same_field && s && s->indexed()) s->run_start.clear();  // the bytes stay; palette and runs go
+            else s.reset();
+        }
         preint_.reset();
     }
     if (!same_field)
@@ -64,65 +68,101 @@ void for_slice(const Field& f, Permutation p, int k, Fn&& fn) {
 
 }  // namespace
 
-const ClassifiedStack& SliceStacks::classified(int axis) {
-    if (classified_[axis]) return *classified_[axis];
-    // 8-bit data without colour channels: one classification per byte value, read
-    // straight from the volume's bytes (no float field).
-    const bool per_byte = field_->eight_bit && !field_->data_colour && field_->bytes;
-    const Field& f = per_byte ? *field_ : values();
-    const TfTable& lut = classify_table();
-    auto st = std::make_unique<ClassifiedStack>();
-    st->p = permutation_for(axis);
-    st->na = f.n[st->p.a];
-    st->nb = f.n[st->p.b];
-    st->nc = f.n[st->p.c];
-    const std::size_t rows = static_cast<std::size_t>(st->nc) * st->nb;
-    st->rgba.reset(static_cast<std::uint16_t*>(allocate_huge(rows * st->na * 4 * sizeof(std::uint16_t))));
-    std::vector<std::vector<std::uint32_t>> slice_runs(st->nc);
-    std::vector<std::uint32_t> row_runs(rows);  // per row: where its runs begin in its slice's list
-    ClassifiedStack& s = *st;
-    auto classify = [&lut](float t, const float* rgb, std::uint16_t* out) {
-        float e[4];
-        lut.lookup(t, e);
-        const float* col = rgb ? rgb : e;
-        const float al = e[3];
-        for (int c = 0; c < 3; ++c)
-            out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
-        out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
+std::size_t ClassifiedStack::bytes() const {
+    const std::size_t voxels = static_cast<std::size_t>(na) * nb * nc;
+    std::size_t b = (run_start.capacity() + runs.capacity()) * sizeof(std::uint32_t) + palette.capacity() * sizeof(float);
+    if (rgba) b += voxels * 4 * sizeof(std::uint16_t);
+    if (owned_index) b += voxels;
+    return b;
+}
+
+std::size_t SliceStacks::stack_bytes() const {
+    std::size_t b = 0;
+    for (const auto& s : classified_)
+        if (s) b += s->bytes();
+    for (const auto& s : scalars_)
+        if (s) b += s->bytes();
+    return b;
+}
+
+void SliceStacks::make_room(std::size_t bytes, int keep) {
+    last_use_[keep] = ++tick_;
+    if (budget_ == 0) return;
+    auto held = [&](int i) -> std::size_t {
+        if (i < 3) return classified_[i] && i != keep ? classified_[i]->bytes() : 0;
+        return scalars_[i - 3] && i != keep ? scalars_[i - 3]->bytes() : 0;
     };
-    std::array<std::uint64_t, 256> per_value{};  // 4 x u16 per byte value, as stored
-    if (per_byte)
-        for (int v = 0; v < 256; ++v) {
-            std::uint16_t e[4];
-            classify(f.t_of_byte[v], nullptr, e);
-            std::memcpy(&per_value[v], e, 8);
+    for (;;) {
+        std::size_t total = bytes;
+        int oldest = -1;
+        for (int i = 0; i < 6; ++i) {
+            if (held(i) == 0) continue;
+            total += held(i);
+            if (oldest < 0 || last_use_[i] < last_use_[oldest]) oldest = i;
         }
-    const std::size_t stride[3] = {1, static_cast<std::size_t>(f.n[0]), static_cast<std::size_t>(f.n[0]) * f.n[1]};
-    const std::size_t sa = stride[s.p.a], sb = stride[s.p.b], sc = stride[s.p.c];
-    pool_->run(s.nc, [&](int k, int) {
+        if (total <= budget_ || oldest < 0) return;
+        if (oldest < 3) classified_[oldest].reset();
+        else scalars_[oldest - 3].reset();
+    }
+}
+
+namespace {
+
+// The x and y stacks of 8-bit data: dst[(k nb + b) na + a] = the byte of stack
+// voxel (a, b, k). Volume x is k (principal x) or b (principal y), never a: a
+// plain loop would read each byte from another cache line, so the copy goes in
+// tiles of 64 x 64 (64 source lines stay cached while their bytes are taken in
+// turn), all cores over the remaining axis.
+void permute_bytes(const std::uint8_t* src, std::size_t step, const std::size_t stride[3], Permutation p, int na,
+                   int nb, int nc, std::uint8_t* dst, ThreadPool& pool) {
+    const std::size_t sa = stride[p.a] * step, sb = stride[p.b] * step, sc = stride[p.c] * step;
+    if (p.c == 2) {  // a = x: rows stay rows
+        pool.run(nc, [&](int k, int) {
+            for (int b = 0; b < nb; ++b) {
+                const std::uint8_t* s = src + k * sc + b * sb;
+                std::uint8_t* d = dst + (static_cast<std::size_t>(k) * nb + b) * na;
+                for (int a = 0; a < na; ++a) d[a] = s[a * sa];
+            }
+        });
+        return;
+    }
+    const bool x_is_k = p.c == 0;  // else x is b
+    const int nu = x_is_k ? nc : nb, nw = x_is_k ? nb : nc;
+    const std::size_t su = x_is_k ? sc : sb, sw = x_is_k ? sb : sc;
+    constexpr int tile = 64;
+    pool.run(nw, [&](int w, int) {
+        for (int a0 = 0; a0 < na; a0 += tile) {
+            const int a1 = std::min(na, a0 + tile);
+            for (int u0 = 0; u0 < nu; u0 += tile) {
+                const int u1 = std::min(nu, u0 + tile);
+                for (int u = u0; u < u1; ++u) {
+                    const std::size_t row = x_is_k ? static_cast<std::size_t>(u) * nb + w : static_cast<std::size_t>(w) * nb + u;
+                    std::uint8_t* d = dst + row * na;
+                    const std::uint8_t* s = src + w * sw + u * su;
+                    for (int a = a0; a < a1; ++a) d[a] = s[a * sa];
+                }
+            }
+        }
+    });
+}
+
+// The runs of non-transparent voxels of every row, all cores over slices:
+// transparent(k, b, a) says whether voxel a of row (k, b) is.
+template <class Transparent>
+void find_runs(ClassifiedStack& s, ThreadPool& pool, Transparent&& transparent) {
+    const std::size_t rows = static_cast<std::size_t>(s.nc) * s.nb;
+    std::vector<std::vector<std::uint32_t>> slice_runs(s.nc);
+    std::vector<std::uint32_t> row_runs(rows);  // per row: where its runs begin in its slice's list
+    pool.run(s.nc, [&](int k, int) {
         auto& runs = slice_runs[k];
         for (int b = 0; b < s.nb; ++b) {
             row_runs[s.row_id(k, b)] = static_cast<std::uint32_t>(runs.size());
-            std::uint16_t* out = s.rgba.get() + s.row_id(k, b) * s.na * 4;
-            const std::size_t base = sc * k + sb * b;
-            if (per_byte) {
-                const std::uint8_t* src = f.bytes;
-                const std::size_t step = sa * f.byte_stride;
-                const std::uint8_t* p = src + base * f.byte_stride;
-                for (int a = 0; a < s.na; ++a, p += step) std::memcpy(out + 4 * a, &per_value[*p], 8);
-            } else {
-                for (int a = 0; a < s.na; ++a) {
-                    const std::size_t i = base + sa * a;
-                    classify(f.t[i], f.data_colour ? &f.rgb[3 * i] : nullptr, out + 4 * a);
-                }
-            }
-            // Runs of non-transparent voxels.
             int a = 0;
             while (a < s.na) {
-                while (a < s.na && out[4 * a + 3] == 0) ++a;
+                while (a < s.na && transparent(k, b, a)) ++a;
                 if (a == s.na) break;
                 const int begin = a;
-                while (a < s.na && out[4 * a + 3] != 0) ++a;
+                while (a < s.na && !transparent(k, b, a)) ++a;
                 runs.push_back(static_cast<std::uint32_t>(begin));
                 runs.push_back(static_cast<std::uint32_t>(a));
             }
@@ -135,15 +175,104 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
         total += slice_runs[k].size();
     }
     s.run_start[rows] = static_cast<std::uint32_t>(total);
+    s.runs.clear();
     s.runs.reserve(total);
     for (auto& r : slice_runs) s.runs.insert(s.runs.end(), r.begin(), r.end());
+}
+
+}  // namespace
+
+const ClassifiedStack& SliceStacks::classified(int axis) {
+    if (classified_[axis] && !classified_[axis]->run_start.empty()) {
+        last_use_[axis] = ++tick_;
+        return *classified_[axis];
+    }
+    auto classify = [](const TfTable& lut, float t, const float* rgb, std::uint16_t* out) {
+        float e[4];
+        lut.lookup(t, e);
+        const float* col = rgb ? rgb : e;
+        const float al = e[3];
+        for (int c = 0; c < 3; ++c)
+            out[c] = static_cast<std::uint16_t>(std::clamp(col[c] * al, 0.0f, 1.0f) * 65535.0f + 0.5f);
+        out[3] = static_cast<std::uint16_t>(al * 65535.0f + 0.5f);
+    };
+    const Permutation p = permutation_for(axis);
+    const int na = field_->n[p.a], nb = field_->n[p.b], nc = field_->n[p.c];
+    const std::size_t voxels = static_cast<std::size_t>(na) * nb * nc;
+    const std::size_t rows = static_cast<std::size_t>(nc) * nb;
+    const std::size_t stride[3] = {1, static_cast<std::size_t>(field_->n[0]),
+                                   static_cast<std::size_t>(field_->n[0]) * field_->n[1]};
+    // 8-bit data without colour channels: the stack holds the data bytes (the
+    // volume's own along z), classified per byte value through the palette.
+    if (field_->eight_bit && !field_->data_colour && field_->bytes) {
+        const Field& f = *field_;
+        const bool own = axis != 2 || f.byte_stride != 1;
+        std::unique_ptr<ClassifiedStack>& slot = classified_[axis];
+        // A new transfer function keeps the bytes: only palette and runs are made anew.
+        if (!slot) {
+            make_room(own ? voxels : 0, axis);
+            slot = std::make_unique<ClassifiedStack>();
+            ClassifiedStack& s = *slot;
+            s.p = p;
+            s.na = na;
+            s.nb = nb;
+            s.nc = nc;
+            if (own) {
+                s.owned_index.reset(static_cast<std::uint8_t*>(allocate_huge(voxels)));
+                permute_bytes(f.bytes, f.byte_stride, stride, p, na, nb, nc, s.owned_index.get(), *pool_);
+                s.index = s.owned_index.get();
+            } else {
+                s.index = f.bytes;
+            }
+        } else {
+            make_room(0, axis);
+        }
+        ClassifiedStack& s = *slot;
+        const TfTable& lut = classify_table();
+        s.palette.assign(256 * 4, 0.0f);
+        std::array<bool, 256> clear{};
+        for (int v = 0; v < 256; ++v) {
+            std::uint16_t e[4];
+            classify(lut, f.t_of_byte[v], nullptr, e);
+            for (int c = 0; c < 4; ++c) s.palette[4 * v + c] = e[c];
+            clear[v] = e[3] == 0;
+        }
+        find_runs(s, *pool_, [&](int k, int b, int a) { return clear[s.index_row(k, b)[a]]; });
+        return s;
+    }
+    const Field& f = values();
+    const TfTable& lut = classify_table();
+    make_room(voxels * 4 * sizeof(std::uint16_t), axis);
+    auto st = std::make_unique<ClassifiedStack>();
+    ClassifiedStack& s = *st;
+    s.p = p;
+    s.na = na;
+    s.nb = nb;
+    s.nc = nc;
+    s.rgba.reset(static_cast<std::uint16_t*>(allocate_huge(rows * s.na * 4 * sizeof(std::uint16_t))));
+    const std::size_t sa = stride[s.p.a], sb = stride[s.p.b], sc = stride[s.p.c];
+    pool_->run(s.nc, [&](int k, int) {
+        for (int b = 0; b < s.nb; ++b) {
+            std::uint16_t* out = s.rgba.get() + s.row_id(k, b) * s.na * 4;
+            const std::size_t base = sc * k + sb * b;
+            for (int a = 0; a < s.na; ++a) {
+                const std::size_t i = base + sa * a;
+                classify(lut, f.t[i], f.data_colour ? &f.rgb[3 * i] : nullptr, out + 4 * a);
+            }
+        }
+    });
+    find_runs(s, *pool_, [&](int k, int b, int a) { return s.row(k, b)[4 * a + 3] == 0; });
     classified_[axis] = std::move(st);
     return *classified_[axis];
 }
 
 const ScalarStack& SliceStacks::scalars(int axis) {
-    if (scalars_[axis]) return *scalars_[axis];
+    if (scalars_[axis]) {
+        last_use_[3 + axis] = ++tick_;
+        return *scalars_[axis];
+    }
     const Field& f = values();
+    make_room(static_cast<std::size_t>(f.n[0]) * f.n[1] * f.n[2] * sizeof(float), 3 + axis);
     auto st = std::make_unique<ScalarStack>();
     ScalarStack& s = *st;
     s.p = permutation_for(axis);

@@ -96,6 +96,11 @@ struct Options {
     // steps are cut further where the scalar changes fast).
     double reference_step = 1.0 / 32;
     int preint_table_size = 128;  // entries per axis of the pre-integration table
+    // Bytes the renderer may keep in slice stacks between frames (one per
+    // principal axis a view has needed; spec/render.md "Slice stacks"); 0 = no
+    // limit. Past it the least recently used stacks are freed; the stack a
+    // frame needs is built even when it alone exceeds the budget.
+    std::uint64_t memory_budget = 0;
 };
 
 // Premultiplied float RGBA, row 0 at the top, over a black background.
@@ -120,6 +125,8 @@ public:
     // The same into `out`, reusing its memory: a turntable then allocates and
     // faults in no new image per frame. On failure `out` is empty.
     Status render(const Options& options, Image& out);
+    // The memory the renderer keeps in slice stacks now (what memory_budget bounds).
+    std::size_t stack_bytes() const;
 
 private:
     struct Cache;

@@ -4,6 +4,10 @@
 
 #include "shearwarp_common.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace volio::render {
 
 Permutation permutation_for(int c) {
@@ -146,10 +150,28 @@ void permute_bytes(const std::uint8_t* src, std::size_t step, const std::size_t 
     });
 }
 
+// Skips 16 bytes at a time while all of them lie in [lo, hi] (byte values that
+// are all transparent, or all not): most voxels of a CT lie in long stretches of
+// air or tissue, and a table lookup per byte was a fifth of a first image.
+inline int skip_in_range(const std::uint8_t* r, int a, int n, std::uint8_t lo, std::uint8_t hi) {
+    if (lo > hi) return a;
+#if defined(__SSE2__)
+    const __m128i L = _mm_set1_epi8(static_cast<char>(lo)), H = _mm_set1_epi8(static_cast<char>(hi));
+    while (a + 16 <= n) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(r + a));
+        const __m128i in = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(v, L), v), _mm_cmpeq_epi8(_mm_min_epu8(v, H), v));
+        if (_mm_movemask_epi8(in) != 0xffff) break;
+        a += 16;
+    }
+#endif
+    while (a < n && r[a] >= lo && r[a] <= hi) ++a;
+    return a;
+}
+
 // The runs of non-transparent voxels of every row, all cores over slices:
-// transparent(k, b, a) says whether voxel a of row (k, b) is.
-template <class Transparent>
-void find_runs(ClassifiedStack& s, ThreadPool& pool, Transparent&& transparent) {
+// scan(row (k, b), runs) appends the row's [begin, end) pairs.
+template <class Scan>
+void find_runs(ClassifiedStack& s, ThreadPool& pool, Scan&& scan) {
     const std::size_t rows = static_cast<std::size_t>(s.nc) * s.nb;
     std::vector<std::vector<std::uint32_t>> slice_runs(s.nc);
     std::vector<std::uint32_t> row_runs(rows);  // per row: where its runs begin in its slice's list
@@ -157,15 +179,7 @@ void find_runs(ClassifiedStack& s, ThreadPool& pool, Transparent&& transparent) 
         auto& runs = slice_runs[k];
         for (int b = 0; b < s.nb; ++b) {
             row_runs[s.row_id(k, b)] = static_cast<std::uint32_t>(runs.size());
-            int a = 0;
-            while (a < s.na) {
-                while (a < s.na && transparent(k, b, a)) ++a;
-                if (a == s.na) break;
-                const int begin = a;
-                while (a < s.na && !transparent(k, b, a)) ++a;
-                runs.push_back(static_cast<std::uint32_t>(begin));
-                runs.push_back(static_cast<std::uint32_t>(a));
-            }
+            scan(k, b, runs);
         }
     });
     s.run_start.resize(rows + 1);
@@ -237,7 +251,34 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
             for (int c = 0; c < 4; ++c) s.palette[4 * v + c] = e[c];
             clear[v] = e[3] == 0;
         }
-        find_runs(s, *pool_, [&](int k, int b, int a) { return clear[s.index_row(k, b)[a]]; });
+        // The widest range of transparent byte values around 0 and of visible
+        // ones around 255 (a ramp's two sides): skipped 16 bytes at a time.
+        int clear_hi = -1, solid_lo = 256;
+        while (clear_hi < 255 && clear[clear_hi + 1]) ++clear_hi;
+        while (solid_lo > 0 && !clear[solid_lo - 1]) --solid_lo;
+        const std::uint8_t zlo = 0, zhi = static_cast<std::uint8_t>(std::max(clear_hi, 0));
+        const std::uint8_t olo = static_cast<std::uint8_t>(std::min(solid_lo, 255)), ohi = 255;
+        const bool zero_range = clear_hi >= 0, solid_range = solid_lo <= 255;
+        find_runs(s, *pool_, [&](int k, int b, std::vector<std::uint32_t>& runs) {
+            const std::uint8_t* r = s.index_row(k, b);
+            int a = 0;
+            while (a < na) {
+                for (;;) {  // transparent voxels
+                    if (zero_range) a = skip_in_range(r, a, na, zlo, zhi);
+                    if (a == na || !clear[r[a]]) break;
+                    ++a;
+                }
+                if (a == na) break;
+                const int begin = a;
+                for (;;) {  // visible ones
+                    if (solid_range) a = skip_in_range(r, a, na, olo, ohi);
+                    if (a == na || clear[r[a]]) break;
+                    ++a;
+                }
+                runs.push_back(static_cast<std::uint32_t>(begin));
+                runs.push_back(static_cast<std::uint32_t>(a));
+            }
+        });
         return s;
     }
     const Field& f = values();
@@ -261,7 +302,18 @@ const ClassifiedStack& SliceStacks::classified(int axis) {
             }
         }
     });
-    find_runs(s, *pool_, [&](int k, int b, int a) { return s.row(k, b)[4 * a + 3] == 0; });
+    find_runs(s, *pool_, [&](int k, int b, std::vector<std::uint32_t>& runs) {
+        const std::uint16_t* r = s.row(k, b);
+        int a = 0;
+        while (a < s.na) {
+            while (a < s.na && r[4 * a + 3] == 0) ++a;
+            if (a == s.na) break;
+            const int begin = a;
+            while (a < s.na && r[4 * a + 3] != 0) ++a;
+            runs.push_back(static_cast<std::uint32_t>(begin));
+            runs.push_back(static_cast<std::uint32_t>(a));
+        }
+    });
     classified_[axis] = std::move(st);
     return *classified_[axis];
 }

@@ -62,13 +62,16 @@ constexpr double views[][2] = {{0, 0}, {90, 0}, {0, 90}, {30, 20}, {60, 10}, {20
 TEST(RenderStacks, BytesThroughThePaletteGiveTheRgbaStacksImages) {
     const Volume v8 = lumpy(SampleType::u8), v16 = lumpy(SampleType::u16), v8x2 = lumpy(SampleType::u8, 2);
     Renderer r8(v8), r16(v16), r8x2(v8x2);
+    // A ramp (transparent low values, visible high ones: the runs scan skips
+    // both 16 bytes at a time) and a narrow peak (transparent at both ends).
+    for (const TransferFunction& tf : {body_tf(), marschner_lobb_tf()})
     for (bool persp : {false, true})
         for (const auto& vw : views) {
-            Options o = view(Mode::shearwarp, vw[0], vw[1], 40, body_tf());
+            Options o = view(Mode::shearwarp, vw[0], vw[1], 40, tf);
             if (persp) o.camera.distance = 60;
             auto a = r8.render(o), b = r16.render(o), c = r8x2.render(o);
             ASSERT_TRUE(a.ok() && b.ok() && c.ok());
-            EXPECT_GT(mean_alpha(*a), 0.05) << vw[0] << "," << vw[1];
+            EXPECT_GT(mean_alpha(*a), 0.02) << tf.name << " " << vw[0] << "," << vw[1];
             // 16-bit data is classified into RGBA stacks: the same values as the palette's.
             EXPECT_LE(max_abs_diff(*a, *b), 1e-6) << vw[0] << "," << vw[1] << (persp ? " persp" : "");
             // Two channels: the bytes are copied out along z too, the image the same.

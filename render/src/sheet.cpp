@@ -20,8 +20,7 @@ Result<Image> render_sheet(const Field& f, int flat, const TfTable& fine, const 
     // An image has no depth for opacity per unit length to act over: the
     // transfer function's opacity is read relative to its largest, so that the
     // most opaque value shows at full strength (the opacity ramp is the window).
-    float a_max = 0;
-    for (int i = 0; i < fine.n; ++i) a_max = std::max(a_max, fine.rgba[4 * i + 3]);
+    const float a_max = fine.alpha_max;  // over the TF's whole domain (tf_table.cpp)
     if (!(a_max > 0)) return img;
     V3 lo, hi;
     drawn_box(f, o, lo, hi);  // along the flat axis [0, 0], or empty when a probe misses the plane

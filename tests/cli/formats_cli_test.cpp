@@ -59,7 +59,7 @@ TEST(FormatsCli, ConvertHelpListsWriterOptions) {
         auto h = run_cli({cmd, "--help"});
         EXPECT_TRUE(contains(h.out, "  nrrd: allow-external-data=1|0,\n")) << cmd;
         EXPECT_TRUE(contains(h.out, "        nrrd-endian=little|big|header\n")) << cmd;
-        EXPECT_TRUE(contains(h.out, "  pnm: single-file=yes|no\n")) << cmd;
+        EXPECT_TRUE(contains(h.out, "  pnm: series-of=yes|no, single-file=yes|no\n")) << cmd;
     }
 }
 

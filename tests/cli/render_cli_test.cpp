@@ -449,40 +449,54 @@ TEST(CompareCli, KnownVoxelDifferences) {
     pb[100] = 10;               // 0 -> 10
     pb[8 * 256 + 8 * 16 + 8] = 180;  // the centre, 200 -> 180
     const std::string fa = write_volume(dir, "a.rvf", a), fb = write_volume(dir, "b.rvf", b);
-    auto r = run_cli({"compare", fa, fb, "--json"});
+    auto r = run_cli({"compare", fa, fb, "--json", "--images"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     VOLIO_PARSE_JSON(j, r.out);
     EXPECT_EQ(j["schema"].str, "volio-compare/1");
     const JValue& v = j["voxels"];
-    EXPECT_TRUE(v["comparable"].b);
-    EXPECT_EQ(v["units"].str, "samples");
-    EXPECT_EQ(v["samples"].u64(), 4096u);
-    EXPECT_EQ(v["differing"].u64(), 3u);
-    EXPECT_EQ(v["max_abs"].num, 20.0);
-    EXPECT_DOUBLE_EQ(v["rmse"].num, std::sqrt((25.0 + 100.0 + 400.0) / 4096.0));
+    EXPECT_EQ(v["check"].str, "exact");
+    EXPECT_FALSE(v["passed"].b);
+    EXPECT_TRUE(v["voxels_compared"].b);
+    EXPECT_EQ(v["samples_compared"].u64(), 4096u);
+    EXPECT_EQ(v["differing_samples"].u64(), 3u);
+    // In physical units: RVF's 0..255 stands for 0..1.
+    EXPECT_NEAR(v["max_abs_error"].num, 20.0 / 255, 1e-12);
+    EXPECT_NEAR(v["rmse"].num, std::sqrt((25.0 + 100.0 + 400.0) / 4096.0) / 255, 1e-12);
+    const JValue& fd = v["first_difference"];
+    EXPECT_EQ(fd["frame"].u64(), 0u);
+    EXPECT_EQ(fd["voxel"][0].u64(), 0u);
+    EXPECT_EQ(fd["original"]["stored"].num, 0.0);
+    EXPECT_EQ(fd["converted"]["stored"].num, 5.0);
     const JValue& im = j["images"];
     EXPECT_EQ(im["width"].u64(), 128u);
     ASSERT_EQ(im["views"].size(), 4u);
     EXPECT_EQ(im["views"][2]["azimuth"].num, 44.0);
     EXPECT_EQ(im["views"][3]["elevation"].num, 30.0);
     EXPECT_FALSE(im["min_psnr_db"].is_null()) << "the images differ";
+    // Without --images no rendering is made.
+    auto plain = run_cli({"compare", fa, fb, "--json"});
+    VOLIO_PARSE_JSON(jp, plain.out);
+    EXPECT_TRUE(jp["images"].is_null());
 
     // A against itself: nothing differs, the images are identical (PSNR null = infinite).
-    auto same = run_cli({"compare", fa, fa, "--json"});
+    auto same = run_cli({"compare", fa, fa, "--json", "--images"});
     VOLIO_PARSE_JSON(js, same.out);
-    EXPECT_EQ(js["voxels"]["differing"].u64(), 0u);
-    EXPECT_EQ(js["voxels"]["max_abs"].num, 0.0);
+    EXPECT_TRUE(js["voxels"]["passed"].b);
+    EXPECT_EQ(js["voxels"]["differing_samples"].u64(), 0u);
+    EXPECT_EQ(js["voxels"]["max_abs_error"].num, 0.0);
     EXPECT_TRUE(js["images"]["min_psnr_db"].is_null());
-    auto text = run_cli({"compare", fa, fa});
+    auto text = run_cli({"compare", fa, fa, "--images"});
+    EXPECT_TRUE(contains(text.out, "compared: exact, every sample equal (4096 samples)")) << text.out;
     EXPECT_TRUE(contains(text.out, "min psnr: inf (identical)")) << text.out;
 
-    // Other dimensions: no voxel comparison, the images still are.
+    // Other dimensions: no voxel comparison, and the report says why.
     const std::string fc = write_volume(dir, "c.rvf", ball(12));
     auto other = run_cli({"compare", fa, fc, "--json"});
     ASSERT_EQ(other.exit_code, 0) << other.err;
     VOLIO_PARSE_JSON(jo, other.out);
-    EXPECT_FALSE(jo["voxels"]["comparable"].b);
-    EXPECT_TRUE(contains(jo["voxels"]["reason"].str, "16x16x16 and 12x12x12")) << jo["voxels"]["reason"].str;
+    EXPECT_FALSE(jo["voxels"]["voxels_compared"].b);
+    EXPECT_TRUE(contains(jo["voxels"]["problems"][0].str, "16x16x16 (original) and 12x12x12 (converted)"))
+        << jo["voxels"]["problems"][0].str;
     EXPECT_EQ(run_cli({"compare", fa}).exit_code, 2);
     EXPECT_EQ(run_cli({"compare", fa, (dir / "missing.rvf").string()}).exit_code, 3);
 }
@@ -497,14 +511,14 @@ TEST(CompareCli, DifferentTypesInMappedUnits) {
     auto pa = a.samples<std::uint8_t>(0);
     auto pb = b.samples<std::uint16_t>(0);
     for (std::size_t i = 0; i < pa.size(); ++i) pb[i] = static_cast<std::uint16_t>(pa[i] * 257);  // exact
-    pb[0] = static_cast<std::uint16_t>(257 * (pa[0] + 3));  // 3/255 more in mapped units
-    auto r = run_cli({"compare", write_volume(dir, "a.rvf", a), write_volume(dir, "b.xvf", b), "--json",
-                      "--no-images"});
+    pb[0] = static_cast<std::uint16_t>(257 * (pa[0] + 3));  // 3/255 more in mapped units: over one step
+    auto r = run_cli({"compare", write_volume(dir, "a.rvf", a), write_volume(dir, "b.xvf", b), "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     VOLIO_PARSE_JSON(j, r.out);
-    EXPECT_EQ(j["voxels"]["units"].str, "mapped");
-    EXPECT_EQ(j["voxels"]["differing"].u64(), 1u);
-    EXPECT_NEAR(j["voxels"]["max_abs"].num, 3.0 / 255.0, 1e-12);
+    EXPECT_EQ(j["voxels"]["check"].str, "values");
+    EXPECT_EQ(j["voxels"]["differing_samples"].u64(), 1u);
+    EXPECT_NEAR(j["voxels"]["max_abs_error"].num, 3.0 / 255.0, 1e-12);
+    EXPECT_NEAR(j["voxels"]["step"].num, 1.0 / 255.0, 1e-12);
     EXPECT_TRUE(j["images"].is_null());
 }
 
@@ -513,22 +527,36 @@ TEST(ValidateAgainst, PassesCopiesFailsDamage) {
     const std::string orig = write_volume(dir, "orig.rvf", ball(16));
     Volume empty = ball(16);
     std::fill(empty.samples<std::uint8_t>(0).begin(), empty.samples<std::uint8_t>(0).end(), 0);
-    const std::string copy = write_volume(dir, "copy.rvf", ball(16));
-    const std::string damaged = write_volume(dir, "damaged.rvf", empty);
+    const std::string copy = write_volume(dir, "copy.xvf", ball(16));
+    const std::string damaged = write_volume(dir, "damaged.xvf", empty);
     auto ok = run_cli({"validate", "--against", orig, copy});
     EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
-    EXPECT_TRUE(contains(ok.out, "rendered: lowest PSNR inf (identical images)")) << ok.out;
+    EXPECT_TRUE(contains(ok.out, "compared: exact, every sample equal (4096 samples)")) << ok.out;
+    EXPECT_FALSE(contains(ok.out, "rendered:")) << "an exact check renders nothing unless asked";
+    auto img = run_cli({"validate", "--against", orig, copy, "--images"});
+    EXPECT_EQ(img.exit_code, 0) << img.out << img.err;
+    EXPECT_TRUE(contains(img.out, "rendered: lowest PSNR inf (identical images)")) << img.out;
+
     auto bad = run_cli({"validate", "--against", orig, damaged, "--json"});
     EXPECT_EQ(bad.exit_code, 1) << bad.out << bad.err;
     VOLIO_PARSE_JSON(j, bad.out);
     EXPECT_FALSE(j["ok"].b);
     ASSERT_GE(j["problems"].size(), 1u);
-    EXPECT_EQ(j["problems"][0]["code"].str, "render-psnr");
-    EXPECT_LT(j["against"]["min_psnr_db"].num, 40.0);
-    EXPECT_EQ(j["against"]["views"].size(), 4u);
-    // The threshold is the user's: at -1000 dB nothing fails.
-    EXPECT_EQ(run_cli({"validate", "--against", orig, damaged, "--min-psnr", "-1000"}).exit_code, 0);
+    EXPECT_EQ(j["problems"][0]["code"].str, "against-exact");
+    EXPECT_TRUE(contains(j["problems"][0]["message"].str, "first at frame 0, voxel (")) << j["problems"][0]["message"].str;
+    const JValue& a = j["against"];
+    EXPECT_EQ(a["check"].str, "exact");
+    EXPECT_FALSE(a["passed"].b);
+    std::uint64_t lit = 0;
+    for (std::uint8_t x : ball(16).samples<std::uint8_t>(0)) lit += x != 0;
+    EXPECT_EQ(a["differing_samples"].u64(), lit);
+    EXPECT_EQ(a["first_difference"]["original"]["stored"].num, 200.0);
+    EXPECT_EQ(a["first_difference"]["converted"]["stored"].num, 0.0);
+    EXPECT_TRUE(a["images"].is_null());
+    // --min-psnr is about renderings: an exact difference fails whatever the threshold.
+    EXPECT_EQ(run_cli({"validate", "--against", orig, damaged, "--min-psnr", "-1000"}).exit_code, 1);
     EXPECT_EQ(run_cli({"validate", copy, "--min-psnr", "30"}).exit_code, 2);
+    EXPECT_EQ(run_cli({"validate", copy, "--images"}).exit_code, 2);
     EXPECT_EQ(run_cli({"validate", "--against", (dir / "missing.rvf").string(), copy}).exit_code, 3);
 }
 
@@ -542,26 +570,27 @@ TEST(ValidateAgainst, UnrelatedVirvoFilesFail) {
     auto r = run_cli({"validate", "--against", sphere, aniso, "--json"});
     EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
     VOLIO_PARSE_JSON(j, r.out);
-    EXPECT_EQ(j["problems"][0]["code"].str, "render-psnr");
-    EXPECT_LT(j["against"]["min_psnr_db"].num, 40.0);
-    EXPECT_TRUE(j["against"]["reference_shows"].b);
-    // The empty TF is passed over, and a note says so.
-    EXPECT_TRUE(contains(r.err, "note: the file's transfer function classifies nothing")) << r.err;
+    EXPECT_EQ(j["problems"][0]["code"].str, "against-exact");
+    EXPECT_TRUE(contains(j["problems"][0]["message"].str, "dims: 32x32x32 (original) and 48x40x24 (converted)"))
+        << j["problems"][0]["message"].str;
 
     // The same data in another container still passes.
     auto same = run_cli({"validate", "--against", sphere, (virvo / "sphere8.avf").string()});
     EXPECT_EQ(same.exit_code, 0) << same.out << same.err;
 
-    auto c = run_cli({"compare", sphere, aniso, "--json"});
+    // The images: the empty TF is passed over, and a note says so.
+    auto c = run_cli({"compare", sphere, aniso, "--json", "--images"});
     EXPECT_EQ(c.exit_code, 0) << c.err;
     VOLIO_PARSE_JSON(jc, c.out);
     EXPECT_EQ(jc["images"]["tf"].str, "auto-file-empty");
     EXPECT_FALSE(jc["images"]["min_psnr_db"].is_null());
     EXPECT_LT(jc["images"]["min_psnr_db"].num, 40.0);
+    EXPECT_TRUE(jc["images"]["reference_shows"].b);
+    EXPECT_TRUE(contains(c.err, "note: the file's transfer function classifies nothing")) << c.err;
 }
 
-// A reference that shows nothing decides nothing: validate fails the file
-// (render-empty), compare exits 1.
+// A reference that shows nothing decides nothing: validate --images fails the
+// file (render-empty), compare --images exits 1.
 TEST(ValidateAgainst, BlankReferenceFails) {
     TempDir dir;
     Volume zeros = ball(16);
@@ -574,22 +603,23 @@ TEST(ValidateAgainst, BlankReferenceFails) {
     const std::string vtf = (dir / "ramp.vtf").string();
     ASSERT_TRUE(write_vtf(tf, vtf).ok());
 
-    auto self = run_cli({"validate", "--against", blank, blank, "--tf", vtf, "--json"});
+    EXPECT_EQ(run_cli({"validate", "--against", blank, blank, "--tf", vtf}).exit_code, 0) << "exact: equal";
+    auto self = run_cli({"validate", "--against", blank, blank, "--tf", vtf, "--images", "--json"});
     EXPECT_EQ(self.exit_code, 1) << self.out << self.err;
     VOLIO_PARSE_JSON(j, self.out);
     ASSERT_GE(j["problems"].size(), 1u);
     EXPECT_EQ(j["problems"][0]["code"].str, "render-empty");
-    EXPECT_FALSE(j["against"]["reference_shows"].b);
-    EXPECT_EQ(j["against"]["views"][0]["reference_lit"].num, 0.0);
+    EXPECT_FALSE(j["against"]["images"]["reference_shows"].b);
+    EXPECT_EQ(j["against"]["images"]["views"][0]["reference_lit"].num, 0.0);
 
-    auto c = run_cli({"compare", blank, other, "--tf", vtf});
+    auto c = run_cli({"compare", blank, other, "--tf", vtf, "--images"});
     EXPECT_EQ(c.exit_code, 1) << c.out << c.err;
     EXPECT_TRUE(contains(c.out, "(does not count: A shows nothing)")) << c.out;
     EXPECT_TRUE(contains(c.err, "the reference's renderings show nothing")) << c.err;
     // Without images there is nothing to fail.
-    EXPECT_EQ(run_cli({"compare", blank, other, "--no-images"}).exit_code, 0);
+    EXPECT_EQ(run_cli({"compare", blank, other}).exit_code, 0);
     // The other way round the reference shows the ball: a real comparison.
-    auto rev = run_cli({"compare", other, blank, "--tf", vtf, "--json"});
+    auto rev = run_cli({"compare", other, blank, "--tf", vtf, "--json", "--images"});
     EXPECT_EQ(rev.exit_code, 0) << rev.err;
     VOLIO_PARSE_JSON(jr, rev.out);
     EXPECT_TRUE(jr["images"]["reference_shows"].b);
@@ -609,8 +639,12 @@ void expect_quantisation_passes(const std::string& original, const std::string& 
     auto v = run_cli({"validate", "--against", original, out, "--json"});
     EXPECT_EQ(v.exit_code, 0) << original << ": " << v.out << v.err;
     VOLIO_PARSE_JSON(j, v.out);
-    EXPECT_TRUE(j["against"]["reference_shows"].b);
-    EXPECT_GE(j["against"]["min_psnr_db"].num, 40.0);
+    EXPECT_EQ(j["against"]["check"].str, "values");
+    EXPECT_TRUE(j["against"]["passed"].b);
+    EXPECT_LE(j["against"]["max_abs_error"].num, j["against"]["step"].num);
+    // A values check renders too, in the original's units.
+    EXPECT_TRUE(j["against"]["images"]["reference_shows"].b);
+    EXPECT_GE(j["against"]["images"]["min_psnr_db"].num, 40.0);
 }
 
 TEST(ValidateAgainst, EightBitQuantisationPasses) {
@@ -624,6 +658,31 @@ TEST(ValidateAgainst, EightBitQuantisationPasses) {
     const Range dr = *data_range(*sv, 0);
     expect_quantisation_passes(sample, (dir / "ramp16_8.xvf").string(), Range{dr.min / 65535, dr.max / 65535});
     expect_quantisation_passes(sample, (dir / "ramp16_8.avf").string(), Range{dr.min / 65535, dr.max / 65535});
+    // RVF holds no mapping (its advice for 16-bit input is --type uint8): read back
+    // as convert --type wrote it, the quantisation passes too (issue 12 item 10).
+    {
+        const std::string rvf = (dir / "ramp16_8.rvf").string();
+        ASSERT_EQ(run_cli({"convert", sample, rvf, "--type", "uint8", "--quiet"}).exit_code, 0);
+        auto v = run_cli({"validate", "--against", sample, rvf, "--json"});
+        EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+        VOLIO_PARSE_JSON(j, v.out);
+        EXPECT_EQ(j["against"]["check"].str, "values");
+        EXPECT_GE(j["against"]["images"]["min_psnr_db"].num, 40.0);
+        // The same file with one slice zeroed fails, naming the voxel.
+        auto o = volio::open(rvf);
+        ASSERT_TRUE(o.ok());
+        auto vol = o->read_frames(0, 1);
+        ASSERT_TRUE(vol.ok());
+        const std::size_t slice = vol->spec.bytes_per_slice();
+        std::fill_n(vol->frames[0].data() + 2 * slice, slice, std::byte{0});
+        const std::string cut = (dir / "ramp16_8_cut.rvf").string();
+        ASSERT_TRUE(volio::write(*vol, cut).ok());
+        auto bad = run_cli({"validate", "--against", sample, cut, "--json"});
+        EXPECT_EQ(bad.exit_code, 1) << bad.out;
+        VOLIO_PARSE_JSON(jb, bad.out);
+        EXPECT_EQ(jb["problems"][0]["code"].str, "against-values");
+        EXPECT_EQ(jb["against"]["first_difference"]["voxel"][2].u64(), 2u);
+    }
 
     // 12-bit MR in uint16 (corpus): samples 0..max of 4095, mapping 0..1 over 0..65535.
     if (corpus_dir().empty()) GTEST_SKIP() << "shared corpus not found; the sample alone was checked";

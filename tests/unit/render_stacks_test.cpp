@@ -72,8 +72,10 @@ TEST(RenderStacks, BytesThroughThePaletteGiveTheRgbaStacksImages) {
             auto a = r8.render(o), b = r16.render(o), c = r8x2.render(o);
             ASSERT_TRUE(a.ok() && b.ok() && c.ok());
             EXPECT_GT(mean_alpha(*a), 0.02) << tf.name << " " << vw[0] << "," << vw[1];
-            // 16-bit data is classified into RGBA stacks: the same values as the palette's.
-            EXPECT_LE(max_abs_diff(*a, *b), 1e-6) << vw[0] << "," << vw[1] << (persp ? " persp" : "");
+            // 16-bit data is classified into RGBA stacks: the same values as the
+            // palette's, up to the 4096-entry table spanning the 16-bit data's own
+            // range (field.cpp), which puts its entries between the bytes' values.
+            EXPECT_LE(max_abs_diff(*a, *b), 1e-4) << vw[0] << "," << vw[1] << (persp ? " persp" : "");
             // Two channels: the bytes are copied out along z too, the image the same.
             EXPECT_EQ(a->rgba, c->rgba) << vw[0] << "," << vw[1] << (persp ? " persp" : "");
         }

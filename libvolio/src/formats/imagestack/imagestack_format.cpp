@@ -77,7 +77,8 @@ extern const FormatInfo imagestack_format{
     .make_writer = imagestack::make_writer,
     .holds = "uint8 or uint16 images of 1 to 4 channels, one per slice; one time step; written as PNG only",
     .read_options = {
-        {"single-file", "yes|no", "read the named file alone, not the numbered series it belongs to (default no)"},
+        {"series-of", "yes|no", "read the numbered series the named file belongs to (--series-of; default no)"},
+        {"single-file", "yes|no", "the inverse of series-of, kept for older scripts (default yes)"},
     },
 };
 

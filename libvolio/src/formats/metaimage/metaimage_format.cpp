@@ -39,6 +39,12 @@ extern const FormatInfo metaimage_format{
     .make_writer = metaimage::make_writer,
     .holds = "every volio sample type; channels, x, y, z, time; spacing, position, orientation (LPS), "
              "AnatomicalOrientation and other fields as metadata",
+    .write_options = {
+        {"compress", "1|0", "zlib-compress the data (CompressedData = True; default 0)"},
+    },
+    .read_options = {
+        {"allow-external-data", "1|0", "data files outside the header's folder (--allow-external-data)"},
+    },
 };
 
 }  // namespace volio

@@ -42,6 +42,13 @@ extern const FormatInfo nifti_format{
     .make_writer = nifti::make_writer,
     .holds = "every volio sample type, RGB24/RGBA32 as 3/4 channels, other channels in dim 5; x, y, z, time; "
              "spacing, position, orientation (qform and sform), time step, rescale, window, intent and descrip",
+    .write_options = {
+        {"version", "1|2", "NIfTI-1 or NIfTI-2 (default 1, 2 when an axis passes 32767)"},
+        {"endian", "little|big", "the byte order written (default little)"},
+    },
+    .read_options = {
+        {"rescale", "1|0", "apply scl_slope/scl_inter to the samples (--rescale)"},
+    },
 };
 
 }  // namespace volio

@@ -39,7 +39,8 @@ extern const FormatInfo pnm_format{
     .holds = "uint8, uint16 (any maxval; kept as the value range); 1 (PGM) or 3 (PPM) channels; "
              "one time step; writes one file per slice",
     .read_options = {
-        {"single-file", "yes|no", "read the named file alone, not the numbered series it belongs to (default no)"},
+        {"series-of", "yes|no", "read the numbered series the named file belongs to (--series-of; default no)"},
+        {"single-file", "yes|no", "the inverse of series-of, kept for older scripts (default yes)"},
     },
 };
 

@@ -68,6 +68,7 @@ extern const FormatInfo tiff_format{
     },
     .read_options = {
         {"expand-palette", "1|0", "palette images as RGB, not indices plus a lookup table (--expand-palette)"},
+        {"series-of", "yes|no", "read the numbered series the named file belongs to (--series-of; default no)"},
     },
 };
 

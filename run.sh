@@ -61,6 +61,24 @@ echo "wrote    $xvf XVF files with a 32-pixel icon; every voxel read back equals
 "$VOLIO" thumb "${samples[@]}" --sheet -o out/thumbnails.png 2>>"$log"
 echo "rendered a contact sheet of ${#samples[@]} thumbnails: out/thumbnails.png"
 
+# Each conversion against its sample: exact where the format keeps the type and
+# values, within one quantisation step where --type uint8 changed them
+# (spec/compare.md). AVF -> RVF of a multi-frame or multi-channel sample keeps
+# one frame and channel on purpose, so only the others are compared.
+pairs=0
+for f in "${samples[@]}"; do
+  b=$(basename "$f"); b=${b%.*}
+  for c in "out/$b.xvf" "out/$b.avf" "out/$b.rvf"; do
+    [ -e "$c" ] && [ "$c" != "$f" ] || continue
+    frames=$("$VOLIO" info --json "$f" | sed -n 's/.*"frames": *\([0-9]*\).*/\1/p' | head -1)
+    channels=$("$VOLIO" info --json "$f" | sed -n 's/.*"channels": *\([0-9]*\).*/\1/p' | head -1)
+    case "$c" in *.rvf) [ "$frames" = 1 ] && [ "$channels" = 1 ] || continue ;; esac
+    "$VOLIO" validate --against "$f" "$c" >> "$log" 2>&1 || { echo "$c is not a faithful conversion of $f (out/details.txt)" >&2; exit 1; }
+    pairs=$((pairs + 1))
+  done
+done
+echo "checked  $pairs conversions against their samples (volio validate --against): all faithful"
+
 written=(out/*.rvf out/*.avf out/*.xvf)
 if "$VOLIO" validate "${written[@]}" >> "$log"; then
   echo "checked  ${#written[@]} written files with volio validate: all ok"

@@ -92,4 +92,17 @@ Result<std::vector<DataFile>> resolve_data_files(const std::vector<std::string>&
     return out;
 }
 
+Result<const Source*> OpenDataFile::get(std::size_t index, const std::string& path, std::uint64_t size) {
+    if (index_ != index || !file_) {
+        file_.reset();
+        auto f = open_file(path);
+        if (!f) return f.take_error();
+        if ((*f)->size() != size)
+            return (*f)->error(Errc::cannot_open, 0, format_ + " data file changed size since the header was read");
+        file_ = std::move(*f);
+        index_ = index;
+    }
+    return file_.get();
+}
+
 }  // namespace volio

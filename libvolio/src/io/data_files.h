@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,5 +28,19 @@ struct DataFile {
 // messages ("Nrrd data file 'x' is an absolute path ...").
 Result<std::vector<DataFile>> resolve_data_files(const std::vector<std::string>& names, const Source& header_src,
                                                  bool allow_external, const std::string& format);
+
+// The one data file a reader keeps open: reopened when another is asked for,
+// refused when its size is no longer the one resolved from the header.
+class OpenDataFile {
+public:
+    explicit OpenDataFile(std::string format) : format_(std::move(format)) {}
+    // File `index` of the reader's list, at `path`, of `size` bytes when resolved.
+    Result<const Source*> get(std::size_t index, const std::string& path, std::uint64_t size);
+
+private:
+    std::string format_;  // "Nrrd", "MetaImage": for messages
+    std::unique_ptr<Source> file_;
+    std::size_t index_ = 0;
+};
 
 }  // namespace volio

@@ -117,16 +117,7 @@ public:
 private:
     Result<const Source*> piece_source(std::size_t i) {
         if (pieces_[i].path.empty()) return src_;
-        if (open_index_ != i || !open_file_) {
-            open_file_.reset();
-            auto f = open_file(pieces_[i].path);
-            if (!f) return f.take_error();
-            if ((*f)->size() != pieces_[i].size)
-                return (*f)->error(Errc::cannot_open, 0, "MetaImage data file changed size since the header was read");
-            open_file_ = std::move(*f);
-            open_index_ = i;
-        }
-        return open_file_.get();
+        return data_file_.get(i, pieces_[i].path, pieces_[i].size);
     }
 
     Status read_at(std::uint64_t pos, std::span<std::byte> out) {
@@ -162,8 +153,7 @@ private:
     bool allow_external_ = false, swap_ = false;
     std::vector<Piece> pieces_;
     std::uint64_t piece_bytes_ = 0;
-    std::unique_ptr<Source> open_file_;
-    std::size_t open_index_ = 0;
+    OpenDataFile data_file_{"MetaImage"};
     std::unique_ptr<codecs::InflateStream> stream_;
     std::uint64_t stream_pos_ = 0;
 };

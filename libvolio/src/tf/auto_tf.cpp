@@ -54,7 +54,9 @@ ToMapped to_mapped(const Spec& s, std::uint32_t channel) {
     return {nat_lo, nat_hi - nat_lo, c.mapped.min, c.mapped.max - c.mapped.min, is_float(s.type)};
 }
 
-// Calls fn(x) with every finite sample of the frame's channel, in mapped units.
+// Calls fn(x, n) for the finite samples of the frame's channel, in mapped
+// units: n samples of value x. One-byte types are counted first (256 calls,
+// not one per voxel: a 1 GiB CT's histogram was seconds of double conversions).
 template <class Fn>
 void for_each_mapped(const Volume& v, std::uint64_t frame, std::uint32_t channel, Fn&& fn) {
     const Spec& s = v.spec;
@@ -64,9 +66,17 @@ void for_each_mapped(const Volume& v, std::uint64_t frame, std::uint32_t channel
         using T = decltype(tag);
         const auto samples = v.samples<T>(frame);
         const std::size_t nch = s.channels.size();
-        for (std::size_t i = channel; i < samples.size(); i += nch) {
-            const double raw = static_cast<double>(samples[i]);
-            if (std::isfinite(raw)) fn(m(raw));
+        if constexpr (sizeof(T) == 1) {
+            std::array<std::uint64_t, 256> count{};
+            for (std::size_t i = channel; i < samples.size(); i += nch)
+                ++count[static_cast<std::uint8_t>(samples[i])];
+            for (int b = 0; b < 256; ++b)
+                if (count[b]) fn(m(static_cast<double>(static_cast<T>(b))), count[b]);
+        } else {
+            for (std::size_t i = channel; i < samples.size(); i += nch) {
+                const double raw = static_cast<double>(samples[i]);
+                if (std::isfinite(raw)) fn(m(raw), std::uint64_t{1});
+            }
         }
     });
 }
@@ -75,7 +85,7 @@ void for_each_mapped(const Volume& v, std::uint64_t frame, std::uint32_t channel
 
 std::optional<Range> tf_data_range(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for_each_mapped(v, frame, channel, [&](double x) {
+    for_each_mapped(v, frame, channel, [&](double x, std::uint64_t) {
         lo = std::min(lo, x);
         hi = std::max(hi, x);
     });
@@ -103,10 +113,10 @@ Range preset_range(const Volume& v, std::uint64_t frame, std::uint32_t channel) 
     std::vector<std::uint64_t> hist(bins, 0);
     std::uint64_t total = 0;
     const double width = r.max - r.min;
-    for_each_mapped(v, frame, channel, [&](double x) {
+    for_each_mapped(v, frame, channel, [&](double x, std::uint64_t n) {
         const double u = (x - r.min) / width * bins;
-        ++hist[static_cast<std::size_t>(std::clamp(u, 0.0, double(bins - 1)))];
-        ++total;
+        hist[static_cast<std::size_t>(std::clamp(u, 0.0, double(bins - 1)))] += n;
+        total += n;
     });
     const auto need = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(0.995 * static_cast<double>(total))));
     std::uint64_t seen = 0;
@@ -131,10 +141,10 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
     // Histogram of the channel in mapped units over the range (clamped).
     std::array<std::uint64_t, kBins> hist{};
     std::uint64_t total = 0;
-    for_each_mapped(v, frame, channel, [&](double x) {
+    for_each_mapped(v, frame, channel, [&](double x, std::uint64_t n) {
         const double u = (x - lo) / width * kBins;
-        ++hist[static_cast<std::size_t>(std::clamp(u, 0.0, double(kBins - 1)))];
-        ++total;
+        hist[static_cast<std::size_t>(std::clamp(u, 0.0, double(kBins - 1)))] += n;
+        total += n;
     });
 
     TransferFunction tf;

@@ -333,9 +333,9 @@ const std::vector<ReaderFlag>& reader_flags() {
                                   "lookup-table transfer function"}, "expand-palette"},
         {{"--allow-external-data", "", "Nrrd, MetaImage: allow data files outside the header's\n"
                                        "folder (absolute paths, .., links out, devices)"}, "allow-external-data"},
-        {{"--series-of", "", "PNM, image stacks, TIFF: each named slice file FILE (--series-of FILE)\n"
-                             "brings the numbered series it belongs to (slice007.pgm: every\n"
-                             "slice###.pgm beside it); without it a named file is read alone"}, "series-of"},
+        {{"--series-of", "", "PNM, image stacks, TIFF: a flag; each named slice file brings the\n"
+                             "numbered series it belongs to (slice007.pgm: every slice###.pgm\n"
+                             "beside it); without it a named file is read alone"}, "series-of"},
         {{"--raw", "SPEC", "read a headerless file as WxHxD[xT]:TYPE[:cN][:big|little][:skipN]\n"
                            "(e.g. 128x128x84:uint8:skip62); implies --format raw"}, "raw"},
         {{"--read-option", "KEY=VALUE", read_option_help(), true}, ""},

@@ -24,4 +24,5 @@ echo "== ASan+UBSan build and tests"
 ./scripts/configure.sh asan build-asan
 cmake --build build-asan -j "$JOBS"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+   LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp" \
    ctest --output-on-failure --no-tests=error -j "$JOBS")

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -27,6 +28,14 @@ struct Note {
 
 // Format-specific options ("flavor" = "virvo", "series" = "2" ...), in the order given.
 using FormatOptions = std::vector<std::pair<std::string, std::string>>;
+
+// The value of a yes/no option: "", 1, true, yes, on -> true; 0, false, no,
+// off -> false; anything else nullopt (the caller names the option it refuses).
+inline std::optional<bool> option_flag(std::string_view v) {
+    if (v.empty() || v == "1" || v == "true" || v == "yes" || v == "on") return true;
+    if (v == "0" || v == "false" || v == "no" || v == "off") return false;
+    return std::nullopt;
+}
 
 // One volume of an input that holds several (a folder or DICOMDIR with several
 // DICOM series). Opening such an input without choosing a part fails with

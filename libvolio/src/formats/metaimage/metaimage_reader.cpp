@@ -24,9 +24,9 @@ public:
     Status configure(const FormatOptions& options) override {
         for (const auto& [k, v] : options)
             if (k == "allow-external-data") {
-                if (v.empty() || v == "1" || v == "true" || v == "yes") allow_external_ = true;
-                else if (v == "0" || v == "false" || v == "no") allow_external_ = false;
-                else return make_error(Errc::usage, "", std::nullopt, "allow-external-data takes 1 or 0, not '" + v + "'");
+                const auto f = option_flag(v);
+                if (!f) return make_error(Errc::usage, "", std::nullopt, "allow-external-data takes 1 or 0, not '" + v + "'");
+                allow_external_ = *f;
             }
         return Status::success();
     }

@@ -66,9 +66,9 @@ public:
     Status configure(const FormatOptions& options) override {
         for (const auto& [k, v] : options) {
             if (k == "compress") {
-                if (v.empty() || v == "1" || v == "true" || v == "yes") compress_ = true;
-                else if (v == "0" || v == "false" || v == "no") compress_ = false;
-                else return make_error(Errc::usage, "", std::nullopt, "MetaImage option compress takes 1 or 0, not '" + v + "'");
+                const auto f = option_flag(v);
+                if (!f) return make_error(Errc::usage, "", std::nullopt, "MetaImage option compress takes 1 or 0, not '" + v + "'");
+                compress_ = *f;
             } else {
                 return make_error(Errc::usage, "", std::nullopt, "MetaImage takes the option compress, not '" + k + "'");
             }

@@ -47,9 +47,9 @@ public:
     Status configure(const FormatOptions& options) override {
         for (const auto& [k, v] : options)
             if (k == "rescale") {
-                if (v.empty() || v == "1" || v == "true" || v == "yes") rescale_ = true;
-                else if (v == "0" || v == "false" || v == "no") rescale_ = false;
-                else return make_error(Errc::usage, "", std::nullopt, "rescale takes 1 or 0, not '" + v + "'");
+                const auto f = option_flag(v);
+                if (!f) return make_error(Errc::usage, "", std::nullopt, "rescale takes 1 or 0, not '" + v + "'");
+                rescale_ = *f;
             }
         return Status::success();
     }

@@ -12,12 +12,6 @@ namespace volio::nrrd {
 
 namespace {
 
-std::optional<bool> parse_flag(const std::string& v) {
-    if (v.empty() || v == "1" || v == "true" || v == "yes" || v == "on") return true;
-    if (v == "0" || v == "false" || v == "no" || v == "off") return false;
-    return std::nullopt;
-}
-
 struct Piece {
     std::string path;            // empty: the attached data of the header's source
     std::uint64_t size = 0;      // bytes of the file
@@ -30,7 +24,7 @@ public:
     Status configure(const FormatOptions& options) override {
         for (const auto& [k, v] : options) {
             if (k == "allow-external-data") {
-                auto f = parse_flag(v);
+                auto f = option_flag(v);
                 if (!f) return make_error(Errc::usage, "", std::nullopt, "allow-external-data takes 1 or 0, not '" + v + "'");
                 allow_external_ = *f;
             } else if (k == "nrrd-endian") {

@@ -1,20 +1,73 @@
 #!/usr/bin/env bash
-# Long libFuzzer runs (not part of ./test.sh, which replays the corpora only).
-#   scripts/fuzz.sh [SECONDS]   (default 600 per target)
-# New inputs go to /tmp/volio-fuzz-new/TARGET; copy the interesting ones into
-# tests/fuzz/corpus* by hand.
+# Builds the libFuzzer targets with clang (ASan+UBSan) and runs them.
+#   scripts/fuzz.sh [SECONDS] [TARGET...]    default 600 s each, every target
+# TARGET is a row of tests/fuzz/targets.cmake (nrrd, dicom, inflate, ...).
+# Targets run side by side, one per core. Each starts from its seeds
+# (tests/fuzz/corpus/TARGET) with its dictionary; the inputs it finds go to
+# $VOLIO_FUZZ_WORK/TARGET/new (default /tmp/volio-fuzz), outside the tree.
+# A crash, leak, timeout or out-of-memory input is minimised and added to the
+# target's corpus as regress-KIND-HASH, which fuzz_replay_TARGET (./test.sh)
+# then replays forever after; the script exits 1 when it found any.
+# Ends with a table: executions, exec/s, coverage, peak RSS, findings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-T=${1:-600}
-./scripts/install-deps.sh
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DVOLIO_BUILD_FUZZ=ON -DVOLIO_BUILD_TESTS=OFF -DVOLIO_BUILD_BENCH=OFF >/dev/null
-targets=$(sed -n 's/^foreach(target \(.*\))$/\1/p' tests/fuzz/CMakeLists.txt)
-cmake --build build-fuzz --target $targets
-for t in $targets; do
-  corpus=tests/fuzz/corpus
-  [ "$t" = fuzz_codecs ] && corpus=tests/fuzz/corpus_codecs
-  [ "$t" = fuzz_dicom ] && corpus=tests/fuzz/corpus/dicom
-  mkdir -p "/tmp/volio-fuzz-new/$t"
-  "build-fuzz/tests/fuzz/$t" -max_total_time="$T" "/tmp/volio-fuzz-new/$t" "$corpus" samples
+T=600
+if [ $# -gt 0 ] && [[ $1 =~ ^[0-9]+$ ]]; then T=$1; shift; fi
+WORK=${VOLIO_FUZZ_WORK:-/tmp/volio-fuzz}
+BUILD=${VOLIO_FUZZ_BUILD:-build-fuzz}
+JOBS=$(nproc)
+
+./scripts/install-deps.sh test
+./scripts/configure.sh fuzz "$BUILD"
+manifest=$BUILD/fuzz_targets.txt
+all=$(cut -d' ' -f1 "$manifest" | sed 's/^fuzz_//')
+want=${*:-$all}
+for t in $want; do
+  grep -q "^fuzz_$t " "$manifest" || { echo "fuzz.sh: no target '$t' (targets: $(echo $all))" >&2; exit 2; }
 done
+# shellcheck disable=SC2046
+cmake --build "$BUILD" -j "$JOBS" --target $(printf 'fuzz_%s ' $want)
+
+run_one() {  # TARGET: one run, its log and findings under $WORK/TARGET
+  local t=$1 exe corpus dict seeds w
+  read -r exe corpus dict seeds < <(grep "^fuzz_$t " "$manifest")
+  w=$WORK/$t
+  rm -rf "$w/artifacts"
+  mkdir -p "$w/new" "$w/artifacts"
+  local dictarg=()
+  [ "$dict" != "-" ] && dictarg=(-dict="$dict")
+  # shellcheck disable=SC2086
+  "$BUILD/tests/fuzz/$exe" "${dictarg[@]}" -max_total_time="$T" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="$w/artifacts/" "$w/new" $seeds >"$w/log" 2>&1 || true
+}
+export -f run_one
+export BUILD WORK T manifest
+printf '%s\n' $want | xargs -P "$JOBS" -I{} bash -c 'run_one {}'
+
+found=0
+printf '%-11s %10s %8s %8s %8s %7s  %s\n' TARGET EXECS EXEC/S COV FEATURES RSS_MB FINDINGS
+for t in $want; do
+  w=$WORK/$t
+  read -r exe corpus dict seeds < <(grep "^fuzz_$t " "$manifest")
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$w/log" | tail -1)
+  speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$w/log" | tail -1)
+  rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$w/log" | tail -1)
+  cov=$( (grep -oE 'cov: [0-9]+ ft: [0-9]+' "$w/log" || true) | tail -1 | awk '{print $2, $4}')
+  findings=""
+  for a in "$w"/artifacts/*; do
+    [ -e "$a" ] || continue
+    kind=$(basename "$a" | cut -d- -f1)
+    small=$w/artifacts/min-$(basename "$a")
+    "$BUILD/tests/fuzz/$exe" -minimize_crash=1 -runs=20000 -exact_artifact_path="$small" "$a" \
+        >"$w/minimize.log" 2>&1 || true
+    [ -s "$small" ] || small=$a
+    dest=$corpus/regress-$kind-$(sha1sum "$small" | cut -c1-12)
+    cp "$small" "$dest"
+    findings+="$kind -> ${dest#"$PWD"/} "
+    found=1
+  done
+  [ -n "$execs" ] || { findings+="did not run to its end: see $w/log "; found=1; }
+  printf '%-11s %10s %8s %8s %8s %7s  %s\n' "$t" "${execs:--}" "${speed:--}" \
+      "$(echo "${cov:--}" | cut -d' ' -f1)" "$(echo "${cov:--}" | cut -s -d' ' -f2)" "${rss:--}" "${findings:-none}"
+done
+exit $found

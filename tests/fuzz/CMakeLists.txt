@@ -1,15 +1,14 @@
 # libFuzzer targets (VOLIO_BUILD_FUZZ=ON, clang only):
-#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DVOLIO_BUILD_FUZZ=ON \
-#       -DVOLIO_BUILD_TESTS=OFF -DVOLIO_BUILD_BENCH=OFF
-#   ninja -C build-fuzz fuzz_readers
-#   mkdir -p /tmp/fuzz-work   # new inputs go to the FIRST folder: keep it out of git
-#   ./build-fuzz/tests/fuzz/fuzz_readers -max_total_time=60 /tmp/fuzz-work tests/fuzz/corpus samples
+#   scripts/configure.sh fuzz build-fuzz
+#   ninja -C build-fuzz fuzz_all        (or one: fuzz_nrrd)
+# scripts/fuzz.sh builds and runs them (new inputs outside the tree, crashes
+# minimised into the target's corpus).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VOLIO_BUILD_FUZZ needs clang (CC=clang CXX=clang++); "
                       "with other compilers use the fuzz_replay target of the test build")
 endif()
 
-set(VOLIO_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+set(VOLIO_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
 # The library again, instrumented for coverage and sanitizers (the `volio`
 # target itself stays as configured, since the CLI links it too).
@@ -33,12 +32,33 @@ target_include_directories(volio_fuzz_lib SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUD
 target_link_libraries(volio_fuzz_lib PUBLIC DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg
                       DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY})
 
-# fuzz_readers: every reader through the registry; fuzz_codecs: RLE, zlib and
-# the transfer-function text parsers; fuzz_dicom: the DICOM reader with its options.
-foreach(target fuzz_readers fuzz_codecs fuzz_dicom)
-  add_executable(${target} ${target}.cpp)
-  target_compile_options(${target} PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
-  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src)
-  target_link_libraries(${target} PRIVATE volio_fuzz_lib volio_warnings)
+# One libFuzzer executable per row of targets.cmake (fuzz_NAME), and a list of
+# them with their seeds and dictionaries for scripts/fuzz.sh and test.sh.
+include(${CMAKE_CURRENT_SOURCE_DIR}/targets.cmake)
+list(LENGTH VOLIO_FUZZ_TABLE n)
+math(EXPR last "${n} - 1")
+set(manifest "")
+foreach(i RANGE 0 ${last} 3)
+  math(EXPR j "${i} + 1")
+  math(EXPR k "${i} + 2")
+  list(GET VOLIO_FUZZ_TABLE ${i} name)
+  list(GET VOLIO_FUZZ_TABLE ${j} source)
+  list(GET VOLIO_FUZZ_TABLE ${k} format)
+  volio_fuzz_target(${name} ${source} ${format} fuzz_${name})
+  target_compile_options(fuzz_${name} PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${name} PRIVATE volio_fuzz_lib volio_warnings)
+  volio_fuzz_seeds(${name} seeds)
+  list(JOIN seeds " " seeds)
+  set(dict ${CMAKE_CURRENT_SOURCE_DIR}/dict/${name}.dict)
+  if(NOT EXISTS ${dict})
+    set(dict -)
+  endif()
+  string(APPEND manifest "fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${dict} ${seeds}\n")
+endforeach()
+file(WRITE ${CMAKE_BINARY_DIR}/fuzz_targets.txt "${manifest}")
+add_custom_target(fuzz_all)
+foreach(i RANGE 0 ${last} 3)
+  list(GET VOLIO_FUZZ_TABLE ${i} name)
+  add_dependencies(fuzz_all fuzz_${name})
 endforeach()

@@ -1,128 +1,19 @@
-// One libFuzzer target for every reader: the input is fed through the
-// in-memory source to each registered format that can read (forced, so every
-// reader sees every input) and once with sniffing; whatever opens is read in
-// full, frame by frame and by slice ranges. Small limits keep forged headers
-// on the library's own error path instead of the fuzzer's OOM kill.
-//
-// Built with -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt, clang) or linked
-// with replay_main.cpp (tests/fuzz/replay.cmake, any compiler).
+// Every reader on every input: each registered format that can read is forced
+// onto the input, then the input is sniffed. Slower than the per-format targets
+// (DICOM and OpenImageIO see every input) but the one that finds a reader
+// misbehaving on another format's bytes, or a sniffer claiming what its reader
+// then mishandles.
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
-#include <cstring>
-#include <span>
 #include <string>
-#include <vector>
 
+#include "harness.h"
 #include "volio/format.h"
-#include "volio/io.h"
-
-namespace {
-
-volio::Limits fuzz_limits() {
-    volio::Limits l;
-    l.max_total_bytes = std::uint64_t{64} << 20;
-    l.max_axis = std::uint64_t{1} << 16;
-    l.max_channels = 16;
-    l.max_frames = 64;
-    l.max_header_bytes = std::uint64_t{1} << 20;
-    return l;
-}
-
-// A contract the library promises; breaking it is a finding, not a rejection.
-[[noreturn]] void violated(const char* what) {
-    (void)what;
-    __builtin_trap();
-}
-
-void check(bool ok, const char* what) {
-    if (!ok) violated(what);
-}
-
-void exercise(std::span<const std::byte> data, const std::string& format) {
-    volio::ReadOptions opts;
-    opts.limits = fuzz_limits();
-    opts.format = format;
-    auto ov = volio::open(volio::memory_source(data), opts);
-    if (!ov.ok()) {
-        // Errors are values with a reason; never "ok" nor an exit status of 0.
-        check(ov.error().code != volio::Errc::ok, "error with code ok");
-        check(!ov.error().message.empty(), "error without a message");
-        return;
-    }
-    const volio::Spec& s = ov->spec;
-    // The gate accepted it: the sizes must be within the limits and consistent.
-    check(s.dims[0] > 0 && s.dims[1] > 0 && s.dims[2] > 0, "zero axis accepted");
-    check(s.frames > 0 && s.frames <= opts.limits.max_frames, "frames out of limits");
-    check(s.channel_count() > 0 && s.channel_count() <= opts.limits.max_channels, "channels out of limits");
-    check(s.bytes_per_frame() * s.frames <= opts.limits.max_total_bytes, "over max_total_bytes");
-    check(ov->format != nullptr && ov->format->make_reader != nullptr, "format without reader");
-
-    const std::size_t frame_bytes = s.bytes_per_frame();
-    std::vector<std::byte> frame(frame_bytes);
-    bool all_frames = true;
-    for (std::uint64_t f = 0; f < s.frames; ++f) {
-        volio::Status st = ov->read_frame(f, frame);
-        if (!st.ok()) {
-            check(st.error().code != volio::Errc::ok, "read error with code ok");
-            all_frames = false;
-            break;
-        }
-    }
-    // Slices of the first frame: the first, the last, the middle range, all of them;
-    // they must equal the same bytes of the whole frame when both reads succeed.
-    std::vector<std::byte> first(frame_bytes);
-    const bool have_first = ov->read_frame(0, first).ok();
-    const std::uint64_t nz = s.dims[2], slice = s.bytes_per_slice();
-    const std::uint64_t ranges[][2] = {{0, 1}, {nz - 1, nz}, {nz / 3, nz - nz / 3}, {0, nz}};
-    for (const auto& r : ranges) {
-        if (r[0] >= r[1]) continue;
-        std::vector<std::byte> out((r[1] - r[0]) * slice);
-        volio::Status st = ov->reader->read_slices(0, r[0], r[1], out);
-        if (st.ok() && have_first)
-            check(std::memcmp(out.data(), first.data() + r[0] * slice, out.size()) == 0,
-                  "read_slices differs from read_frame");
-    }
-    // read_frames agrees with read_frame.
-    if (all_frames && s.frames <= 4) {
-        auto v = ov->read_frames(0, s.frames);
-        if (v.ok() && have_first)
-            check(v->frames[0].size() == frame_bytes &&
-                      std::memcmp(v->frames[0].data(), first.data(), frame_bytes) == 0,
-                  "read_frames differs from read_frame");
-        // Write -> read round trip in the same format: what a writer accepts it
-        // must read back bit-exactly (integer samples; small volumes only).
-        if (v.ok() && !volio::is_float(s.type) && frame_bytes * s.frames <= (std::size_t{1} << 20) &&
-            ov->format->make_writer) {
-            auto writer = ov->format->make_writer();
-            if (writer->accepts(v->spec).ok()) {
-                volio::MemorySink sink;
-                check(writer->write(*v, sink).ok(), "writer accepted the spec but failed to write");
-                volio::ReadOptions again = opts;
-                again.format = std::string(ov->format->name);
-                auto back = volio::open(volio::memory_source(sink.data()), again);
-                check(back.ok(), "written output does not open");
-                auto bv = back->read_all();
-                check(bv.ok(), "written output does not read");
-                check(bv->spec.dims == v->spec.dims && bv->spec.frames == v->spec.frames &&
-                          bv->spec.type == v->spec.type &&
-                          bv->spec.channel_count() == v->spec.channel_count(),
-                      "round trip changed the shape");
-                for (std::size_t f = 0; f < v->frames.size(); ++f)
-                    check(std::memcmp(bv->frames[f].data(), v->frames[f].data(), frame_bytes) == 0,
-                          "round trip changed the voxels");
-            }
-        }
-    }
-    (void)ov->reader->notes();
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(data), size);
+    const auto in = volio::fuzz::bytes(data, size);
     for (const volio::FormatInfo* f : volio::formats())
-        if (f->make_reader) exercise(bytes, std::string(f->name));
-    exercise(bytes, "");  // sniffing (the memory source has no extension)
+        if (f->make_reader) volio::fuzz::exercise(in, std::string(f->name));
+    volio::fuzz::exercise(in, "");
     return 0;
 }

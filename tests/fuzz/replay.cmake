@@ -1,40 +1,31 @@
-# Always built (any compiler): the fuzz target linked with a plain main() that
-# replays the seed corpus, the samples and any reproducers. Included from
-# tests/CMakeLists.txt; the libFuzzer build itself is tests/fuzz/CMakeLists.txt.
-add_executable(fuzz_replay
-  ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/fuzz_readers.cpp)
-target_link_libraries(fuzz_replay PRIVATE volio volio_warnings)
-add_dependencies(fuzz_replay volio_plugins)
-add_test(NAME fuzz_replay_corpus
-         COMMAND fuzz_replay ${CMAKE_CURRENT_LIST_DIR}/corpus ${PROJECT_SOURCE_DIR}/samples)
-set_tests_properties(fuzz_replay_corpus PROPERTIES TIMEOUT 300)
+# Always built (any compiler): every fuzz target of targets.cmake linked with
+# a plain main() that replays its seeds and reproducers (fuzz_replay_NAME);
+# the libFuzzer build itself is tests/fuzz/CMakeLists.txt.
+include(${CMAKE_CURRENT_LIST_DIR}/targets.cmake)
+list(LENGTH VOLIO_FUZZ_TABLE n)
+math(EXPR last "${n} - 1")
+foreach(i RANGE 0 ${last} 3)
+  math(EXPR j "${i} + 1")
+  math(EXPR k "${i} + 2")
+  list(GET VOLIO_FUZZ_TABLE ${i} name)
+  list(GET VOLIO_FUZZ_TABLE ${j} source)
+  list(GET VOLIO_FUZZ_TABLE ${k} format)
+  volio_fuzz_target(${name} ${source} ${format} fuzz_${name}_replay ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp)
+  target_link_libraries(fuzz_${name}_replay PRIVATE volio_internal volio_warnings)
+  add_dependencies(fuzz_${name}_replay volio_plugins)
+  volio_fuzz_seeds(${name} seeds)
+  add_test(NAME fuzz_replay_${name} COMMAND fuzz_${name}_replay ${seeds})
+  set_tests_properties(fuzz_replay_${name} PROPERTIES TIMEOUT 300)
+endforeach()
 
-add_executable(fuzz_codecs_replay
-  ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/fuzz_codecs.cpp)
-target_link_libraries(fuzz_codecs_replay PRIVATE volio_internal volio_warnings)
-add_test(NAME fuzz_codecs_replay_corpus
-         COMMAND fuzz_codecs_replay ${CMAKE_CURRENT_LIST_DIR}/corpus_codecs)
-set_tests_properties(fuzz_codecs_replay_corpus PROPERTIES TIMEOUT 300)
 # The shared Virvo corpus too, when it is there (valid files of every format).
 # Not in the sanitizer build: there every reader forced onto each of its 30 MB
 # took three minutes, and the conformance suites decode the same files under
 # the sanitizers anyway.
 if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}" AND NOT VOLIO_SANITIZE)
-  add_test(NAME fuzz_replay_shared_corpus COMMAND fuzz_replay ${VOLIO_CORPUS_DIR})
+  add_test(NAME fuzz_replay_shared_corpus COMMAND fuzz_readers_replay ${VOLIO_CORPUS_DIR})
   set_tests_properties(fuzz_replay_shared_corpus PROPERTIES TIMEOUT 300)
 endif()
-
-# The DICOM fuzz target over its seeds (files made with dcmtk's dump2dcm, dcmcrle, dcmcjpls).
-add_executable(fuzz_dicom_replay
-  ${CMAKE_CURRENT_LIST_DIR}/replay_main.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/fuzz_dicom.cpp)
-target_link_libraries(fuzz_dicom_replay PRIVATE volio volio_warnings)
-add_dependencies(fuzz_dicom_replay volio_plugins)
-add_test(NAME fuzz_dicom_replay_corpus
-         COMMAND fuzz_dicom_replay ${CMAKE_CURRENT_LIST_DIR}/corpus/dicom)
-set_tests_properties(fuzz_dicom_replay_corpus PROPERTIES TIMEOUT 300)
 
 # DICOM, TIFF and image stacks are read through the build tree's plugins.
 get_property(VOLIO_REPLAY_TESTS DIRECTORY PROPERTY TESTS)

@@ -24,7 +24,7 @@ tests_of "$work/alone" > "$work/alone.txt"
 if ! diff -u "$work/alone.txt" "$work/both.txt"; then
   echo "FAIL: after run.sh's configure, test.sh's configure differs from a fresh one (diff above)"; exit 1
 fi
-for want in 'volio_tests' 'volio_cli_tests' 'fuzz_replay_corpus' 'install_consumer' \
+for want in 'volio_tests' 'volio_cli_tests' 'fuzz_replay_readers' 'install_consumer' \
             'VOLIO_BUILD_RENDER_TESTS:BOOL=ON' 'VOLIO_BUILD_CLI_TESTS:BOOL=ON' 'VOLIO_BUILD_TESTS:BOOL=ON'; do
   grep -q "$want" "$work/both.txt" || { echo "FAIL: the reconfigured tree lacks $want"; exit 1; }
 done

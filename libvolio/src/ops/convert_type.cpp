@@ -61,7 +61,9 @@ D clamp_round(double x) {
 
 Range requantised_mapping(const Spec& source, std::uint32_t channel, Range stored) {
     const bool from_float = is_float(source.type);
-    const auto [src_lo, src_hi] = natural_range(source.type);
+    // Not structured bindings: clang 14 (the fuzz build) cannot capture those.
+    const auto natural = natural_range(source.type);
+    const double src_lo = natural.first, src_hi = natural.second;
     const Range& m = source.channels.at(channel).mapped;
     const auto physical = [&](double x) {
         return from_float ? x : m.min + (x - src_lo) / (src_hi - src_lo) * (m.max - m.min);

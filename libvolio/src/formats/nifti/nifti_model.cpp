@@ -312,7 +312,10 @@ Result<Header> from_spec(const Spec& s, int version, bool big_endian, bool pair,
 
     // Codes: kept from a NIfTI source, else scanner-anatomical (1) as dcm2niix writes.
     h.qform_code = h.sform_code = 1;
-    for (const auto& [k, v] : s.metadata) {
+    for (const auto& entry : s.metadata) {
+        // Named, not structured bindings: clang 14 (the fuzz build) cannot capture those.
+        const std::string& k = entry.first;
+        const std::string& v = entry.second;
         auto code = [&](int& out, int max) {
             int x = 0;
             auto rc = std::from_chars(v.data(), v.data() + v.size(), x);

@@ -23,8 +23,6 @@ namespace volio::nrrd {
 
 namespace {
 
-constexpr std::size_t kChunk = codecs::SourceChunks::kChunk;
-
 Error corrupt(const Source& src, std::uint64_t offset, std::string msg) {
     return src.error(Errc::corrupt, offset, std::move(msg));
 }

@@ -36,7 +36,7 @@ find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)
 volio_format_plugin(dicom ${VOLIO_DICOM_SOURCES})
 target_include_directories(volio-dicom SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUDE_DIR})
 target_link_libraries(volio-dicom PRIVATE DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg
-                      DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY})
+                      DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY} ZLIB::ZLIB)
 
 find_package(TIFF REQUIRED)
 # libdeflate deflates the writer's strips (libtiff links it too on Debian).

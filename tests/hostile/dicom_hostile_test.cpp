@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
+
 #include "dcmtk/config/osconfig.h"
 #include "dcmtk/dcmdata/dctk.h"
 
@@ -204,6 +208,96 @@ TEST(DicomHostile, Jpeg2000FrameOfTheWrongSizeIsRefused) {
     ASSERT_FALSE(v.ok());
     EXPECT_EQ(v.error().code, volio::Errc::corrupt);
     EXPECT_NE(v.error().message.find("codestream is 64x64"), std::string::npos) << v.error().message;
+}
+
+// A ~200-byte file whose PixelData length field claims 4 GB: explicit VR little
+// endian, or the same dataset deflated. (tests/fuzz/corpus/dicom/huge-length*
+// are these files behind the fuzz target's option byte.)
+std::vector<std::byte> huge_length_file(bool deflated) {
+    std::string b;
+    auto u16 = [&](unsigned v) { b += static_cast<char>(v & 0xff), b += static_cast<char>(v >> 8 & 0xff); };
+    auto u32 = [&](std::uint32_t v) { u16(v & 0xffff), u16(v >> 16); };
+    auto short_el = [&](unsigned g, unsigned e, const char* vr, const std::string& v) {
+        u16(g), u16(e), b += vr, u16(static_cast<unsigned>(v.size())), b += v;
+    };
+    const std::string ts = deflated ? "1.2.840.10008.1.2.1.99" : std::string("1.2.840.10008.1.2.1") + '\0';
+    b.assign(128, '\0');
+    b += "DICM";
+    short_el(2, 0, "UL", std::string("\x1e\0\0\0", 4));
+    short_el(2, 0x10, "UI", ts);
+    b.replace(140, 4, std::string{static_cast<char>(8 + ts.size()), 0, 0, 0});  // group length
+    const std::size_t dataset = b.size();
+    short_el(0x28, 0x10, "US", std::string("\4\0", 2));
+    short_el(0x28, 0x11, "US", std::string("\4\0", 2));
+    u16(0x7fe0), u16(0x10), b += std::string("OB\0\0", 4), u32(0xEE6B2800u), b += std::string(8, '\0');
+    if (deflated) {
+        std::string raw = b.substr(dataset), z(raw.size() + 64, '\0');
+        z_stream s{};
+        EXPECT_EQ(deflateInit2(&s, 9, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY), Z_OK);
+        s.next_in = reinterpret_cast<Bytef*>(raw.data());
+        s.avail_in = static_cast<uInt>(raw.size());
+        s.next_out = reinterpret_cast<Bytef*>(z.data());
+        s.avail_out = static_cast<uInt>(z.size());
+        EXPECT_EQ(deflate(&s, Z_FINISH), Z_STREAM_END);
+        z.resize(s.total_out);
+        deflateEnd(&s);
+        b = b.substr(0, dataset) + z;
+    }
+    std::vector<std::byte> out(b.size());
+    std::memcpy(out.data(), b.data(), b.size());
+    return out;
+}
+
+// Issue 15: from memory, DCMTK allocated the 4 GB the length claims before it
+// found the bytes missing (and so from any deflated file). Now memory is read as
+// a file is (long values skipped, so checked, before they are loaded), deflated
+// data are inflated first: a clear error for both, from memory and from a file.
+TEST(DicomHostile, ElementLengthPastTheEndAllocatesNothingFromMemoryOrFile) {
+    volio::test::TempDir tmp;
+    for (bool deflated : {false, true}) {
+        SCOPED_TRACE(deflated ? "deflated" : "explicit little endian");
+        const auto bytes = huge_length_file(deflated);
+        const fs::path p = tmp / (deflated ? "deflated.dcm" : "plain.dcm");
+        volio::test::write_file_bytes(p, bytes);
+        auto from_memory = volio::open(volio::memory_source(bytes), as_dicom());
+        auto from_file = volio::open(p.string());
+        for (auto* r : {&from_memory, &from_file}) {
+            ASSERT_FALSE(r->ok());
+            EXPECT_EQ(r->error().code, volio::Errc::corrupt) << r->error().to_string();
+            EXPECT_NE(r->error().message.find("an element runs past the end of the data"), std::string::npos)
+                << r->error().message;
+        }
+    }
+}
+
+// The same in a child whose address space is capped: a 4 GB allocation would
+// fail there and change the error. Not under ASan (its shadow memory needs a
+// huge address space).
+TEST(DicomHostile, ElementLengthPastTheEndUnderAddressSpaceLimit) {
+#ifdef VOLIO_TEST_ASAN
+    GTEST_SKIP() << "RLIMIT_AS cannot be used under AddressSanitizer";
+#else
+    volio::test::TempDir tmp;
+    const auto plain = huge_length_file(false), deflated = huge_length_file(true);
+    volio::test::write_file_bytes(tmp / "deflated.dcm", deflated);
+    (void)volio::open(volio::memory_source(plain), as_dicom());  // DCMTK and its dictionary loaded before the cap
+    pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        if (!volio::test::cap_address_space(std::size_t{256} << 20)) ::_exit(91);
+        auto ok = [](const volio::Result<volio::OpenedVolume>& r) {
+            return !r.ok() && r.error().message.find("runs past the end") != std::string::npos;
+        };
+        if (!ok(volio::open(volio::memory_source(plain), as_dicom()))) ::_exit(1);
+        if (!ok(volio::open(volio::memory_source(deflated), as_dicom()))) ::_exit(2);
+        if (!ok(volio::open((tmp / "deflated.dcm").string()))) ::_exit(3);
+        ::_exit(0);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "child killed by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 0) << "1-3: an input gave another error under the cap (an allocation failed?)";
+#endif
 }
 
 TEST(DicomHostile, NotDicomIsNotClaimed) {

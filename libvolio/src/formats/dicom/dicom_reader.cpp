@@ -257,7 +257,8 @@ private:
                                       std::to_string(h0.px.cols) + "x" + std::to_string(h0.px.rows) + "x" +
                                       std::to_string(h0.px.samples) + " at " + std::to_string(h0.px.bits_allocated) +
                                       " bits)");
-            if (source_bytes && h.pixel_bytes > source_bytes)
+            // (A deflated file holds less than it decodes to; its values were read in full.)
+            if (source_bytes && h.pixel_bytes > source_bytes && compression_of(h) != "deflate")
                 return make_error(Errc::corrupt, name_, std::nullopt,
                                   "pixel data length " + std::to_string(h.pixel_bytes) + " runs past the end of the " +
                                       std::to_string(source_bytes) + "-byte file");

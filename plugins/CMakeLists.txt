@@ -33,7 +33,19 @@ find_package(DCMTK CONFIG REQUIRED)
 # (OpenJPEG by path: Debian's OpenJPEG CMake configs name files that are not installed.)
 find_path(VOLIO_OPENJPEG_INCLUDE_DIR openjpeg.h PATH_SUFFIXES openjpeg-2.5 REQUIRED)
 find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)
-volio_format_plugin(dicom ${VOLIO_DICOM_SOURCES})
+# DCMTK's data dictionary compiled in (dicom_dictionary/make_dictionary.cpp says why).
+add_executable(volio_make_dicom_dictionary dicom_dictionary/make_dictionary.cpp)
+target_link_libraries(volio_make_dicom_dictionary PRIVATE DCMTK::dcmdata)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/dicom_dictionary/dicom_dictionary.inc
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/dicom_dictionary
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
+          $<TARGET_FILE:volio_make_dicom_dictionary> ${CMAKE_CURRENT_BINARY_DIR}/dicom_dictionary/dicom_dictionary.inc
+  DEPENDS volio_make_dicom_dictionary
+  COMMENT "DCMTK's data dictionary as a C++ table")
+add_custom_target(volio_dicom_dictionary DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/dicom_dictionary/dicom_dictionary.inc)
+volio_format_plugin(dicom ${VOLIO_DICOM_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/dicom_dictionary/dicom_dictionary.inc)
+target_include_directories(volio-dicom PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/dicom_dictionary)
+add_dependencies(volio-dicom volio_dicom_dictionary)
 target_include_directories(volio-dicom SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUDE_DIR})
 target_link_libraries(volio-dicom PRIVATE DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg
                       DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY} ZLIB::ZLIB)

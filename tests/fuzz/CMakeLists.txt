@@ -30,6 +30,9 @@ find_package(DCMTK CONFIG REQUIRED)
 find_path(VOLIO_OPENJPEG_INCLUDE_DIR openjpeg.h PATH_SUFFIXES openjpeg-2.5 REQUIRED)
 find_library(VOLIO_OPENJPEG_LIBRARY openjp2 REQUIRED)
 target_include_directories(volio_fuzz_lib SYSTEM PRIVATE ${VOLIO_OPENJPEG_INCLUDE_DIR})
+# The DICOM reader's compiled-in dictionary (plugins/CMakeLists.txt makes it).
+target_include_directories(volio_fuzz_lib PRIVATE ${PROJECT_BINARY_DIR}/plugins/dicom_dictionary)
+add_dependencies(volio_fuzz_lib volio_dicom_dictionary)
 target_link_libraries(volio_fuzz_lib PUBLIC DCMTK::dcmdata DCMTK::dcmimgle DCMTK::dcmimage DCMTK::dcmjpeg
                       DCMTK::dcmjpls ${VOLIO_OPENJPEG_LIBRARY})
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dcmtk/config/osconfig.h"  // first, as DCMTK wants
+#include "dcmtk/dcmdata/dcdicent.h"
 #include "dcmtk/dcmdata/dcdict.h"
 #include "dcmtk/dcmdata/dcfilefo.h"
 #include "dcmtk/dcmdata/dcistrma.h"
@@ -161,16 +162,54 @@ DcmInputStreamFactory* SpanStream::newFactory() const {
     return new SpanFactory(producer_.bytes(), keep_, tell() - base_);
 }
 
+// DCMTK's dictionary as the build found it (plugins/dicom_dictionary), compiled in.
+struct DictRow {
+    Uint16 group, element, upper_group, upper_element;
+    int vr;
+    const char *name;
+    int vm_min, vm_max;
+    const char *version, *creator;
+    DcmDictRangeRestriction group_range, element_range;
+};
+const DictRow kDictionary[] = {
+#include "dicom_dictionary.inc"
+};
+
+// DCMTK builds its dictionary on first use from the files DCMDICTPATH names,
+// else from its default files: 430 kB of text parsed with sscanf, most of the
+// time of a small series. Unless the user named files, DCMTK is pointed at an
+// empty one for that moment and the compiled-in table is added instead. (The
+// variable is set and removed around that one call, at the first DICOM read.)
+bool load_dictionary() {
+    const char* user = std::getenv(DCM_DICT_ENVIRONMENT_VARIABLE);
+    if (user && *user) return dcmDataDict.isDictionaryLoaded();
+    if (::setenv(DCM_DICT_ENVIRONMENT_VARIABLE, "/dev/null", 1) != 0) return dcmDataDict.isDictionaryLoaded();
+    const bool created = dcmDataDict.isDictionaryLoaded();
+    ::unsetenv(DCM_DICT_ENVIRONMENT_VARIABLE);
+    if (!created) return false;
+    DcmDataDictionary& d = dcmDataDict.wrlock();
+    for (const DictRow& r : kDictionary) {
+        auto* e = new DcmDictEntry(r.group, r.element, r.upper_group, r.upper_element, DcmVR(static_cast<DcmEVR>(r.vr)),
+                                   r.name, r.vm_min, r.vm_max, r.version, OFFalse, r.creator);
+        e->setGroupRangeRestriction(r.group_range);
+        e->setElementRangeRestriction(r.element_range);
+        d.addEntry(e);
+    }
+    dcmDataDict.wrunlock();
+    return true;
+}
+
 bool setup() {
     // The library never prints: DCMTK's own warnings would go to stderr.
     OFLog::configure(OFLogger::FATAL_LOG_LEVEL);
+    if (!load_dictionary()) return false;
     // Some converters write known attributes as UN; read them as what they are.
     dcmEnableUnknownVRConversion.set(OFTrue);
     DcmRLEDecoderRegistration::registerCodecs();
     DJDecoderRegistration::registerCodecs();
     DJLSDecoderRegistration::registerCodecs();
     std::atexit(teardown);
-    return dcmDataDict.isDictionaryLoaded();
+    return true;
 }
 }  // namespace
 

@@ -13,6 +13,8 @@ add_dependencies(io_bench volio-cli)
 # The DICOM benchmark writes its series with DCMTK (JPEG-LS encoder included).
 find_package(DCMTK CONFIG REQUIRED)
 target_link_libraries(dicom_bench PRIVATE DCMTK::dcmdata DCMTK::dcmjpls)
+# The series of bench/dicom_series.sh (a plain program).
+target_link_libraries(dicom_series_gen PRIVATE DCMTK::dcmdata)
 
 # The renderer against its reference, VolPack and the floor (bench/RESULTS.md).
 target_sources(render_bench PRIVATE ${PROJECT_SOURCE_DIR}/converters/bitmap_font.cpp)

@@ -100,6 +100,8 @@ const Named kPlain[] = {
     {DCM_GantryDetectorTilt, "GantryDetectorTilt"},
     {DCM_DoseUnits, "DoseUnits"},
     {DCM_DoseGridScaling, "DoseGridScaling"},
+    {DCM_LossyImageCompression, "LossyImageCompression"},
+    {DCM_LossyImageCompressionMethod, "LossyImageCompressionMethod"},
 };
 // Patient-identifying (and dates, institutions, people): only with show-phi.
 const Named kPhi[] = {

@@ -27,6 +27,29 @@ std::string compression_of(const SliceHeader& h) {
     return "encapsulated";
 }
 
+// Why the pixels are not the original's: a lossy transfer syntax, or
+// LossyImageCompression "01" (a lossy step before, e.g. JPEG 2000 irreversible);
+// empty when neither.
+std::string lossy_reason(const SliceHeader& h) {
+    const std::string& uid = h.transfer_syntax_uid;
+    // Lossy by definition: JPEG baseline and extended, JPEG-LS near-lossless, MPEG.
+    // (JPEG 2000 and HTJ2K may be either: for them the attribute tells.)
+    static const char* const kLossy[] = {"1.2.840.10008.1.2.4.50",  "1.2.840.10008.1.2.4.51",
+                                         "1.2.840.10008.1.2.4.81",  "1.2.840.10008.1.2.4.100",
+                                         "1.2.840.10008.1.2.4.101", "1.2.840.10008.1.2.4.102",
+                                         "1.2.840.10008.1.2.4.103"};
+    for (const char* l : kLossy)
+        if (uid == l) return "transfer syntax " + h.transfer_syntax_name;
+    for (const auto& [k, v] : h.metadata)
+        if (k == "dicom.LossyImageCompression" && v == "01") {
+            std::string method;
+            for (const auto& [k2, v2] : h.metadata)
+                if (k2 == "dicom.LossyImageCompressionMethod") method = " (" + v2 + ")";
+            return "LossyImageCompression 01" + method;
+        }
+    return {};
+}
+
 std::string num(double d) {
     char b[32];
     std::snprintf(b, sizeof b, "%.10g", d);
@@ -340,6 +363,12 @@ private:
                  rescale_ ? "RescaleSlope/Intercept differ between slices: each applied to its own slice (float32)"
                           : "RescaleSlope/Intercept differ between slices: the first is recorded; --rescale applies each");
         }
+        for (const SliceHeader& h : headers_)
+            if (std::string why = lossy_reason(h); !why.empty()) {
+                note("lossy", std::nullopt,
+                     "lossy compression (" + why + "): the voxels are the decoder's approximation of the original");
+                break;
+            }
         if (h0.px.photometric == Photometric::mono1 && !invert_)
             note("monochrome1", std::nullopt, "MONOCHROME1: higher values are darker (--invert-monochrome1 inverts)");
 

@@ -71,6 +71,35 @@ struct Palette {
     std::array<std::vector<std::uint16_t>, 3> lut;
 };
 
+// What orders the images at one position in time (spec/DICOM.md "Time points").
+// Each key is used only when every image of the series has it.
+struct TimeKeys {
+    std::optional<double> temporal;     // TemporalPositionIdentifier, else TemporalPositionIndex
+    std::optional<double> acquired;     // AcquisitionDateTime, else AcquisitionDate + AcquisitionTime (s)
+    std::optional<double> time_of_day;  // AcquisitionTime alone (s since midnight), for images without a date
+    std::optional<double> trigger;      // TriggerTime (ms)
+    std::optional<double> instance;     // InstanceNumber
+    std::string uid;                    // SOPInstanceUID: the last tie-break
+    // What makes two images at one position different images, (field, value) in a
+    // fixed field order: ImageType, EchoNumbers, diffusion b-value and direction, ...
+    std::vector<std::pair<std::string, std::string>> kind;
+};
+
+// RealWorldValueMapping: stored value -> slope * v + intercept in `units` (reported, never applied).
+struct RealWorld {
+    double slope = 1, intercept = 0;
+    std::string units;
+    bool operator==(const RealWorld&) const = default;
+};
+
+// The values one image (a file, or one frame of an enhanced file) carries.
+struct ImageValues {
+    TimeKeys keys;
+    std::optional<std::pair<double, double>> rescale;  // slope, intercept
+    std::optional<std::pair<double, double>> window;   // centre, width
+    std::optional<RealWorld> real_world;
+};
+
 struct SliceHeader {
     std::string file;            // path ("" for memory)
     std::string series_uid, modality, description, series_number;
@@ -84,7 +113,9 @@ struct SliceHeader {
     std::optional<double> slice_thickness, spacing_between_slices;
     std::vector<std::optional<std::array<double, 3>>> frame_positions;  // per-frame groups
     std::vector<double> grid_frame_offsets;                            // RT dose
-    double instance_number = 0, time_key = 0;
+    ImageValues values;                      // the file's (top level, shared functional groups)
+    std::vector<ImageValues> frame_values;   // enhanced files: each frame's (its groups over the file's)
+    // The first frame's rescale and window (what Spec::rescale/window record).
     std::optional<std::pair<double, double>> rescale;  // slope, intercept
     std::optional<std::pair<double, double>> window;   // centre, width
     std::optional<std::pair<double, double>> value_range;  // Smallest/LargestImagePixelValue
@@ -107,8 +138,11 @@ struct Place {
     std::optional<std::array<double, 3>> position;
     std::size_t source = 0;   // index of the file
     std::uint64_t frame = 0;  // frame within that file
-    double time_key = 0;      // orders images at the same position
+    const ImageValues* values = nullptr;  // orders images at the same position (never null in assemble)
 };
+
+// The frame's values: its own for enhanced files, else the file's.
+const ImageValues& values_of(const SliceHeader& h, std::uint64_t frame);
 
 struct GeometryInput {
     std::vector<Place> places;  // in stored order

@@ -147,9 +147,19 @@ public:
             return make_error(Errc::internal, name_, std::nullopt, "read_slices: bad range");
         auto image = [&](std::uint64_t z) { return geometry_.order[frame * spec_.dims[2] + z]; };
         auto target = [&](std::uint64_t z) { return out.subspan((z - z0) * slice, slice); };
+        // The file's plan with the image's own slope and intercept.
+        auto plan_of = [&](const Place& p) {
+            PixelPlan plan = plans_[p.source];
+            if (plan.apply_rescale) {
+                const auto r = p.values->rescale.value_or(std::pair{1.0, 0.0});
+                plan.slope = r.first;
+                plan.intercept = r.second;
+            }
+            return plan;
+        };
         if (single_.file) {
             for (std::uint64_t z = z0; z < z1; ++z)
-                VOLIO_TRY(decode_frame(*single_.dataset(), headers_[0], plans_[0], image(z).frame, target(z), name_));
+                VOLIO_TRY(decode_frame(*single_.dataset(), headers_[0], plan_of(image(z)), image(z).frame, target(z), name_));
             return Status::success();
         }
         // One file per slice: decode them on all cores.
@@ -157,10 +167,11 @@ public:
             const std::uint64_t z = z0 + i;
             const Place p = image(z);
             const SliceHeader& h = headers_[p.source];
-            if (h.pixel_offset) return read_native_frame(h, plans_[p.source], p.frame, target(z));
+            const PixelPlan plan = plan_of(p);
+            if (h.pixel_offset) return read_native_frame(h, plan, p.frame, target(z));
             auto l = load_path(h.file);
             if (!l) return l.take_error();
-            return decode_frame(*l->dataset(), h, plans_[p.source], p.frame, target(z), h.file);
+            return decode_frame(*l->dataset(), h, plan, p.frame, target(z), h.file);
         });
     }
 
@@ -220,17 +231,23 @@ private:
                 return fail(Errc::unsupported, "mixed ImageOrientationPatient in one series (" + h0.file + ", " + h.file + ")");
         }
 
-        // Pixel plans (one per file: the rescale may differ from slice to slice).
+        // Pixel plans (one per file; each image is then rescaled with its own values).
         bool rescale_varies = false;
         for (const SliceHeader& h : headers_) {
-            if (h.rescale != h0.rescale) rescale_varies = true;
+            for (std::uint64_t f = 0; f < std::max<std::uint64_t>(h.frame_values.size(), 1); ++f)
+                if (values_of(h, f).rescale != h0.rescale) rescale_varies = true;
             auto plan = plan_pixels(h, rescale_, invert_, h.file.empty() ? name_ : h.file);
             if (!plan) return plan.take_error();
             plans_.push_back(*plan);
         }
         if (rescale_varies && rescale_)
+            // Different slopes and intercepts share one volume only as float32 (an
+            // image without them keeps its stored values: slope 1, intercept 0).
             for (auto& p : plans_)
-                if (p.apply_rescale) p.out = SampleType::f32;
+                if (!p.palette && p.channels == 1 && !p.px.float_bits) {
+                    p.apply_rescale = true;
+                    p.out = SampleType::f32;
+                }
 
         // Native pixel data must hold what the header declares, before anything is allocated.
         std::uint64_t stored_frame = 0, available = 0;
@@ -286,7 +303,7 @@ private:
                 Place p;
                 p.source = s;
                 p.frame = f;
-                p.time_key = h.frames > 1 ? static_cast<double>(f) : h.time_key;
+                p.values = &values_of(h, f);
                 if (!h.frame_positions.empty()) p.position = h.frame_positions[f];
                 else if (!h.grid_frame_offsets.empty() && h.position)
                     p.position = std::array<double, 3>{(*h.position)[0] + h.grid_frame_offsets[f] * normal[0],
@@ -334,11 +351,40 @@ private:
                                                              num(geometry_.first_position[2]));
         for (auto& kv : geometry_.metadata) sp.metadata.push_back(kv);
         for (auto& f : geometry_.findings) note(f.code, std::nullopt, f.message);
+        const std::string between = headers_.size() == 1 ? "frames" : "images";
         if (rescale_varies) {
+            const std::string list = per_image([](const ImageValues& v) {
+                return v.rescale ? "slope " + num(v.rescale->first) + " intercept " + num(v.rescale->second)
+                                 : std::string("none");
+            });
             note("rescale-varies", std::nullopt,
-                 rescale_ ? "RescaleSlope/Intercept differ between slices: each applied to its own slice (float32)"
-                          : "RescaleSlope/Intercept differ between slices: the first is recorded; --rescale applies each");
+                 "RescaleSlope/Intercept differ between " + between + " (" + list + "): " +
+                     (rescale_ ? "each applied to its own image (float32)"
+                               : "the first is recorded; --rescale applies each"));
         }
+        const std::string windows = per_image([](const ImageValues& v) {
+            return v.window ? "centre " + num(v.window->first) + " width " + num(v.window->second) : std::string("none");
+        });
+        // Windows that differ from slice to slice are the scanner's automatic ones;
+        // windows that differ between time points (image kinds) are worth a note.
+        if (windows.starts_with("time point "))
+            note("window-varies", std::nullopt,
+                 "WindowCenter/Width differ between " + between + " (" + windows + "): the first is recorded");
+        const ImageValues& v0 = *geometry_.order.front().values;
+        if (v0.real_world)
+            sp.metadata.emplace_back("dicom.RealWorldValueMapping",
+                                     "slope " + num(v0.real_world->slope) + " intercept " +
+                                         num(v0.real_world->intercept) +
+                                         (v0.real_world->units.empty() ? "" : " units " + v0.real_world->units));
+        const std::string real = per_image([](const ImageValues& v) {
+            return v.real_world ? "slope " + num(v.real_world->slope) + " intercept " + num(v.real_world->intercept) +
+                                      (v.real_world->units.empty() ? "" : " " + v.real_world->units)
+                                : std::string("none");
+        });
+        if (real.find(": ") != std::string::npos)
+            note("real-world-varies", std::nullopt,
+                 "RealWorldValueMapping differs between " + between + " (" + real +
+                     "): the first is recorded in dicom.RealWorldValueMapping, never applied");
         if (h0.px.photometric == Photometric::mono1 && !invert_)
             note("monochrome1", std::nullopt, "MONOCHROME1: higher values are darker (--invert-monochrome1 inverts)");
 
@@ -354,6 +400,40 @@ private:
         if (images != sp.dims[2] * sp.frames)
             return make_error(Errc::internal, name_, std::nullopt, "image count does not match the geometry");
         return sp;
+    }
+
+    // One value of each image, in the volume's order: "the value" when all agree,
+    // else "time point 1: A; time point 2: B" when each time point agrees within
+    // itself, else runs of images ("images 1-30: A; images 31-60: B"), 8 at most.
+    template <class F>
+    std::string per_image(F value) const {
+        const auto& order = geometry_.order;
+        std::vector<std::string> v;
+        v.reserve(order.size());
+        for (const Place& p : order) v.push_back(value(*p.values));
+        if (std::all_of(v.begin(), v.end(), [&](const std::string& x) { return x == v.front(); })) return v.front();
+        const std::uint64_t depth = geometry_.depth;
+        bool per_time_point = geometry_.time_points > 1;
+        for (std::size_t i = 0; i < v.size() && per_time_point; ++i)
+            if (v[i] != v[i - i % depth]) per_time_point = false;
+        std::vector<std::string> items;
+        if (per_time_point) {
+            for (std::uint64_t t = 0; t < geometry_.time_points; ++t)
+                items.push_back("time point " + std::to_string(t + 1) + ": " + v[t * depth]);
+        } else {
+            for (std::size_t i = 0; i < v.size();) {
+                std::size_t j = i;
+                while (j + 1 < v.size() && v[j + 1] == v[i]) ++j;
+                items.push_back((i == j ? "image " + std::to_string(i + 1)
+                                        : "images " + std::to_string(i + 1) + "-" + std::to_string(j + 1)) +
+                                ": " + v[i]);
+                i = j + 1;
+            }
+        }
+        std::string out;
+        for (std::size_t i = 0; i < items.size() && i < 8; ++i) out += (i ? "; " : "") + items[i];
+        if (items.size() > 8) out += "; ... (" + std::to_string(items.size()) + " in all)";
+        return out;
     }
 
     std::string name_, series_;

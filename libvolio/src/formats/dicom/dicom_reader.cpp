@@ -324,6 +324,10 @@ private:
         if (!g) return g.take_error();
         geometry_ = std::move(*g);
 
+        // What the volume records comes from its first image, which the headers
+        // choose, never the first file name.
+        const SliceHeader& first = headers_[geometry_.order.front().source];
+        const ImageValues& v0 = *geometry_.order.front().values;
         Spec& sp = spec_;
         sp = Spec{};
         sp.dims = {h0.px.cols, h0.px.rows, geometry_.depth};
@@ -339,12 +343,12 @@ private:
         sp.spacing = geometry_.spacing;
         sp.position = geometry_.centre;
         sp.orientation = geometry_.orientation;
-        if (h0.rescale && !rescale_) sp.rescale = Rescale{h0.rescale->first, h0.rescale->second};
-        if (h0.window) sp.window = Window{h0.window->first, h0.window->second};
-        sp.compression = compression_of(h0);
-        sp.metadata = h0.metadata;
-        sp.metadata.emplace_back("dicom.TransferSyntaxUID", h0.transfer_syntax_uid);
-        sp.metadata.emplace_back("dicom.TransferSyntax", h0.transfer_syntax_name);
+        if (v0.rescale && !rescale_) sp.rescale = Rescale{v0.rescale->first, v0.rescale->second};
+        if (v0.window) sp.window = Window{v0.window->first, v0.window->second};
+        sp.compression = compression_of(first);
+        sp.metadata = first.metadata;
+        sp.metadata.emplace_back("dicom.TransferSyntaxUID", first.transfer_syntax_uid);
+        sp.metadata.emplace_back("dicom.TransferSyntax", first.transfer_syntax_name);
         sp.metadata.emplace_back("dicom.images", std::to_string(images));
         sp.metadata.emplace_back("dicom.first_position", num(geometry_.first_position[0]) + " " +
                                                              num(geometry_.first_position[1]) + " " +
@@ -370,7 +374,6 @@ private:
         if (windows.starts_with("time point "))
             note("window-varies", std::nullopt,
                  "WindowCenter/Width differ between " + between + " (" + windows + "): the first is recorded");
-        const ImageValues& v0 = *geometry_.order.front().values;
         if (v0.real_world)
             sp.metadata.emplace_back("dicom.RealWorldValueMapping",
                                      "slope " + num(v0.real_world->slope) + " intercept " +

@@ -232,6 +232,10 @@ TEST(DicomOrder, TriggerTimeOrdersOnlyWhereItDiffersAtOnePosition) {
     // InstanceNumber does.
     for (auto& im : images) im.trigger = 10.0 * (3 - im.z);
     expect_order_by_headers(images, 3, {3, 2, 1, 0});
+    // TriggerTime on some images only orders nothing either.
+    for (auto& im : images) im.trigger = 40.0 * im.volume + im.z;
+    images[5].trigger.reset();
+    expect_order_by_headers(images, 3, {3, 2, 1, 0});
 }
 
 TEST(DicomOrder, InstanceNumberThenSopInstanceUidWithoutTimes) {

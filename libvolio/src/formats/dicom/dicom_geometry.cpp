@@ -51,6 +51,7 @@ struct TimeOrder {
     }
     // Keeps TriggerTime only when some group of images (one position) holds different ones.
     void trigger_where_it_differs(const std::vector<Place>& places, const std::vector<std::vector<std::size_t>>& groups) {
+        if (!trigger) return;
         bool differs = false;
         for (const auto& gr : groups)
             for (std::size_t k : gr)

@@ -267,7 +267,7 @@ Result<Geometry> assemble(GeometryInput in, const std::string& name) {
         return g;
     }
 
-    // Project, order (stable: equal positions keep their time order), group.
+    // Project, order by position, group; the images at one position are put in time order then.
     std::vector<double> proj(places.size());
     for (std::size_t i = 0; i < places.size(); ++i) proj[i] = dot(*places[i].position, normal);
     std::vector<std::size_t> idx(places.size());

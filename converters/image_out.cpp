@@ -4,10 +4,10 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <system_error>
+#include <span>
 #include <vector>
-#include <unistd.h>
 
+#include "io/atomic_file.h"
 #include "io/plugin.h"
 #include "oiio_plugin.h"
 #include "options.h"
@@ -25,40 +25,37 @@ std::string lower_extension(const std::string& path) {
     return ext;
 }
 
-using WriteFn = decltype(&volio_oiio_write);
+using EncodeFn = decltype(&volio_oiio_encode);
+using FreeFn = decltype(&volio_oiio_free);
 
-// The OpenImageIO plugin's writer, loaded on first use (libvolio/src/io/plugin.h).
-// (A null function and the reason otherwise; Result<> of a function pointer trips -Wshadow.)
-WriteFn oiio_writer(std::string& why) {
-    return reinterpret_cast<WriteFn>(plugin::oiio_symbol("volio_oiio_write", why));
-}
-
-// OIIO picks the file type by extension, so the temporary keeps it.
-Status write_with_oiio(const std::string& path, int width, int height, int channels, bool is_float,
-                       const void* pixels, bool no_clobber) {
-    std::error_code ec;
-    if (no_clobber && fs::exists(path, ec))
-        return make_error(Errc::output_exists, path, std::nullopt, "exists (--no-clobber)");
+// OpenImageIO encodes the image in memory (its IOProxy writer) and the bytes go
+// through AtomicFile as every output of volio does: an unnamed file where the
+// file system allows, fsync, the name given atomically, --no-clobber race-free,
+// nothing left behind by a signal. Given a path, OIIO would create and
+// truncate files of its own, which no signal handler knows of.
+Status write_with_oiio(const std::string& path, const char* format, int width, int height, int channels,
+                       bool is_float, const void* pixels, bool no_clobber) {
+    // The destination first: --no-clobber and an unwritable folder fail before the encoding.
+    auto file = AtomicFile::create(path, no_clobber);
+    if (!file) return file.take_error();
     std::string why;
-    const WriteFn write = oiio_writer(why);
-    if (!write) return make_error(Errc::unsupported, "", std::nullopt, why);
-    const fs::path dest(path);
-    const fs::path tmp = dest.parent_path() /
-                         cat(".", dest.stem().string(), ".tmp", std::to_string(::getpid()),
-                             dest.extension().string());
+    const auto encode = reinterpret_cast<EncodeFn>(plugin::oiio_symbol("volio_oiio_encode", why));
+    const auto release = encode ? reinterpret_cast<FreeFn>(plugin::oiio_symbol("volio_oiio_free", why)) : nullptr;
+    if (!encode || !release) return make_error(Errc::unsupported, "", std::nullopt, why);
+    unsigned char* bytes = nullptr;
+    std::size_t len = 0;
     char err[512] = "";
-    if (write(tmp.c_str(), width, height, channels, is_float ? VOLIO_OIIO_F32 : VOLIO_OIIO_U8, pixels, err,
-              sizeof err) != 0) {
-        fs::remove(tmp, ec);
+    if (encode(format, width, height, channels, is_float ? VOLIO_OIIO_F32 : VOLIO_OIIO_U8, pixels, &bytes, &len,
+               err, sizeof err) != 0)
         return make_error(Errc::output_failed, path, std::nullopt, err);
-    }
-    fs::rename(tmp, dest, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        return make_error(Errc::output_failed, path, std::nullopt, cat("cannot rename the temporary file: ", ec.message()));
-    }
-    return {};
+    const Status wrote = (*file)->write(std::span(reinterpret_cast<const std::byte*>(bytes), len));
+    release(bytes);
+    VOLIO_TRY(wrote);
+    return (*file)->commit();
 }
+
+// The writer OIIO is to use for a float image: "tif" or "exr".
+const char* float_format(const std::string& path) { return lower_extension(path) == ".exr" ? "exr" : "tif"; }
 
 }  // namespace
 
@@ -87,11 +84,11 @@ Result<bool> is_png_path(const std::string& path) {
 }
 
 Status write_png(const Rgb8& img, const std::string& path, bool no_clobber) {
-    return write_with_oiio(path, img.width, img.height, 3, false, img.rgb.data(), no_clobber);
+    return write_with_oiio(path, "png", img.width, img.height, 3, false, img.rgb.data(), no_clobber);
 }
 
 Status write_float(const render::Image& img, const std::string& path, bool no_clobber) {
-    return write_with_oiio(path, img.width, img.height, 4, true, img.rgba.data(), no_clobber);
+    return write_with_oiio(path, float_format(path), img.width, img.height, 4, true, img.rgba.data(), no_clobber);
 }
 
 Status write_image(const render::Image& img, const std::string& path, bool no_clobber) {

@@ -1,7 +1,8 @@
 // Image files the rendering commands write, through OpenImageIO: 8-bit RGB
 // PNG (the premultiplied image over black, rounded) and float32 RGBA TIFF or
-// OpenEXR (the premultiplied image as rendered, row 0 at the top). Written
-// atomically: a temporary file beside the destination, then a rename.
+// OpenEXR (the premultiplied image as rendered, row 0 at the top). Encoded in
+// memory, then written as every volio output (io/atomic_file.h): atomically,
+// nothing left behind when interrupted.
 #pragma once
 
 #include <cstdint>

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "io/atomic_file.h"
 #include "options.h"
 
 #ifndef VOLIO_VERSION
@@ -58,7 +59,9 @@ std::string main_help() {
          "   7  unsupported: valid, but the format or option cannot hold or do it\n"
          "   8  output failed: not writable, disk full, rename failed\n"
          "   9  output exists: --no-clobber and the destination exists\n"
-         "  70  internal error: a bug in volio\n";
+         "  70  internal error: a bug in volio\n"
+         " 128+N  ended by signal N (SIGINT 130, SIGHUP 129, SIGTERM 143): the output\n"
+         "        is the old file or the complete new one, and no temporary is left\n";
     return s;
 }
 
@@ -101,6 +104,9 @@ int dispatch(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Ctrl-C, a CI job's SIGTERM, a closed terminal's SIGHUP: the temporary
+    // files of the run are removed before the process ends by that signal.
+    volio::remove_temporaries_on_signals();
     // The library reports errors as values; what can still escape is running
     // out of memory (a volume the gate allowed but the machine cannot hold).
     std::string_view cmd = argc > 1 && find_command(argv[1]) ? argv[1] : "";

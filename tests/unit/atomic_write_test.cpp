@@ -308,7 +308,9 @@ TEST(AtomicWrite, FailureMidWriteLeavesTheOldFile) {
 }
 
 // A process killed before commit() leaves the destination untouched; what it
-// leaves behind is only its hidden temporary in the same folder.
+// leaves behind is only its hidden temporary in the same folder, where the file
+// system refuses unnamed files (forced here; atomic_file_test.cpp has the
+// unnamed case, which leaves nothing).
 TEST(AtomicWrite, KilledBeforeCommitLeavesTheDestination) {
     TempDir tmp;
     const fs::path p = tmp / "dest.rvf";
@@ -321,6 +323,7 @@ TEST(AtomicWrite, KilledBeforeCommitLeavesTheDestination) {
     ASSERT_GE(pid, 0);
     if (pid == 0) {
         ::close(fds[0]);
+        ::setenv("VOLIO_TEST_NO_TMPFILE", "1", 1);
         auto f = volio::AtomicFile::create(p.string(), false);
         if (!f.ok()) ::_exit(2);
         write_all(fds[1], (*f)->temp_path());
@@ -399,7 +402,9 @@ TEST(AtomicFile, UncommittedIsRemovedAndDestinationUntouched) {
     const fs::path p = tmp / "d.bin";
     write_file_bytes(p, pattern_bytes(50, 1));
     {
+        ::setenv("VOLIO_TEST_NO_TMPFILE", "1", 1);  // a named temporary, to look at
         auto f = volio::AtomicFile::create(p.string(), false);
+        ::unsetenv("VOLIO_TEST_NO_TMPFILE");
         ASSERT_TRUE(f.ok()) << f.error().to_string();
         EXPECT_EQ((*f)->name(), p.string());
         const fs::path tp((*f)->temp_path());

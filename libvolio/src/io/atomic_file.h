@@ -1,6 +1,15 @@
-// Output that never leaves a partial file: bytes go to a temporary file in the
-// destination's folder; commit() fsyncs and renames it over the destination.
-// Destroying an uncommitted AtomicFile removes the temporary.
+// Output that never leaves a partial file. The bytes go to an unnamed file
+// (O_TMPFILE) in the destination's folder; commit() fsyncs it and gives it its
+// name with linkat (an existing destination: a hidden temporary name, renamed
+// over it). A process killed at any instant leaves nothing behind. Where the
+// file system refuses O_TMPFILE the file is a named temporary
+// (.NAME.volio-XXXXXX) from the start, renamed at commit. Destroying an
+// uncommitted AtomicFile removes what it wrote.
+//
+// Every temporary name of the process is in a fixed table that a handler of
+// SIGINT, SIGTERM and SIGHUP empties (remove_temporaries_on_signals()); a name
+// is given, renamed or removed with those signals held back in that thread, so
+// the handler sees the table whole and a set of files is renamed whole.
 //
 // What the destination is decides how it is written (classify_output):
 // - nothing yet, or a regular file: the temporary in its folder, renamed over it;
@@ -13,6 +22,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -29,6 +39,13 @@ struct OutputTarget {
     std::string target;
 };
 Result<OutputTarget> classify_output(const std::string& path, bool no_clobber);
+
+// Installs handlers of SIGINT, SIGTERM and SIGHUP that remove every temporary
+// file of the process (unlink only: async-signal-safe), then end it by the
+// same signal (a shell shows exit status 128 + N). A signal that is ignored
+// when this is called (nohup, a background job) stays ignored. For programs:
+// the volio CLI calls it first thing; the library never installs handlers.
+void remove_temporaries_on_signals();
 
 class AtomicFile final : public Sink {
 public:
@@ -51,28 +68,54 @@ public:
     bool seekable() const override { return !direct_; }
     Status overwrite(std::uint64_t offset, std::span<const std::byte> bytes) override;
     Status truncate(std::uint64_t size) override;
+    // The temporary's name: "" while the file is unnamed (O_TMPFILE).
     const std::string& temp_path() const { return temp_; }
+    // Written through an unnamed file (O_TMPFILE): nothing to remove if killed.
+    bool unnamed() const { return unnamed_; }
     // The file commit() replaces: name(), or a symbolic link's target.
     const std::string& target() const { return target_; }
     // Written straight to a stream (no temporary, no rename).
     bool direct() const { return direct_; }
 
-    // Files: flush, fsync, give the file the destination's permissions, rename,
-    // fsync the folder. Streams: flush (and close what create() opened).
+    // Files: flush, give the file the destination's permissions, fsync, name it
+    // (link or rename; --no-clobber: fails with output_exists if the name
+    // exists by then), fsync the folder. Streams: flush (and close what
+    // create() opened).
     Status commit();
+
+    // Several files as one (commit_files.h): each flushed and fsynced first;
+    // then all named, the signals held back until the last; a failing rename
+    // removes the ones already named (their targets).
+    static Status commit_all(std::span<AtomicFile* const> files);
+    // One file of a set is complete (nothing may be written after): flushed
+    // and fsynced now. An unnamed file stays open for commit_all() while the
+    // process has descriptors to spare (a quarter of RLIMIT_NOFILE over all
+    // such files); beyond that it is linked to a temporary name and closed, so
+    // that a stack of thousands of slices can be written.
+    Status finish();
 
 private:
     AtomicFile(std::string path, std::string target, std::string temp, int fd, bool no_clobber, bool direct,
-               bool owns_fd);
+               bool owns_fd, bool unnamed);
     Status flush();
     Status write_all(const std::byte* p, std::size_t n);
     Error fail(const std::string& what, int err) const;
+    // Flush, permissions, fsync (once).
+    Status prepare();
+    // The rename (or link) onto the target; signals held back by the caller.
+    Status publish();
+    Status link_to_temporary();
+    void close_fd();
 
     std::string path_, target_, temp_;
     int fd_ = -1;
+    int slot_ = -1;  // temp_'s place in the table of temporaries
     bool no_clobber_ = false;
     bool direct_ = false;
     bool owns_fd_ = true;
+    bool unnamed_ = false;
+    bool prepared_ = false;
+    bool held_open_ = false;  // finished and unnamed, counted in the descriptors held open
     bool committed_ = false;
     std::uint64_t written_ = 0;
     std::vector<std::byte> buf_;

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "formats/imagestack/imagestack.h"
-#include "io/atomic_file.h"
+#include "io/commit_files.h"
 #include "io/numbered_series.h"
 #include "io/plugin.h"
 #include "oiio_plugin.h"
@@ -82,15 +82,10 @@ public:
             if (!f) return f.take_error();
             VOLIO_TRY(encode(v, z, names[z], png));
             VOLIO_TRY((*f)->write(std::span(reinterpret_cast<const std::byte*>(png.data()), png.size())));
+            VOLIO_TRY((*f)->finish());  // closed now: a long stack does not hold every slice open
             files.push_back(std::move(*f));
         }
-        for (std::size_t z = 0; z < files.size(); ++z) {
-            if (Status st = files[z]->commit(); !st) {
-                for (std::size_t k = 0; k < z; ++k) std::remove(files[k]->target().c_str());  // take them back
-                return st;
-            }
-        }
-        return Status::success();
+        return commit_files(files);
     }
 
 private:

@@ -11,7 +11,7 @@
 
 #include "codecs/endian.h"
 #include "formats/pnm/pnm.h"
-#include "io/atomic_file.h"
+#include "io/commit_files.h"
 #include "io/numbered_series.h"
 
 namespace volio::pnm {
@@ -116,17 +116,10 @@ public:
             auto f = AtomicFile::create(*name, no_clobber, /*one_of_set=*/true);
             if (!f) return f.take_error();
             VOLIO_TRY(write_slice(v, z, maxval, **f, scratch));
+            VOLIO_TRY((*f)->finish());  // closed now: a long stack does not hold every slice open
             files.push_back(std::move(*f));
         }
-        for (std::size_t z = 0; z < files.size(); ++z) {
-            Status st = files[z]->commit();
-            if (!st) {
-                // Take back the slices already renamed into place.
-                for (std::size_t k = 0; k < z; ++k) std::remove(files[k]->target().c_str());
-                return st;
-            }
-        }
-        return Status::success();
+        return commit_files(files);
     }
 };
 

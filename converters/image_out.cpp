@@ -48,7 +48,7 @@ Status write_with_oiio(const std::string& path, const char* format, int width, i
     if (encode(format, width, height, channels, is_float ? VOLIO_OIIO_F32 : VOLIO_OIIO_U8, pixels, &bytes, &len,
                err, sizeof err) != 0)
         return make_error(Errc::output_failed, path, std::nullopt, err);
-    const Status wrote = (*file)->write(std::span(reinterpret_cast<const std::byte*>(bytes), len));
+    Status wrote = (*file)->write(std::span(reinterpret_cast<const std::byte*>(bytes), len));
     release(bytes);
     VOLIO_TRY(wrote);
     return (*file)->commit();

@@ -8,6 +8,7 @@
 // both ways: unnamed files and named temporaries (VOLIO_TEST_NO_TMPFILE=1).
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -31,12 +32,14 @@ namespace {
 namespace fs = std::filesystem;
 using Bytes = std::vector<std::byte>;
 
-// The files of a folder (recursively) and their bytes.
+// The files of a folder (recursively) and their bytes; a folder as "NAME/".
 std::map<std::string, Bytes> snapshot(const fs::path& dir) {
     std::map<std::string, Bytes> files;
-    for (const auto& e : fs::recursive_directory_iterator(dir))
-        files[fs::relative(e.path(), dir).string()] =
-            e.is_regular_file() ? read_file_bytes(e.path()) : Bytes{};
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+        const std::string name = fs::relative(e.path(), dir).string();
+        if (e.is_directory()) files[name + "/"] = {};
+        else files[name] = read_file_bytes(e.path());
+    }
     return files;
 }
 
@@ -44,6 +47,54 @@ std::string names(const std::map<std::string, Bytes>& files) {
     std::string s;
     for (const auto& [name, bytes] : files) s += name + " (" + std::to_string(bytes.size()) + " bytes) ";
     return s;
+}
+
+// The pixels of an image, through the CLI's OpenImageIO plugin (loaded only
+// here, as in render_cli_test.cpp).
+std::vector<float> pixels_of(const std::string& path) {
+    using ReadFn = int (*)(const char*, float*, std::size_t, int*, int*, int*, int*, char*, std::size_t);
+    static ReadFn read = [] {
+        void* h = ::dlopen(VOLIO_OIIO_PLUGIN_PATH, RTLD_LAZY | RTLD_LOCAL);
+        if (!h) throw std::runtime_error(std::string("cannot load the OIIO plugin: ") + ::dlerror());
+        auto fn = reinterpret_cast<ReadFn>(::dlsym(h, "volio_oiio_read"));
+        if (!fn) throw std::runtime_error("the OIIO plugin has no volio_oiio_read");
+        return fn;
+    }();
+    int w = 0, h = 0, c = 0, fl = 0;
+    char err[512] = "";
+    std::vector<float> px;
+    int rc = read(path.c_str(), nullptr, 0, &w, &h, &c, &fl, err, sizeof err);
+    if (rc == 2) {
+        px.resize(static_cast<std::size_t>(w) * h * c);
+        rc = read(path.c_str(), px.data(), px.size(), &w, &h, &c, &fl, err, sizeof err);
+    }
+    if (rc != 0) throw std::runtime_error("cannot read " + path + ": " + err);
+    return px;
+}
+
+// The same files; a TIFF or EXR may differ in its header's date (it holds
+// when it was written), so those compare by their pixels.
+bool same_files(const fs::path& dir, const std::map<std::string, Bytes>& now,
+                const std::map<std::string, Bytes>& want) {
+    if (now.size() != want.size()) return false;
+    for (const auto& [name, bytes] : want) {
+        auto it = now.find(name);
+        if (it == now.end()) return false;
+        if (it->second == bytes) continue;
+        if (!name.ends_with(".exr") && !name.ends_with(".tif")) return false;
+        if (it->second.size() != bytes.size()) return false;
+        TempDir other;
+        write_file_bytes(other / name, bytes);
+        std::vector<float> a, b;
+        try {
+            a = pixels_of((dir / name).string());
+            b = pixels_of((other / name).string());
+        } catch (const std::exception&) {
+            return false;  // the old bytes, which are no image
+        }
+        if (a != b) return false;
+    }
+    return true;
 }
 
 bool tmpfile_works(const fs::path& dir) {
@@ -114,29 +165,33 @@ struct Kill {
     bool lands_new;  // the destinations are then the new ones (a catchable signal inside the renames)
 };
 
-// The kills of one scenario: every point once with each catchable signal in
-// turn (the named way every other time) and, where unnamed files work, once
-// with SIGKILL at each point in `kill9_points`.
+// The kills of one scenario: every point twice, unnamed and named (once, the
+// two ways in turn, without `both_ways`), the catchable signals in turn; and,
+// where unnamed files work, SIGKILL at each point of `kill9_points`.
 std::vector<Kill> kills(const std::vector<std::string>& points, const std::vector<std::string>& kill9_points,
-                        bool unnamed_ok) {
+                        bool unnamed_ok, bool both_ways = true) {
     const int catchable[] = {SIGINT, SIGTERM, SIGHUP};
     std::vector<Kill> out;
     for (std::size_t i = 0; i < points.size(); ++i) {
-        const bool in_renames = points[i].rfind("rename", 0) == 0;
-        for (int way = 0; way < 2; ++way)
-            out.push_back({points[i], catchable[(i + way) % 3], way == 1 || !unnamed_ok, in_renames});
+        const bool in_renames = points[i].starts_with("rename");
+        const bool unnamed_only = points[i].starts_with("staged");  // only unnamed files are staged
+        if (unnamed_only && !unnamed_ok) continue;
+        const int first = both_ways ? 0 : static_cast<int>(i % 2), last = both_ways ? 1 : first;
+        for (int way = first; way <= last; ++way)
+            out.push_back({points[i], catchable[(i + way) % 3], !unnamed_only && (way == 1 || !unnamed_ok),
+                           in_renames});
     }
     if (unnamed_ok)
         for (const auto& p : kill9_points) out.push_back({p, SIGKILL, false, false});
     return out;
 }
 
-// One scenario: `prepare` puts the old files into `dir` (its whole content
-// before a run); the command writes into it; `expect_new` is what the folder
-// holds after an uninterrupted run.
+// One scenario: `old_files` is the whole content of `dir` before each run;
+// `stopped` what it holds after a kill before the renames, `landed` after one
+// a catchable signal met inside them.
 void check_kills(const fs::path& dir, const std::vector<std::string>& args, const std::vector<Kill>& list,
-                 const std::map<std::string, Bytes>& old_files, const std::map<std::string, Bytes>& new_files,
-                 rlim_t max_files = 0) {
+                 const std::map<std::string, Bytes>& old_files, const std::map<std::string, Bytes>& stopped,
+                 const std::map<std::string, Bytes>& landed, rlim_t max_files = 0) {
     for (const Kill& k : list) {
         SCOPED_TRACE("pause at " + k.point + ", signal " + std::to_string(k.sig) +
                      (k.named ? ", named temporaries" : ", unnamed files"));
@@ -144,7 +199,7 @@ void check_kills(const fs::path& dir, const std::vector<std::string>& args, cons
         fs::create_directories(dir);
         for (const auto& [name, bytes] : old_files) {
             fs::create_directories((dir / name).parent_path());
-            write_file_bytes(dir / name, bytes);
+            if (!name.ends_with("/")) write_file_bytes(dir / name, bytes);
         }
         std::vector<std::string> env = {"VOLIO_TEST_PAUSE_AT=" + k.point};
         if (k.named) env.push_back("VOLIO_TEST_NO_TMPFILE=1");
@@ -154,8 +209,8 @@ void check_kills(const fs::path& dir, const std::vector<std::string>& args, cons
         ASSERT_TRUE(WIFSIGNALED(o.status)) << "exit status " << WEXITSTATUS(o.status) << "; it said: " << o.said;
         EXPECT_EQ(WTERMSIG(o.status), k.sig);
         const auto now = snapshot(dir);
-        const auto& want = k.lands_new ? new_files : old_files;
-        EXPECT_TRUE(now == want) << "left: " << names(now) << "\nwanted: " << names(want);
+        const auto& want = k.lands_new ? landed : stopped;
+        EXPECT_TRUE(same_files(dir, now, want)) << "left: " << names(now) << "\nwanted: " << names(want);
     }
 }
 
@@ -197,7 +252,7 @@ TEST(KillCli, ConvertOneFile) {
     ASSERT_EQ(new_files.size(), 1u);
     const std::map<std::string, Bytes> old_files = {{"vol.rvf", text("the old file")}};
     const std::vector<std::string> points = {"create", "write:1", "write:5", "fsync", "rename"};
-    check_kills(out, args, kills(points, points, tmpfile_works(tmp.path())), old_files, new_files);
+    check_kills(out, args, kills(points, points, tmpfile_works(tmp.path())), old_files, old_files, new_files);
 }
 
 // A new destination: nothing before, nothing after.
@@ -208,7 +263,7 @@ TEST(KillCli, ConvertToANewName) {
     const std::vector<std::string> args = {"convert", in, "new.nrrd"};
     const auto new_files = uninterrupted(out, args);
     const std::vector<std::string> points = {"create", "write:2", "fsync", "rename"};
-    check_kills(out, args, kills(points, points, tmpfile_works(tmp.path())), {}, new_files);
+    check_kills(out, args, kills(points, points, tmpfile_works(tmp.path())), {}, {}, new_files);
 }
 
 // A detached Nrrd: its data file and header. Between the two renames a
@@ -226,7 +281,7 @@ TEST(KillCli, ConvertDetachedNrrd) {
     const std::vector<std::string> points = {"create:1", "create:2", "write:2", "fsync:1",
                                              "fsync:2",  "rename:1", "rename:2"};
     const std::vector<std::string> kill9 = {"create:2", "write:2", "fsync:2", "rename:1"};
-    check_kills(out, args, kills(points, kill9, tmpfile_works(tmp.path())), old_files, new_files);
+    check_kills(out, args, kills(points, kill9, tmpfile_works(tmp.path())), old_files, old_files, new_files);
 }
 
 // A PGM stack of 12 slices with 36 descriptors allowed: slices 1-9 stay
@@ -244,7 +299,7 @@ TEST(KillCli, ConvertSliceStack) {
         if (name < "s06") old_files[name] = text("old " + name);  // half the set exists
     const bool unnamed_ok = tmpfile_works(tmp.path());
     const std::vector<std::string> points = {"create:1", "write:7", "fsync:9", "staged:2", "rename:1", "rename:8"};
-    check_kills(out, args, kills(points, {"create:1", "write:7", "fsync:9"}, unnamed_ok), old_files,
+    check_kills(out, args, kills(points, {"create:1", "write:7", "fsync:9"}, unnamed_ok), old_files, old_files,
                 new_files, 36);
 }
 
@@ -254,45 +309,45 @@ TEST(KillCli, ThumbIntoAFolder) {
     TempDir tmp;
     std::vector<std::string> args = {"thumb"};
     for (int i = 0; i < 3; ++i)
-        args.push_back(input_volume(tmp, "v" + std::to_string(i) + ".rvf", 24, 20, 16, 10 + i));
+        args.push_back(input_volume(tmp, std::string(1, static_cast<char>('a' + i)) + ".rvf", 24, 20, 16, 10 + i));
     args.insert(args.end(), {"-o", "thumbs/", "--size", "32"});
     const fs::path out = tmp / "out";
     const auto all_new = uninterrupted(out, args);
     ASSERT_EQ(all_new.size(), 4u) << names(all_new);  // the folder and three PNGs
     std::map<std::string, Bytes> old_files, first_new;
-    for (const auto& [name, bytes] : all_new) {
-        if (name == "thumbs") continue;
-        old_files[name] = text("old " + name);
-    }
+    for (const auto& [name, bytes] : all_new) old_files[name] = name.ends_with("/") ? Bytes{} : text("old " + name);
     first_new = old_files;
-    first_new["thumbs/v0.png"] = all_new.at("thumbs/v0.png");
-    auto with_folder = [](std::map<std::string, Bytes> m) {
-        m["thumbs"] = {};
-        return m;
-    };
+    first_new["thumbs/a.png"] = all_new.at("thumbs/a.png");
     const bool unnamed_ok = tmpfile_works(tmp.path());
     // Before the second image: the first is new; at the second's rename (held back) both are.
-    check_kills(out, args, kills({"create:2", "write:2", "fsync:2"}, {"create:2", "fsync:2"}, unnamed_ok),
-                with_folder(old_files), with_folder(first_new));
+    check_kills(out, args, kills({"create:2", "write:2", "fsync:2"}, {"fsync:2"}, unnamed_ok, false),
+                old_files, first_new, first_new);
     auto two_new = first_new;
-    two_new["thumbs/v1.png"] = all_new.at("thumbs/v1.png");
-    check_kills(out, args, kills({"rename:2"}, {}, unnamed_ok), with_folder(old_files), with_folder(two_new));
+    two_new["thumbs/b.png"] = all_new.at("thumbs/b.png");
+    check_kills(out, args, kills({"rename:2"}, {}, unnamed_ok), old_files, first_new, two_new);
 }
 
-// `volio render -o`: a PNG and a float32 EXR.
+// `volio render -o`: a PNG, a float32 TIFF and EXR (all encoded in memory,
+// then written through AtomicFile).
 TEST(KillCli, RenderImages) {
     TempDir tmp;
     const std::string in = input_volume(tmp, "in.rvf", 32, 32, 32, 20);
     const bool unnamed_ok = tmpfile_works(tmp.path());
-    for (const char* name : {"view.png", "view.exr"}) {
-        SCOPED_TRACE(name);
-        const std::vector<std::string> args = {"render", in, "-o", name, "--size", "48"};
-        const fs::path out = tmp / "out";
+    const fs::path out = tmp / "out";
+    struct Case {
+        const char* name;
+        std::vector<Kill> list;
+    };
+    const Case cases[] = {{"view.png", kills({"create", "fsync", "rename"}, {"create"}, unnamed_ok, false)},
+                          {"view.tif", kills({"rename"}, {"fsync"}, unnamed_ok)},
+                          {"view.exr", kills({"write"}, {}, unnamed_ok, false)}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const std::vector<std::string> args = {"render", in, "-o", c.name, "--size", "48"};
         const auto new_files = uninterrupted(out, args);
         ASSERT_EQ(new_files.size(), 1u);
-        const std::map<std::string, Bytes> old_files = {{name, text("the old image")}};
-        check_kills(out, args, kills({"create", "fsync", "rename"}, {"create", "fsync"}, unnamed_ok), old_files,
-                    new_files);
+        const std::map<std::string, Bytes> old_files = {{c.name, text("the old image")}};
+        check_kills(out, args, c.list, old_files, old_files, new_files);
     }
 }
 

@@ -57,6 +57,14 @@ std::size_t hidden_count(const fs::path& dir) {
     return n;
 }
 
+// PREFIX, i, SUFFIX (appended: GCC 12 warns falsely about "literal" + std::string).
+std::string numbered(const char* prefix, int i, const char* suffix = "") {
+    std::string s(prefix);
+    s += std::to_string(i);
+    s += suffix;
+    return s;
+}
+
 mode_t mode_of(const fs::path& p) {
     struct stat st {};
     EXPECT_EQ(::stat(p.c_str(), &st), 0) << p;
@@ -92,7 +100,7 @@ protected:
 };
 
 INSTANTIATE_TEST_SUITE_P(AtomicFile, BothWays, ::testing::Values(true, false),
-                         [](const auto& info) { return info.param ? "unnamed" : "named"; });
+                         [](const auto& p) { return p.param ? "unnamed" : "named"; });
 
 // Overwrite and truncate (the seekable Sink) work on the unnamed file; the
 // folder shows nothing new until commit; the replaced file's mode is kept.
@@ -205,7 +213,7 @@ TEST_P(BothWays, FinishedFilesBeyondTheDescriptorBudgetGetATemporaryName) {
     std::vector<std::unique_ptr<AtomicFile>> files;
     bool ok = true;
     for (int i = 0; i < 40 && ok; ++i) {
-        auto f = AtomicFile::create((tmp_ / ("z" + std::to_string(i) + ".bin")).string(), false, true);
+        auto f = AtomicFile::create((tmp_ / numbered("z", i, ".bin")).string(), false, true);
         ok = f.ok() && (*f)->write(bytes_of(100 + i, i)).ok() && (*f)->finish().ok();
         if (f.ok()) files.push_back(std::move(*f));
     }
@@ -217,7 +225,7 @@ TEST_P(BothWays, FinishedFilesBeyondTheDescriptorBudgetGetATemporaryName) {
     ASSERT_TRUE(st.ok()) << st.error().to_string();
     EXPECT_EQ(hidden, GetParam() ? 28u : 40u);
     for (int i = 0; i < 40; ++i)
-        EXPECT_EQ(read_file_bytes(tmp_ / ("z" + std::to_string(i) + ".bin")), bytes_of(100 + i, i)) << i;
+        EXPECT_EQ(read_file_bytes(tmp_ / numbered("z", i, ".bin")), bytes_of(100 + i, i)) << i;
     EXPECT_EQ(hidden_count(tmp_.path()), 0u);
 }
 
@@ -284,7 +292,7 @@ TEST(AtomicFileSignals, EachSignalRemovesEveryTemporaryAndEndsByIt) {
             std::vector<std::unique_ptr<AtomicFile>> files;
             for (int i = 0; i < 10; ++i) {
                 if (i == 7) ::setenv("VOLIO_TEST_NO_TMPFILE", "1", 1);
-                auto f = AtomicFile::create((tmp / ("f" + std::to_string(i))).string(), false, true);
+                auto f = AtomicFile::create((tmp / numbered("f", i)).string(), false, true);
                 if (!f || !(*f)->write(bytes_of(3u << 20, i)).ok()) ::_exit(91);
                 if (i < 7 && !(*f)->finish().ok()) ::_exit(92);
                 files.push_back(std::move(*f));

@@ -85,13 +85,16 @@ public:
         const sigset_t s = cleanup_signals();
         ::pthread_sigmask(SIG_BLOCK, &s, &old_);
         g_busy.fetch_add(1);
-        if (g_dying.load()) {
-            // A handler in another thread is removing the temporaries and ends the process.
+        // A handler in another thread is removing the temporaries and ends the
+        // process: wait for that, unless this thread is already inside (then
+        // the handler is waiting for it to come out).
+        if (depth_++ == 0 && g_dying.load()) {
             g_busy.fetch_sub(1);
             for (;;) ::pause();
         }
     }
     ~HoldSignals() {
+        --depth_;
         g_busy.fetch_sub(1);
         ::pthread_sigmask(SIG_SETMASK, &old_, nullptr);
     }
@@ -100,7 +103,9 @@ public:
 
 private:
     sigset_t old_;
+    static thread_local int depth_;
 };
+thread_local int HoldSignals::depth_ = 0;
 
 // Both inside HoldSignals. The slot number is for removing the name again.
 int add_temporary(const std::string& name) {
@@ -162,7 +167,7 @@ enum class Pause { create, write, fsync, staged, rename, count };
 constexpr const char* kPauseNames[] = {"create", "write", "fsync", "staged", "rename"};
 
 void test_pause(Pause point) {
-    static const char* const spec = ::getenv("VOLIO_TEST_PAUSE_AT");
+    const char* const spec = ::getenv("VOLIO_TEST_PAUSE_AT");  // read each time: tests set it in a fork
     if (!spec) return;
     static std::atomic<long> reached[static_cast<int>(Pause::count)] = {};
     const char* name = kPauseNames[static_cast<int>(point)];
@@ -177,6 +182,7 @@ void test_pause(Pause point) {
     for (int i = 0; i < 15000; ++i) {
         const timespec two_ms{0, 2'000'000};
         ::nanosleep(&two_ms, nullptr);  // an unblocked signal ends the process here
+        if (g_dying.load()) return;      // taken by another thread, which waits for this one
         sigset_t pending;
         ::sigpending(&pending);
         for (int sig : kSignals)

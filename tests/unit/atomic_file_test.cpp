@@ -293,7 +293,7 @@ TEST(AtomicFileSignals, EachSignalRemovesEveryTemporaryAndEndsByIt) {
             for (int i = 0; i < 10; ++i) {
                 if (i == 7) ::setenv("VOLIO_TEST_NO_TMPFILE", "1", 1);
                 auto f = AtomicFile::create((tmp / numbered("f", i)).string(), false, true);
-                if (!f || !(*f)->write(bytes_of(3u << 20, i)).ok()) ::_exit(91);
+                if (!f || !(*f)->write(bytes_of(4096, i)).ok()) ::_exit(91);
                 if (i < 7 && !(*f)->finish().ok()) ::_exit(92);
                 files.push_back(std::move(*f));
             }

@@ -1,18 +1,19 @@
 // Output that never leaves a partial file. The bytes go to an unnamed file
 // (O_TMPFILE) in the destination's folder; commit() fsyncs it and gives it its
 // name with linkat (an existing destination: a hidden temporary name, renamed
-// over it). A process killed at any instant leaves nothing behind. Where the
-// file system refuses O_TMPFILE the file is a named temporary
-// (.NAME.volio-XXXXXX) from the start, renamed at commit. Destroying an
-// uncommitted AtomicFile removes what it wrote.
+// over it). A process killed before that, even by SIGKILL, leaves nothing
+// behind. Where the file system refuses O_TMPFILE the file is a named
+// temporary (.NAME.volio-XXXXXX) from the start, renamed at commit. Destroying
+// an uncommitted AtomicFile removes what it wrote. spec/output.md has the
+// protocol step by step.
 //
-// Every temporary name of the process is in a fixed table that a handler of
-// SIGINT, SIGTERM and SIGHUP empties (remove_temporaries_on_signals()); a name
-// is given, renamed or removed with those signals held back in that thread, so
+// Every temporary name of the process is in a table that a handler of SIGINT,
+// SIGTERM and SIGHUP empties (remove_temporaries_on_signals()); a name is
+// given, renamed or removed with those signals held back in that thread, so
 // the handler sees the table whole and a set of files is renamed whole.
 //
 // What the destination is decides how it is written (classify_output):
-// - nothing yet, or a regular file: the temporary in its folder, renamed over it;
+// - nothing yet, or a regular file: the file in its folder, named over it;
 // - a symbolic link (or a chain of them) to a regular file: the same beside the
 //   link's final target, which is replaced; the link stays a link;
 // - a FIFO or a character device (/dev/null, a pipe's /dev/stdout): a stream,

@@ -22,8 +22,9 @@ enum { VOLIO_OIIO_U8 = 0, VOLIO_OIIO_F32 = 1, VOLIO_OIIO_U16 = 2, VOLIO_OIIO_OTH
 int volio_oiio_write(const char* path, int width, int height, int channels, int type, const void* pixels,
                      char* err, std::size_t err_len);
 
-// Encodes an image in memory as the file type `format` names ("png"), channels
-// interleaved, row 0 at the top, samples VOLIO_OIIO_U8 or _U16 (host order);
+// Encodes an image in memory as the file type `format` names ("png", "tif",
+// "exr"), channels interleaved, row 0 at the top, samples VOLIO_OIIO_U8, _U16
+// (host order) or _F32 (4 channels: premultiplied, as volio_oiio_write);
 // 2 or 4 channels: the last is alpha, stored as given with
 // VOLIO_OIIO_UNASSOCIATED. On success *out is a buffer of *out_len bytes that
 // the caller frees with volio_oiio_free.

@@ -8,7 +8,8 @@
 # A crash, leak, timeout or out-of-memory input is minimised and added to the
 # target's corpus as regress-KIND-HASH, which fuzz_replay_TARGET (./test.sh)
 # then replays forever after; the script exits 1 when it found any.
-# Ends with a table: executions, exec/s, coverage, peak RSS, findings.
+# Ends with a table: executions, exec/s, executions per CPU second (what
+# exec/s would be on an idle core), coverage (edges, features), peak RSS, findings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 T=600
@@ -36,22 +37,26 @@ run_one() {  # TARGET: one run, its log and findings under $WORK/TARGET
   mkdir -p "$w/new" "$w/artifacts"
   local dictarg=()
   [ "$dict" != "-" ] && dictarg=(-dict="$dict")
+  # The CPU seconds it used: executions per CPU second do not depend on what
+  # else the machine runs, as exec/s does.
+  local TIMEFORMAT='%U %S'
   # shellcheck disable=SC2086
-  "$BUILD/tests/fuzz/$exe" "${dictarg[@]}" -max_total_time="$T" -timeout=10 -rss_limit_mb=2048 \
-      -print_final_stats=1 -artifact_prefix="$w/artifacts/" "$w/new" $seeds >"$w/log" 2>&1 || true
+  { time "$BUILD/tests/fuzz/$exe" "${dictarg[@]}" -max_total_time="$T" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="$w/artifacts/" "$w/new" $seeds >"$w/log" 2>&1 || true; } 2>"$w/cpu"
 }
 export -f run_one
 export BUILD WORK T manifest
 printf '%s\n' $want | xargs -P "$JOBS" -I{} bash -c 'run_one {}'
 
 found=0
-printf '%-11s %10s %8s %8s %8s %7s  %s\n' TARGET EXECS EXEC/S COV FEATURES RSS_MB FINDINGS
+printf '%-11s %10s %8s %9s %8s %8s %7s  %s\n' TARGET EXECS EXEC/S EXEC/CPUS COV FEATURES RSS_MB FINDINGS
 for t in $want; do
   w=$WORK/$t
   read -r exe corpus dict seeds < <(grep "^fuzz_$t " "$manifest")
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$w/log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$w/log" | tail -1)
   rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$w/log" | tail -1)
+  percpu=$(awk -v n="${execs:-0}" '{c = $1 + $2; if (c > 0) printf "%d", n / c; else print "-"}' "$w/cpu")
   cov=$( (grep -oE 'cov: [0-9]+ ft: [0-9]+' "$w/log" || true) | tail -1 | awk '{print $2, $4}')
   findings=""
   for a in "$w"/artifacts/*; do
@@ -67,7 +72,7 @@ for t in $want; do
     found=1
   done
   [ -n "$execs" ] || { findings+="did not run to its end: see $w/log "; found=1; }
-  printf '%-11s %10s %8s %8s %8s %7s  %s\n' "$t" "${execs:--}" "${speed:--}" \
+  printf '%-11s %10s %8s %9s %8s %8s %7s  %s\n' "$t" "${execs:--}" "${speed:--}" "$percpu" \
       "$(echo "${cov:--}" | cut -d' ' -f1)" "$(echo "${cov:--}" | cut -s -d' ' -f2)" "${rss:--}" "${findings:-none}"
 done
 exit $found

@@ -43,7 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (ok) (void)(*dec)->has_surplus();
     }
     if (auto dec = volio::codecs::open_inflate(c, *src, 0, want); dec.ok())
-        (void)(*dec)->read_to_end(std::uint64_t{1} << 20, "<fuzz>", "(fuzz cap)");
+        (void)(*dec)->read_to_end(want + 4096, "<fuzz>", "(fuzz cap)");
     if (!whole) return 0;
 
     volio::MemorySink sink;

@@ -2,6 +2,7 @@
 #include "harness.h"
 
 #include <cstring>
+#include <memory>
 
 #include "volio/format.h"
 
@@ -9,7 +10,7 @@ namespace volio::fuzz {
 
 Limits limits() {
     Limits l;
-    l.max_total_bytes = std::uint64_t{4} << 20;
+    l.max_total_bytes = std::uint64_t{1} << 20;
     l.max_axis = std::uint64_t{1} << 16;
     l.max_channels = 16;
     l.max_frames = 64;
@@ -24,6 +25,16 @@ void check(bool ok, const char* what) {
         __builtin_trap();
     }
 }
+
+// A buffer left uninitialised: a header may claim megabytes that the input
+// does not hold, and zeroing them before the read fails was most of an
+// execution's time (a memset of every claimed byte, then the page faults).
+struct Buffer {
+    explicit Buffer(std::size_t n) : data(new std::byte[n]), size(n) {}
+    std::unique_ptr<std::byte[]> data;
+    std::size_t size;
+    std::span<std::byte> span() { return {data.get(), size}; }
+};
 
 std::span<const std::byte> bytes(const std::uint8_t* data, std::size_t size) {
     return {reinterpret_cast<const std::byte*>(data), size};
@@ -51,10 +62,10 @@ void exercise(std::span<const std::byte> data, const std::string& format, const 
     check(ov->format != nullptr && ov->format->make_reader != nullptr, "format without reader");
 
     const std::size_t frame_bytes = s.bytes_per_frame();
-    std::vector<std::byte> frame(frame_bytes);
+    Buffer frame(frame_bytes);
     bool all_frames = true;
     for (std::uint64_t f = 0; f < s.frames; ++f) {
-        Status st = ov->read_frame(f, frame);
+        Status st = ov->read_frame(f, frame.span());
         if (!st.ok()) {
             check(st.error().code != Errc::ok, "read error with code ok");
             all_frames = false;
@@ -63,16 +74,16 @@ void exercise(std::span<const std::byte> data, const std::string& format, const 
     }
     // Slices of the first frame: the first, the last, the middle range, all of them;
     // they must equal the same bytes of the whole frame when both reads succeed.
-    std::vector<std::byte> first(frame_bytes);
-    const bool have_first = ov->read_frame(0, first).ok();
+    Buffer first(frame_bytes);
+    const bool have_first = ov->read_frame(0, first.span()).ok();
     const std::uint64_t nz = s.dims[2], slice = s.bytes_per_slice();
     const std::uint64_t ranges[][2] = {{0, 1}, {nz - 1, nz}, {nz / 3, nz - nz / 3}, {0, nz}};
     for (const auto& r : ranges) {
         if (r[0] >= r[1]) continue;
-        std::vector<std::byte> out((r[1] - r[0]) * slice);
-        Status st = ov->reader->read_slices(0, r[0], r[1], out);
+        Buffer out((r[1] - r[0]) * slice);
+        Status st = ov->reader->read_slices(0, r[0], r[1], out.span());
         if (st.ok() && have_first)
-            check(std::memcmp(out.data(), first.data() + r[0] * slice, out.size()) == 0,
+            check(std::memcmp(out.data.get(), first.data.get() + r[0] * slice, out.size) == 0,
                   "read_slices differs from read_frame");
     }
     // read_frames agrees with read_frame.
@@ -80,7 +91,7 @@ void exercise(std::span<const std::byte> data, const std::string& format, const 
         auto v = ov->read_frames(0, s.frames);
         if (v.ok() && have_first)
             check(v->frames[0].size() == frame_bytes &&
-                      std::memcmp(v->frames[0].data(), first.data(), frame_bytes) == 0,
+                      std::memcmp(v->frames[0].data(), first.data.get(), frame_bytes) == 0,
                   "read_frames differs from read_frame");
         // Write -> read round trip in the same format: what a writer accepts it
         // must read back bit-exactly (integer samples; small volumes only).

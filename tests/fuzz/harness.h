@@ -18,8 +18,8 @@ namespace volio::fuzz {
 
 // Small limits keep forged headers on the library's own error path instead of
 // the fuzzer's out-of-memory kill, and keep every execution cheap: the largest
-// volume an input may decode to is a few MiB (RLE and gzip can still expand
-// a small input that far), so no input pays for zeroing 64 MiB of pages.
+// volume an input may decode to is 1 MiB (RLE and gzip still expand a 4 KiB
+// input that far), so no input pays for megabytes of pages it never fills.
 Limits limits();
 
 void check(bool ok, const char* what);

@@ -1,6 +1,11 @@
-# Always built (any compiler): every fuzz target of targets.cmake linked with
-# a plain main() that replays its seeds and reproducers (fuzz_replay_NAME);
-# the libFuzzer build itself is tests/fuzz/CMakeLists.txt.
+# Built by any compiler: every fuzz target of targets.cmake linked with a
+# plain main() that replays its seeds and reproducers (fuzz_replay_NAME); the
+# libFuzzer build itself is tests/fuzz/CMakeLists.txt. Not in the sanitizer
+# tree: test.sh's libFuzzer pass replays the same seeds under ASan+UBSan
+# before it fuzzes.
+if(VOLIO_SANITIZE)
+  return()
+endif()
 include(${CMAKE_CURRENT_LIST_DIR}/targets.cmake)
 list(LENGTH VOLIO_FUZZ_TABLE n)
 math(EXPR last "${n} - 1")
@@ -19,10 +24,7 @@ foreach(i RANGE 0 ${last} 3)
 endforeach()
 
 # The shared Virvo corpus too, when it is there (valid files of every format).
-# Not in the sanitizer build: there every reader forced onto each of its 30 MB
-# took three minutes, and the conformance suites decode the same files under
-# the sanitizers anyway.
-if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}" AND NOT VOLIO_SANITIZE)
+if(DEFINED VOLIO_CORPUS_DIR AND IS_DIRECTORY "${VOLIO_CORPUS_DIR}")
   add_test(NAME fuzz_replay_shared_corpus COMMAND fuzz_readers_replay ${VOLIO_CORPUS_DIR})
   set_tests_properties(fuzz_replay_shared_corpus PROPERTIES TIMEOUT 300)
 endif()

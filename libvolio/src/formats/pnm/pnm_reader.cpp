@@ -243,7 +243,9 @@ private:
     Status decode_text(const Source& src, const Header& h, std::span<std::byte> dst) {
         const std::uint64_t samples = dst.size() / h.sample_bytes();
         const std::uint32_t type_max = h.sample_bytes() == 1 ? 255 : 65535;
-        std::vector<unsigned char> buf(kTextChunk);
+        // No larger than what the file still holds: a small file pays for no megabyte.
+        const std::uint64_t left = src.size() > h.data_offset ? src.size() - h.data_offset : 0;
+        std::vector<unsigned char> buf(static_cast<std::size_t>(std::clamp<std::uint64_t>(left, 64, kTextChunk)));
         std::uint64_t pos = h.data_offset, got = 0;
         std::size_t len = 0, i = 0;
         std::uint32_t top = 0;

@@ -38,6 +38,9 @@ target_link_libraries(volio_fuzz_lib PUBLIC DCMTK::dcmdata DCMTK::dcmimgle DCMTK
 # One libFuzzer executable per row of targets.cmake (fuzz_NAME), and a list of
 # them with their seeds and dictionaries for scripts/fuzz.sh and test.sh.
 include(${CMAKE_CURRENT_SOURCE_DIR}/targets.cmake)
+add_library(volio_fuzz_harness STATIC harness.cpp)
+target_compile_options(volio_fuzz_harness PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
+target_link_libraries(volio_fuzz_harness PUBLIC volio_fuzz_lib PRIVATE volio_warnings)
 list(LENGTH VOLIO_FUZZ_TABLE n)
 math(EXPR last "${n} - 1")
 set(manifest "")
@@ -50,7 +53,7 @@ foreach(i RANGE 0 ${last} 3)
   volio_fuzz_target(${name} ${source} ${format} fuzz_${name})
   target_compile_options(fuzz_${name} PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_${name} PRIVATE volio_fuzz_lib volio_warnings)
+  target_link_libraries(fuzz_${name} PRIVATE volio_fuzz_harness volio_warnings)
   volio_fuzz_seeds(${name} seeds)
   list(JOIN seeds " " seeds)
   set(dict ${CMAKE_CURRENT_SOURCE_DIR}/dict/${name}.dict)

@@ -27,7 +27,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto stream = volio::fuzz::bytes(data + 3, size - 3);
     auto src = volio::memory_source(stream);
 
-    // Uneven pieces: 1, 2, 3, ... bytes, then skips, as readers of slices do.
+    if (data[0] / 3 % 2) {
+        if (auto dec = volio::codecs::open_inflate(c, *src, 0, want); dec.ok())
+            (void)(*dec)->read_to_end(want + 4096, "<fuzz>", "(fuzz cap)");
+        return 0;
+    }
+    // Uneven pieces: 1, 2, 3, ... bytes, as readers of slices ask.
     std::vector<std::byte> out(want);
     bool whole = false;
     if (auto dec = volio::codecs::open_inflate(c, *src, 0, want); dec.ok()) {
@@ -42,8 +47,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         whole = ok;
         if (ok) (void)(*dec)->has_surplus();
     }
-    if (auto dec = volio::codecs::open_inflate(c, *src, 0, want); dec.ok())
-        (void)(*dec)->read_to_end(want + 4096, "<fuzz>", "(fuzz cap)");
     if (!whole) return 0;
 
     volio::MemorySink sink;

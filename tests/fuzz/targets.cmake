@@ -22,12 +22,12 @@ set(VOLIO_FUZZ_TABLE
   vtf         fuzz_vtf.cpp      -
   readers     fuzz_readers.cpp  -)
 
-# volio_fuzz_target(NAME SOURCE FORMAT EXE): the executable EXE of one row,
-# its sources and definitions, without the libraries it links (those differ
-# between the two builds).
+# volio_fuzz_target(NAME SOURCE FORMAT EXE [SOURCES...]): the executable EXE
+# of one row, its sources and definitions, without the libraries it links
+# (those differ between the two builds; each links harness.cpp built once).
 function(volio_fuzz_target name source format exe)
   set(dir ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
-  add_executable(${exe} ${dir}/${source} ${dir}/harness.cpp ${ARGN})
+  add_executable(${exe} ${dir}/${source} ${ARGN})
   target_include_directories(${exe} PRIVATE ${dir} ${PROJECT_SOURCE_DIR}/libvolio/src)
   if(NOT format STREQUAL "-")
     target_compile_definitions(${exe} PRIVATE VOLIO_FUZZ_FORMAT="${format}")

@@ -56,7 +56,9 @@ class Bzip2Stream final : public CompressStream {
 public:
     explicit Bzip2Stream(Sink& out) : out_(out), buf_(kOut) { ok_ = BZ2_bzCompressInit(&bz_, 9, 0, 0) == BZ_OK; }
     ~Bzip2Stream() override { if (ok_) BZ2_bzCompressEnd(&bz_); }
-    Status write(std::span<const std::byte> d) override { return run(d, BZ_RUN); }
+    // Nothing to add is nothing to do: libbz2 answers BZ_RUN without input with
+    // BZ_PARAM_ERROR, which would fail the write of an empty volume part.
+    Status write(std::span<const std::byte> d) override { return d.empty() ? Status::success() : run(d, BZ_RUN); }
     Status finish() override { return run({}, BZ_FINISH); }
 
 private:

@@ -81,7 +81,8 @@ Result<std::vector<TransferFunction>> parse_vtf(std::string_view text, const std
         if (iequals(tok[0], "TF")) {
             parser.other_line();
             std::optional<double> n = tok.size() >= 2 ? virvo_tf::parse_f64(tok[1]) : std::nullopt;
-            if (!n || *n < 0 || *n != static_cast<double>(static_cast<std::size_t>(*n)))
+            // Bounded before the cast: a double beyond size_t does not convert.
+            if (!n || !(*n >= 0 && *n < 4294967296.0) || *n != static_cast<double>(static_cast<std::size_t>(*n)))
                 return fail("TF needs the number of the transfer function (TF 0, TF 1 ...)");
             const auto idx = static_cast<std::size_t>(*n);
             if (idx > tfs.size())

@@ -413,7 +413,8 @@ Result<SliceHeader> read_header(DcmDataset& ds, const std::string& name, bool sh
     } else {
         E_TransferSyntax x = EXS_Unknown;
         const DcmRepresentationParameter* rp = nullptr;
-        auto* pd = static_cast<DcmPixelData*>(pixel);
+        auto* pd = dynamic_cast<DcmPixelData*>(pixel);  // another class for a forged VR
+        if (!pd) return fail(std::string("PixelData has VR ") + DcmVR(pixel->getVR()).getVRName() + ", not OB or OW");
         pd->getOriginalRepresentationKey(x, rp);
         DcmPixelSequence* seq = nullptr;
         if (pd->getEncapsulatedRepresentation(x, rp, seq).good() && seq && seq->card() > 0) h.fragments = seq->card() - 1;

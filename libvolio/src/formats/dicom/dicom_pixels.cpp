@@ -316,7 +316,10 @@ Status decode_frame(DcmDataset& ds, const SliceHeader& h, const PixelPlan& plan,
 
     DcmElement* el = nullptr;
     if (ds.findAndGetElement(DCM_PixelData, el).bad() || !el) return corrupt(name, "no pixel data");
-    auto* pd = static_cast<DcmPixelData*>(el);
+    // DCMTK makes PixelData a DcmPixelData only for the VRs pixel data may have
+    // (OB, OW, an undefined length); a forged VR gives another class.
+    auto* pd = dynamic_cast<DcmPixelData*>(el);
+    if (!pd) return corrupt(name, std::string("PixelData has VR ") + DcmVR(el->getVR()).getVRName() + ", not OB or OW");
 
     if (h.jpeg2000) {
         E_TransferSyntax x = EXS_Unknown;

@@ -1,6 +1,9 @@
 # The preview renderer (spec/render.md): every mode behind volio::render::Renderer.
 find_package(Threads REQUIRED)
-file(GLOB VOLIO_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# src/ by concern: common/ (camera, field, tables, pool, memory, warp, cut face),
+# shearwarp/, reference/, and beside them the mode table (modes.cpp) and the
+# Renderer; a new mode is a folder of its own (spec/render.md "Adding a mode").
+file(GLOB_RECURSE VOLIO_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(volio_render ${VOLIO_RENDER_SOURCES})
 add_library(volio::render ALIAS volio_render)
 set_target_properties(volio_render PROPERTIES EXPORT_NAME render POSITION_INDEPENDENT_CODE ON)
@@ -12,7 +15,7 @@ target_link_libraries(volio_render PUBLIC volio Threads::Threads PRIVATE $<BUILD
 target_compile_features(volio_render PUBLIC cxx_std_20)
 # The renderer never reads errno or the floating-point exception flags: without
 # them the compiler may inline sqrt and turn float selects into vector code
-# (the per-frame opacity tables, render/src/slice_stacks.cpp). Results are the
+# (the per-frame opacity tables, render/src/shearwarp/slice_stacks.cpp). Results are the
 # same bits; this is not -ffast-math.
 target_compile_options(volio_render PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)
 

@@ -1,11 +1,11 @@
 #include <cmath>
 #include <string>
 
-#include "reference.h"
-#include "shearwarp_common.h"
-#include "shearwarp_ortho.h"
-#include "shearwarp_persp.h"
-#include "sheet.h"
+#include "reference/reference.h"
+#include "shearwarp/shearwarp_common.h"
+#include "shearwarp/shearwarp_ortho.h"
+#include "shearwarp/shearwarp_persp.h"
+#include "common/sheet.h"
 #include "volio/render.h"
 
 namespace volio::render {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <thread>
 
-#include "shearwarp_common.h"
+#include "shearwarp/shearwarp_common.h"
 
 namespace {
 

@@ -11,10 +11,10 @@
 
 #include <gtest/gtest.h>
 
-#include "persp_composite.h"
-#include "persp_geometry.h"
-#include "persp_render.h"
-#include "shearwarp_common.h"
+#include "shearwarp/persp_composite.h"
+#include "shearwarp/persp_geometry.h"
+#include "shearwarp/persp_render.h"
+#include "shearwarp/shearwarp_common.h"
 #include "render_test_util.h"
 #include "volio/render.h"
 #include "volio/test_volumes.h"

@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "persp_composite.h"
-#include "persp_geometry.h"
-#include "persp_render.h"
-#include "persp_resample.h"
+#include "shearwarp/persp_composite.h"
+#include "shearwarp/persp_geometry.h"
+#include "shearwarp/persp_render.h"
+#include "shearwarp/persp_resample.h"
 #include "render_test_util.h"
 #include "volio/render.h"
 #include "volio/test_volumes.h"

@@ -4,9 +4,9 @@
 #include <limits>
 #include <vector>
 
-#include "cut_face.h"
-#include "memory.h"
-#include "view.h"
+#include "common/cut_face.h"
+#include "common/memory.h"
+#include "common/view.h"
 
 namespace volio::render {
 

@@ -1,4 +1,4 @@
-// The 2-D warp of the shear-warp factorisation (shearwarp_common.h): output
+// The 2-D warp of the shear-warp factorisation (warp.h): output
 // pixel -> intermediate image, bilinear, with the footprint rule at silhouettes.
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,18 @@
 #include <emmintrin.h>
 #endif
 
-#include "shearwarp_common.h"
+#include "warp.h"
+
+#include "memory.h"
 
 namespace volio::render {
+
+void Intermediate::reset(int width, int height) {
+    w = width;
+    h = height;
+    resize_prefaulted(rgba, static_cast<std::size_t>(w) * h * 4);
+    std::fill(rgba.begin(), rgba.end(), 0.0f);
+}
 
 bool Footprint::inside(double x, double y) const {
     // u in [0, nc - 1] with a(u) in [0, na - 1] and b(u) in [0, nb - 1].

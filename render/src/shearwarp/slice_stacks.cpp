@@ -378,11 +378,4 @@ void OpacityCorrection::set_half_of(const OpacityCorrection& full) {
     }
 }
 
-void Intermediate::reset(int width, int height) {
-    w = width;
-    h = height;
-    resize_prefaulted(rgba, static_cast<std::size_t>(w) * h * 4);
-    std::fill(rgba.begin(), rgba.end(), 0.0f);
-}
-
 }  // namespace volio::render

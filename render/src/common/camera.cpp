@@ -21,7 +21,7 @@ V mix(double p, const V& a, double q, const V& b, double r = 0, const V& c = {})
     return {p * a[0] + q * b[0] + r * c[0], p * a[1] + q * b[1] + r * c[1], p * a[2] + q * b[2] + r * c[2]};
 }
 
-// As the renderer reads spacing (render/src/field.cpp): not finite and positive is 1 mm.
+// As the renderer reads spacing (render/src/common/field.cpp): not finite and positive is 1 mm.
 double spacing_of(const Spec& s, int a) {
     return s.spacing[a] > 0 && std::isfinite(s.spacing[a]) ? s.spacing[a] : 1.0;
 }

@@ -8,8 +8,8 @@
 #include <emmintrin.h>
 #endif
 
-#include "cut_face.h"
-#include "view.h"
+#include "common/cut_face.h"
+#include "common/view.h"
 
 namespace volio::render {
 

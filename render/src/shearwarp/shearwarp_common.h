@@ -1,7 +1,7 @@
 // What both shear-warps (orthographic here, perspective in shearwarp_persp.*)
 // share: classification through the transfer function, the three permuted
-// slice stacks built when first needed, opacity correction, compositing into
-// the intermediate image, the 2-D warp and the thread pool. Internal header.
+// slice stacks built when first needed, opacity correction and compositing
+// into the intermediate image (common/warp.h warps it). Internal header.
 #pragma once
 
 #include <algorithm>
@@ -13,10 +13,11 @@
 #include <optional>
 #include <vector>
 
-#include "field.h"
-#include "memory.h"
-#include "tf_table.h"
-#include "thread_pool.h"
+#include "common/field.h"
+#include "common/memory.h"
+#include "common/tf_table.h"
+#include "common/thread_pool.h"
+#include "common/warp.h"
 #include "volio/render.h"
 
 namespace volio::render {
@@ -183,31 +184,6 @@ inline void composite_under(float* px, float r, float g, float b, float a) {
 // shear-warp's magnified slices (da < 1); minified slices need footprints.
 void composite_slice_row(const ClassifiedStack& s, int k, double b, double a0, double da, int x0, int x1,
                          const OpacityCorrection& corr, float ert, float* I);
-
-// The intermediate image: premultiplied float RGBA, pixel centres on integers.
-struct Intermediate {
-    int w = 0, h = 0;
-    std::vector<float> rgba;
-    void reset(int width, int height);  // keeps the allocation when it fits
-    float* row(int y) { return rgba.data() + static_cast<std::size_t>(y) * w * 4; }
-};
-
-// Where the rays of an orthographic intermediate image cross the box: pixel
-// (x, y) sees slice k at a = x / q + a0 + k sa, b = y / q + b0 + k sb.
-struct Footprint {
-    double q = 1, a0 = 0, b0 = 0, sa = 0, sb = 0;
-    int na = 1, nb = 1, nc = 1;
-    bool inside(double x, double y) const;  // the ray crosses the box for a positive length
-    // The pixels x of row y whose rays cross the box: [xlo, xhi] (empty when xlo > xhi).
-    void row_span(int y, int& xlo, int& xhi) const;
-};
-
-// out(c, r) = bilinear sample of `im` at (x, y) = (m0 c + m1 r + m2, m3 c + m4 r + m5) / (m6 c + m7 r + m8);
-// outside the intermediate image counts as transparent black. With a footprint,
-// pixels whose ray misses the box stay black and the others interpolate only
-// the neighbours whose rays cross it (silhouettes stay sharp). All cores over output rows.
-void warp(const Intermediate& im, const std::array<double, 9>& m, Image& out, ThreadPool& pool,
-          const Footprint* footprint = nullptr);
 
 // Everything the shear-warps build once per volume, frame, channel and transfer
 // function, kept by the Renderer between frames. The builders use the pool

@@ -4,9 +4,9 @@
 
 #include <vector>
 
-#include "field.h"
-#include "tf_table.h"
-#include "thread_pool.h"
+#include "common/field.h"
+#include "common/tf_table.h"
+#include "common/thread_pool.h"
 #include "volio/render.h"
 
 namespace volio::render {

@@ -58,9 +58,8 @@ int run(const Command& cmd, const Args& args) {
         if (!va) return report(cmd.name, va.error());
         auto vb = load_frame(pb, *read, frame);
         if (!vb) return report(cmd.name, vb.error());
-        if (opts->channel >= va->spec.channel_count() || opts->channel >= vb->spec.channel_count())
-            return report(cmd.name, usage_error(cat("--channel ", std::to_string(opts->channel),
-                                                    ": not a channel of both volumes")));
+        for (const auto& [p, v] : {std::pair{&pa, &*va}, std::pair{&pb, &*vb}})
+            if (Status st = check_channel(*p, v->spec, opts->channel); !st) return report(cmd.name, st.error());
         // One transfer function for both, chosen from A: the images differ only by the data.
         auto tf = choose_tf(args, *va, opts->channel, read->limits);
         if (!tf) return report(cmd.name, tf.error());

@@ -169,10 +169,7 @@ int run(const Command& cmd, const Args& args) {
     const auto t0 = Clock::now();
     auto vol = load_frame(path, *read, opts->frame, cmd.name);
     if (!vol) return report(cmd.name, vol.error());
-    if (opts->channel >= vol->spec.channel_count())
-        return report(cmd.name, usage_error(cat("--channel ", std::to_string(opts->channel), ": ",
-                                                printable(path), " has ",
-                                                std::to_string(vol->spec.channel_count()), " channel(s)")));
+    if (Status st = check_channel(path, vol->spec, opts->channel); !st) return report(cmd.name, st.error());
     auto tf = choose_tf(args, *vol, opts->channel, read->limits);
     if (!tf) return report(cmd.name, tf.error());
     print_tf_note(cmd.name, path, *tf);

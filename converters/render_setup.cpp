@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "json.h"
+#include "volio/render_modes.h"
 #include "volio/io.h"
 #include "volio/tf_auto.h"
 #include "volio/tf_io.h"
@@ -49,25 +50,43 @@ Result<std::pair<double, double>> parse_pair(std::string_view option, std::strin
 }
 
 Result<render::Mode> parse_mode(std::string_view text) {
-    if (text == "reference") return render::Mode::reference;
-    if (text == "shearwarp") return render::Mode::shearwarp;
-    if (text == "preint" || text == "preintegrated") return render::Mode::preintegrated;
-    if (text == "mip") return render::Mode::mip;
-    if (text == "reference-mip") return render::Mode::reference_mip;
-    return usage_error(cat("--mode wants shearwarp, preint, mip, reference or reference-mip, got '",
-                           printable(text), "'"));
+    if (const render::ModeInfo* m = render::find_mode(text)) return m->mode;
+    std::string names;
+    const auto modes = render::modes();
+    for (std::size_t i = 0; i < modes.size(); ++i)
+        names += cat(i == 0 ? "" : i + 1 == modes.size() ? " or " : ", ", std::string(modes[i].name));
+    return usage_error(cat("--mode wants ", names, ", got '", printable(text), "'"));
 }
 
-std::string_view mode_name(render::Mode m) {
-    switch (m) {
-        case render::Mode::reference: return "reference";
-        case render::Mode::shearwarp: return "shearwarp";
-        case render::Mode::preintegrated: return "preint";
-        case render::Mode::mip: return "mip";
-        case render::Mode::reference_mip: return "reference-mip";
-    }
-    return "shearwarp";
+std::string_view mode_name(render::Mode m) { return render::mode_info(m).name; }
+
+Status check_channel(const std::string& path, const Spec& spec, std::uint32_t channel) {
+    Status s = render::check_channel(spec, channel);
+    if (!s) return make_error(Errc::usage, path, std::nullopt, cat("--", s.error().message));  // the flag's name
+    return s;
 }
+
+namespace {
+
+// `text` in lines of at most `width` characters, broken at spaces.
+std::string wrapped(std::string_view text, std::size_t width) {
+    std::string out, line;
+    std::size_t at = 0;
+    while (at < text.size()) {
+        const std::size_t space = text.find(' ', at);
+        const std::string_view word = text.substr(at, space == std::string_view::npos ? std::string_view::npos : space - at);
+        if (!line.empty() && line.size() + 1 + word.size() > width) {
+            out += line + "\n";
+            line.clear();
+        }
+        line += cat(line.empty() ? "" : " ", std::string(word));
+        if (space == std::string_view::npos) break;
+        at = space + 1;
+    }
+    return out + line;
+}
+
+}  // namespace
 
 std::string preset_list() {
     std::string s;
@@ -90,14 +109,14 @@ std::vector<OptionSpec> tf_options() {
 }
 
 std::vector<OptionSpec> view_options() {
+    static const std::string mode_help = wrapped(render::mode_list(), 58);  // the mode table's list
     return {
         {"--view", "AZ,EL[,ROLL]", "azimuth about +y and elevation towards +y, degrees;\n"
                                    "ROLL turns the picture clockwise (spec/render.md)"},
         {"--persp", "D,F", "perspective: eye at distance D (mm) from the centre,\n"
                            "vertical field of view F degrees (default orthographic)"},
         {"--scale", "S", "orthographic half-height in mm (default half the diagonal)"},
-        {"--mode", "M", "shearwarp, preint (pre-integrated), mip, reference (exact,\n"
-                        "slow) or reference-mip"},
+        {"--mode", "M", mode_help},
     };
 }
 
@@ -197,7 +216,6 @@ Result<render::Options> view_from(const Args& args, render::Mode default_mode, d
     if (args.has("--channel")) {
         auto c = parse_uint("--channel", args.arg("--channel"));
         if (!c) return c.take_error();
-        if (*c > 3) return usage_error("--channel: volumes have at most 4 channels");
         o.channel = static_cast<unsigned>(*c);
     }
     return o;

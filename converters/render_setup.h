@@ -23,9 +23,12 @@ Result<Volume> load_frame(const std::string& path, const ReadOptions& ro, std::u
 Result<std::pair<double, double>> parse_pair(std::string_view option, std::string_view text);
 // "A,B,C..." as exactly `n` finite numbers.
 Result<std::vector<double>> parse_list(std::string_view option, std::string_view text, std::size_t n);
-// reference | shearwarp | preint (preintegrated) | mip.
+// A mode by the name (or alias) the mode table gives it (volio/render_modes.h).
 Result<render::Mode> parse_mode(std::string_view text);
 std::string_view mode_name(render::Mode m);
+// The renderer's channel check (render::check_channel) in the CLI's words:
+// "--channel N: the volume has M channel(s)", for `path`.
+Status check_channel(const std::string& path, const Spec& spec, std::uint32_t channel);
 
 // The options that choose the transfer function and the view, for every rendering command.
 std::vector<OptionSpec> tf_options();
@@ -50,7 +53,7 @@ Result<ChosenTf> choose_tf(const Args& args, const Volume& v, std::uint32_t chan
 void print_tf_note(std::string_view command, std::string_view path, const ChosenTf& tf);
 
 // Mode, camera (--view AZ,EL[,ROLL], --persp, --scale), --channel and --frame
-// checks from the flags; size and TF are set by the caller, and so is a default
+// from the flags (the channel checked against the volume later: check_channel); size and TF are set by the caller, and so is a default
 // view that depends on the volume (thumb's image view, a 2-D input's facing one).
 Result<render::Options> view_from(const Args& args, render::Mode default_mode,
                                   double default_az, double default_el);

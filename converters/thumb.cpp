@@ -51,10 +51,8 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
         t.error = vol.take_error();
         return t;
     }
-    if (opts.channel >= vol->spec.channel_count()) {
-        t.error = make_error(Errc::usage, path, std::nullopt,
-                             cat("--channel ", std::to_string(opts.channel), ": the volume has ",
-                                 std::to_string(vol->spec.channel_count()), " channel(s)"));
+    if (Status st = check_channel(path, vol->spec, opts.channel); !st) {
+        t.error = st.error();
         return t;
     }
     auto tf = choose_tf(args, *vol, opts.channel, ro.limits);

@@ -273,6 +273,29 @@ TEST(RenderCli, TurntableJsonTimesAndMedian) {
     EXPECT_EQ(j["median_ms"].num, ms[2]);
 }
 
+// The channel is checked once, by the renderer's check (render::check_channel):
+// a fifth channel is drawn (the data model allows 256; the CLI once refused
+// channels above 3), a channel past the last is a usage error naming the count.
+TEST(RenderCli, ChannelsPastTheFourthAreDrawn) {
+    TempDir dir;
+    Spec s;
+    s.dims = {8, 8, 8};
+    s.set_channels(5);
+    Volume v = Volume::allocate(s);
+    auto p = v.samples<std::uint8_t>(0);
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = i % 5 == 4 ? 220 : 10;
+    const std::string in = write_volume(dir, "five.xvf", v);
+    const std::string out = (dir / "c4.png").string();
+    const auto ok = run_cli({"render", in, "-o", out, "--size", "8", "--channel", "4", "--preset", "bone"});
+    EXPECT_EQ(ok.exit_code, 0) << ok.err;
+    EXPECT_TRUE(fs::exists(out));
+    for (const char* cmd : {"render", "thumb"}) {
+        const auto bad = run_cli({cmd, in, "-o", (dir / "c5.png").string(), "--channel", "5"});
+        EXPECT_EQ(bad.exit_code, 2) << cmd;
+        EXPECT_NE(bad.err.find("--channel 5: the volume has 5 channel(s)"), std::string::npos) << cmd << ": " << bad.err;
+    }
+}
+
 TEST(RenderCli, TurntableFilesFromAPattern) {
     TempDir dir;
     const std::string in = write_volume(dir, "ball.rvf", ball(8));

@@ -7,6 +7,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "volio/render_modes.h"
+
 namespace volio::render {
 
 namespace {
@@ -97,9 +99,7 @@ void fill(const Volume& v, std::uint64_t frame, unsigned channel, Field& f) {
 
 Result<Field> make_field(const Volume& v, std::uint64_t frame, unsigned channel, bool values) {
     const Spec& s = v.spec;
-    if (channel >= s.channels.size())
-        return usage("channel " + std::to_string(channel) + " asked, the volume has " +
-                     std::to_string(s.channels.size()));
+    if (Status c = check_channel(s, channel); !c) return c.error();
     if (frame >= v.frames.size())
         return usage("frame " + std::to_string(frame) + " asked, the volume has " +
                      std::to_string(v.frames.size()));

@@ -8,16 +8,9 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
                                  ThreadPool& pool, Intermediate& intermediate, std::vector<float> pixels,
                                  const PreintSource* preint, const FaceSource* face) {
     const Camera& cam = options.camera;
-    // A negative distance puts the eye beyond the origin, still looking along
-    // -d: the volume is then (partly) behind it.
-    if (!cam.distance || !std::isfinite(*cam.distance))
-        return make_error(Errc::usage, "", std::nullopt, "perspective needs a finite eye distance");
-    if (!(cam.fov_deg > 0 && cam.fov_deg < 180))
-        return make_error(Errc::usage, "", std::nullopt,
-                          "perspective field of view must lie in (0, 180) degrees");
-    if (options.width <= 0 || options.height <= 0)
-        return make_error(Errc::usage, "", std::nullopt, "image size must be positive");
-
+    // check_options (modes.cpp) has checked the camera, the size and the clip
+    // plane; a missing distance is a caller's slip, not the user's.
+    if (!cam.distance) return make_error(Errc::internal, "", std::nullopt, "perspective needs an eye distance");
     Image img;
     img.width = options.width;
     img.height = options.height;
@@ -25,14 +18,6 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     resize_prefaulted(img.rgba, static_cast<std::size_t>(options.width) * options.height * 4);
     std::fill(img.rgba.begin(), img.rgba.end(), 0.0f);
     const Factorization f = factorize(spec, cam, options.probe);
-    if (options.clip) {
-        const auto& n = options.clip->normal;
-        if (!(std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2]) &&
-              std::isfinite(options.clip->offset)) ||
-            n[0] * n[0] + n[1] * n[1] + n[2] * n[2] == 0)
-            return make_error(Errc::usage, "", std::nullopt,
-                              "the clip plane needs a finite, non-zero normal and a finite offset");
-    }
     const SliceRange slices = visible_slices(f, near_plane_depth);
     const Mat3 ps = pixel_to_slopes(f, spec, cam, options.width, options.height);
     const IntermediateGrid grid =

@@ -38,7 +38,7 @@ struct FaceSource {
 inline constexpr double near_plane_depth = 0.0;
 
 // `spec` gives the dims and spacing; `options` the camera (distance set), size,
-// quality, early ray termination, clip plane and probe.
+// quality, early ray termination, clip plane and probe, checked by check_options.
 // With `preint` set, the pre-integrated or MIP mode (its stacks and tables); else `stacks`.
 // `face` draws the clip plane's opaque cut face (not in MIP, as the reference).
 // `pixels` is the memory the image takes (the caller's, reused between frames).

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "persp_resample.h"
+#include "persp_rows.h"
 
 namespace volio::render::persp {
 
@@ -87,10 +88,175 @@ private:
     std::array<float, N + 1> log2_{};
 };
 
-struct Scratch {
+struct StandardScratch {
     std::vector<float> row;     // one slice row filtered along b, 4 per column
     std::vector<float> length;  // per intermediate pixel of the row: ray length per unit of c
     RowClip clip;
+    float* im = nullptr;        // the row
+    int open_lo = 0, open_hi = -1;  // pixels not yet opaque
+};
+
+// The standard operator: each drawn slice resampled along b, then along a per
+// pixel, opacity corrected for the ray's own segment and composited under.
+struct StandardOp {
+    using Scratch = StandardScratch;
+    const StackView& stack;
+    const Factorization& f;
+    const IntermediateGrid& g;
+    const SliceRange& slices;
+    const CompositeSettings& s;
+    Intermediate& out;
+    const std::vector<float>& segment;
+    const std::vector<DepthRange>& cell;
+    const ClipIndex* clip;
+    const PerRayCorrection& correct;
+    float ert;
+    std::size_t na;
+    bool eye_sample;
+    const float* eye_rgba;
+    double eye_end;
+    float eye_segment;
+    static constexpr float unit = 1.0f / 65535.0f;
+
+    void start(Scratch& sc) const {
+        sc.row.resize(na * 4);
+        sc.length.resize(static_cast<std::size_t>(g.width));
+    }
+    void begin_row(int v, Scratch& sc) const {
+        sc.im = out.row(v);
+        ray_lengths(f, g, v, stack.alpha_length, sc.length);
+        if (eye_sample) {
+            const float a = std::min(eye_rgba[3] * unit, 1.0f);
+            for (int u = 0; u < g.width; ++u) {
+                float eseg = eye_segment;
+                if (clip) {
+                    eseg = static_cast<float>(std::max(
+                        0.0, std::min(eye_end, sc.clip.hi[u]) - std::max(s.near_depth, sc.clip.lo[u])));
+                    if (!(eseg > 0)) continue;
+                }
+                const float corrected = correct(a, sc.length[u] * eseg);
+                const float scale = corrected / a * unit;
+                composite_under(sc.im + 4 * u, scale * eye_rgba[0], scale * eye_rgba[1],
+                                scale * eye_rgba[2], corrected);
+            }
+        }
+        sc.open_lo = 0;
+        sc.open_hi = g.width - 1;
+    }
+    bool open(const Scratch& sc) const { return sc.open_lo <= sc.open_hi; }
+    void slice(int n, int, const Taps& ta, Taps::Pixel rb, Scratch& sc) const {
+        const float* im = sc.im;
+        if (rb.count == 0 || ta.empty()) return;
+        const int rows = rb.count, j0 = rb.start;
+        const float* wv = rb.weight;
+        const std::size_t slice_row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+        // The columns the still open pixels read, cut to the rows' non-empty spans.
+        const int u_lo = std::max(ta.first, sc.open_lo), u_hi = std::min(ta.last, sc.open_hi);
+        if (u_lo > u_hi) return;
+        const std::size_t pl = static_cast<std::size_t>(u_lo - ta.first);
+        const std::size_t ph = static_cast<std::size_t>(u_hi - ta.first);
+        int lo = ta.start[pl], hi = ta.start[ph] + std::max(ta.count[ph], 1) - 1;
+        int span_lo = stack.na, span_hi = -1;
+        for (int t = 0; t < rows; ++t) {
+            int a, b;
+            row_span(stack, slice_row0 + static_cast<std::size_t>(j0 + t), a, b);
+            if (a > b) continue;
+            span_lo = std::min(span_lo, a);
+            span_hi = std::max(span_hi, b);
+        }
+        lo = std::max(lo, span_lo);
+        hi = std::min(hi, span_hi);
+        if (lo > hi) return;
+        // Resample along b: one filtered row of columns lo..hi (16-bit units).
+        float* row = sc.row.data();
+        // The first tap (or the two of a bilinear sample) written, not added to
+        // a cleared row: one pass over the row instead of three.
+        const std::size_t e0 = static_cast<std::size_t>(lo) * 4, e1 = static_cast<std::size_t>(hi + 1) * 4;
+        if (stack.index) {
+            // Indexed: the same sums with each voxel's RGBA from the palette.
+            const auto src_row = [&](int t) {
+                return stack.index + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na;
+            };
+            const float* pal = stack.palette;
+            const std::uint8_t* s0 = src_row(0);
+            const float w0 = wv[0];
+            if (rows >= 2) {
+                const std::uint8_t* s1 = src_row(1);
+                const float w1 = wv[1];
+                for (int i = lo; i <= hi; ++i) {
+                    const float* p0 = pal + 4 * s0[i];
+                    const float* p1 = pal + 4 * s1[i];
+                    for (int c = 0; c < 4; ++c) row[4 * i + c] = w0 * p0[c] + w1 * p1[c];
+                }
+            } else {
+                for (int i = lo; i <= hi; ++i)
+                    for (int c = 0; c < 4; ++c) row[4 * i + c] = w0 * pal[4 * s0[i] + c];
+            }
+            for (int t = 2; t < rows; ++t) {
+                const float w = wv[t];
+                const std::uint8_t* src = src_row(t);
+                for (int i = lo; i <= hi; ++i)
+                    for (int c = 0; c < 4; ++c) row[4 * i + c] += w * pal[4 * src[i] + c];
+            }
+        }
+        const auto src_row = [&](int t) {
+            return stack.rgba + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na * 4;
+        };
+        if (!stack.index) {
+            const std::uint16_t* s0 = src_row(0);
+            const float w0 = wv[0];
+            if (rows >= 2) {
+                const std::uint16_t* s1 = src_row(1);
+                const float w1 = wv[1];
+                for (std::size_t e = e0; e < e1; ++e)
+                    row[e] = w0 * static_cast<float>(s0[e]) + w1 * static_cast<float>(s1[e]);
+            } else {
+                for (std::size_t e = e0; e < e1; ++e) row[e] = w0 * static_cast<float>(s0[e]);
+            }
+        }
+        for (int t = 2; t < rows && !stack.index; ++t) {
+            const float w = wv[t];
+            const std::uint16_t* src = src_row(t);
+            for (std::size_t e = e0; e < e1; ++e) row[e] += w * static_cast<float>(src[e]);
+        }
+        const float seg = segment[n];
+        // Resample along a and composite front to back ("under").
+        for (int u = u_lo; u <= u_hi; ++u) {
+            const std::size_t pu = static_cast<std::size_t>(u - ta.first);
+            const int cnt = ta.count[pu];
+            const int m0 = ta.start[pu];
+            if (cnt == 0 || m0 + cnt - 1 < lo) continue;
+            if (m0 > hi) break;
+            float* px = sc.im + static_cast<std::size_t>(u) * 4;
+            const float acc_a = px[3];
+            if (acc_a >= ert) continue;
+            const float* wu = ta.weight.data() + pu * ta.stride;
+            const int t0 = std::max(0, lo - m0), t1 = std::min(cnt - 1, hi - m0);
+            const float* src0 = row + static_cast<std::size_t>(m0) * 4;
+            // Opacity first: a third of the samples in the spans are transparent.
+            float smp[4] = {0, 0, 0, 0};
+            for (int t = t0; t <= t1; ++t) smp[3] += wu[t] * src0[4 * t + 3];
+            if (!(smp[3] > 0.5f)) continue;  // below half a 16-bit step: transparent
+            for (int t = t0; t <= t1; ++t) {
+                const float* src = src0 + 4 * t;
+                for (int ch = 0; ch < 3; ++ch) smp[ch] += wu[t] * src[ch];
+            }
+            float len = seg;
+            if (clip) {  // the part of the segment on the kept side
+                const double c0 = std::max(cell[n].lo, sc.clip.lo[u]), c1 = std::min(cell[n].hi, sc.clip.hi[u]);
+                if (!(c1 > c0)) continue;
+                len = static_cast<float>(c1 - c0);
+            }
+            // Opacity and colour correction for this ray's own segment.
+            const float a = std::min(smp[3] * unit, 1.0f);
+            const float corrected = correct(a, sc.length[u] * len);
+            const float scale = corrected / a * unit;
+            composite_under(px, scale * smp[0], scale * smp[1], scale * smp[2], corrected);
+        }
+        while (sc.open_lo <= sc.open_hi && im[4 * sc.open_lo + 3] >= ert) ++sc.open_lo;
+        while (sc.open_hi >= sc.open_lo && im[4 * sc.open_hi + 3] >= ert) --sc.open_hi;
+    }
+    void end_row(int, Scratch&) const {}
 };
 
 }  // namespace
@@ -103,15 +269,6 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
 
     // Weights per slice, shared by all bands (cheap: slices x (width + height)).
     SliceWeights weights = slice_weights(f, slices, g, stack.na, stack.nb, s.near_depth);
-    const std::vector<Taps>& taps_a = weights.a;
-    const std::vector<Taps>& taps_b = weights.b;
-    // A ray's length (in alpha_length units) per index unit along c: its
-    // slopes fix it, so it is the same in every slice.
-    const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
-    const float ert = s.ert_threshold;
-    const std::size_t na = static_cast<std::size_t>(stack.na);
-    constexpr float unit = 1.0f / 65535.0f;
-
     static const PerRayCorrection correct;
     // The eye inside the volume: every ray starts at the eye's own sample, which
     // stands for the stretch from the eye to the front slice's cell.
@@ -128,158 +285,10 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
         weights.cell[0] = slice_cell(f, slices.first, s.near_depth, false);
         weights.segment[0] = static_cast<float>(weights.cell[0].hi - weights.cell[0].lo);
     }
-    const std::vector<float>& segment = weights.segment;
-    const std::vector<DepthRange>& cell = weights.cell;
     const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
-    std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
-    constexpr int rows_per_task = 4;
-    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
-    pool.run(tasks, [&](int task, int worker) {
-        Scratch& sc = scratch[static_cast<std::size_t>(worker)];
-        sc.row.resize(na * 4);
-        sc.length.resize(static_cast<std::size_t>(g.width));
-        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
-        for (int v = task * rows_per_task; v < v_end; ++v) {
-            float* im = out.row(v);
-            const double q = g.q0 + v * g.pitch;
-            for (int u = 0; u < g.width; ++u) {
-                const double p = g.p0 + u * g.pitch;
-                sc.length[u] = static_cast<float>(
-                    std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / stack.alpha_length);
-            }
-            if (clip) sc.clip.compute(*clip, g, v);
-            if (eye_sample) {
-                const float a = std::min(eye_rgba[3] * unit, 1.0f);
-                for (int u = 0; u < g.width; ++u) {
-                    float eseg = eye_segment;
-                    if (clip) {
-                        eseg = static_cast<float>(std::max(
-                            0.0, std::min(eye_end, sc.clip.hi[u]) - std::max(s.near_depth, sc.clip.lo[u])));
-                        if (!(eseg > 0)) continue;
-                    }
-                    const float corrected = correct(a, sc.length[u] * eseg);
-                    const float scale = corrected / a * unit;
-                    composite_under(im + 4 * u, scale * eye_rgba[0], scale * eye_rgba[1],
-                                    scale * eye_rgba[2], corrected);
-                }
-            }
-            int open_lo = 0, open_hi = g.width - 1;  // pixels not yet opaque
-            for (int n = 0; n < slices.count && open_lo <= open_hi; ++n) {
-                const Taps& tb = taps_b[n];
-                const Taps& ta = taps_a[n];
-                const Taps::Pixel rb = tb.pixel(v);
-                if (rb.count == 0 || ta.empty()) continue;
-                const int rows = rb.count, j0 = rb.start;
-                const float* wv = rb.weight;
-                const std::size_t slice_row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
-                // The columns the still open pixels read, cut to the rows' non-empty spans.
-                const int u_lo = std::max(ta.first, open_lo), u_hi = std::min(ta.last, open_hi);
-                if (u_lo > u_hi) continue;
-                const std::size_t pl = static_cast<std::size_t>(u_lo - ta.first);
-                const std::size_t ph = static_cast<std::size_t>(u_hi - ta.first);
-                int lo = ta.start[pl], hi = ta.start[ph] + std::max(ta.count[ph], 1) - 1;
-                int span_lo = stack.na, span_hi = -1;
-                for (int t = 0; t < rows; ++t) {
-                    int a, b;
-                    row_span(stack, slice_row0 + static_cast<std::size_t>(j0 + t), a, b);
-                    if (a > b) continue;
-                    span_lo = std::min(span_lo, a);
-                    span_hi = std::max(span_hi, b);
-                }
-                lo = std::max(lo, span_lo);
-                hi = std::min(hi, span_hi);
-                if (lo > hi) continue;
-                // Resample along b: one filtered row of columns lo..hi (16-bit units).
-                float* row = sc.row.data();
-                // The first tap (or the two of a bilinear sample) written, not added to
-                // a cleared row: one pass over the row instead of three.
-                const std::size_t e0 = static_cast<std::size_t>(lo) * 4, e1 = static_cast<std::size_t>(hi + 1) * 4;
-                if (stack.index) {
-                    // Indexed: the same sums with each voxel's RGBA from the palette.
-                    const auto src_row = [&](int t) {
-                        return stack.index + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na;
-                    };
-                    const float* pal = stack.palette;
-                    const std::uint8_t* s0 = src_row(0);
-                    const float w0 = wv[0];
-                    if (rows >= 2) {
-                        const std::uint8_t* s1 = src_row(1);
-                        const float w1 = wv[1];
-                        for (int i = lo; i <= hi; ++i) {
-                            const float* p0 = pal + 4 * s0[i];
-                            const float* p1 = pal + 4 * s1[i];
-                            for (int c = 0; c < 4; ++c) row[4 * i + c] = w0 * p0[c] + w1 * p1[c];
-                        }
-                    } else {
-                        for (int i = lo; i <= hi; ++i)
-                            for (int c = 0; c < 4; ++c) row[4 * i + c] = w0 * pal[4 * s0[i] + c];
-                    }
-                    for (int t = 2; t < rows; ++t) {
-                        const float w = wv[t];
-                        const std::uint8_t* src = src_row(t);
-                        for (int i = lo; i <= hi; ++i)
-                            for (int c = 0; c < 4; ++c) row[4 * i + c] += w * pal[4 * src[i] + c];
-                    }
-                }
-                const auto src_row = [&](int t) {
-                    return stack.rgba + (slice_row0 + static_cast<std::size_t>(j0 + t)) * na * 4;
-                };
-                if (!stack.index) {
-                    const std::uint16_t* s0 = src_row(0);
-                    const float w0 = wv[0];
-                    if (rows >= 2) {
-                        const std::uint16_t* s1 = src_row(1);
-                        const float w1 = wv[1];
-                        for (std::size_t e = e0; e < e1; ++e)
-                            row[e] = w0 * static_cast<float>(s0[e]) + w1 * static_cast<float>(s1[e]);
-                    } else {
-                        for (std::size_t e = e0; e < e1; ++e) row[e] = w0 * static_cast<float>(s0[e]);
-                    }
-                }
-                for (int t = 2; t < rows && !stack.index; ++t) {
-                    const float w = wv[t];
-                    const std::uint16_t* src = src_row(t);
-                    for (std::size_t e = e0; e < e1; ++e) row[e] += w * static_cast<float>(src[e]);
-                }
-                const float seg = segment[n];
-                // Resample along a and composite front to back ("under").
-                for (int u = u_lo; u <= u_hi; ++u) {
-                    const std::size_t pu = static_cast<std::size_t>(u - ta.first);
-                    const int cnt = ta.count[pu];
-                    const int m0 = ta.start[pu];
-                    if (cnt == 0 || m0 + cnt - 1 < lo) continue;
-                    if (m0 > hi) break;
-                    float* px = im + static_cast<std::size_t>(u) * 4;
-                    const float acc_a = px[3];
-                    if (acc_a >= ert) continue;
-                    const float* wu = ta.weight.data() + pu * ta.stride;
-                    const int t0 = std::max(0, lo - m0), t1 = std::min(cnt - 1, hi - m0);
-                    const float* src0 = row + static_cast<std::size_t>(m0) * 4;
-                    // Opacity first: a third of the samples in the spans are transparent.
-                    float smp[4] = {0, 0, 0, 0};
-                    for (int t = t0; t <= t1; ++t) smp[3] += wu[t] * src0[4 * t + 3];
-                    if (!(smp[3] > 0.5f)) continue;  // below half a 16-bit step: transparent
-                    for (int t = t0; t <= t1; ++t) {
-                        const float* src = src0 + 4 * t;
-                        for (int ch = 0; ch < 3; ++ch) smp[ch] += wu[t] * src[ch];
-                    }
-                    float len = seg;
-                    if (clip) {  // the part of the segment on the kept side
-                        const double c0 = std::max(cell[n].lo, sc.clip.lo[u]), c1 = std::min(cell[n].hi, sc.clip.hi[u]);
-                        if (!(c1 > c0)) continue;
-                        len = static_cast<float>(c1 - c0);
-                    }
-                    // Opacity and colour correction for this ray's own segment.
-                    const float a = std::min(smp[3] * unit, 1.0f);
-                    const float corrected = correct(a, sc.length[u] * len);
-                    const float scale = corrected / a * unit;
-                    composite_under(px, scale * smp[0], scale * smp[1], scale * smp[2], corrected);
-                }
-                while (open_lo <= open_hi && im[4 * open_lo + 3] >= ert) ++open_lo;
-                while (open_hi >= open_lo && im[4 * open_hi + 3] >= ert) --open_hi;
-            }
-        }
-    });
+    StandardOp op{stack, f, g, slices, s, out, weights.segment, weights.cell, clip, correct, s.ert_threshold,
+                  static_cast<std::size_t>(stack.na), eye_sample, eye_rgba, eye_end, eye_segment};
+    composite_rows(op, weights, slices, g, clip, pool);
 }
 
 void draw_cut_face(const FieldView& field, const TfTable& lut, const Factorization& f,

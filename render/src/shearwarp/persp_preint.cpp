@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "persp_composite.h"
+#include "persp_rows.h"
 
 namespace volio::render::persp {
 
@@ -14,11 +15,13 @@ constexpr float below = -2.0f;       // the previous slice's scalar, not resampl
 constexpr float above = -3.0f;       // ... above what the table can see
 constexpr float log2e = 1.44269504f;
 
-struct Scratch {
+struct PreintScratch {
     std::vector<float> row;     // one slice row of scalars filtered along b
     std::vector<float> front;   // the buffer slice: the previous slice's scalar per pixel
     std::vector<float> length;  // per pixel: ray length per index unit of c, in d0
     RowClip clip;
+    float* im = nullptr;        // the row
+    int prev_lo = 0, prev_hi = -1;  // pixels the previous slice covered
 };
 
 // The slab from scalar sf to sb, k unit lengths long, from the table's mean
@@ -86,6 +89,143 @@ float resample_at(const SliceWeights& w, const ScalarView& stack, const SliceRan
     return normalised(value, coverage);
 }
 
+// The pre-integrated operator: per pixel the slab from the previous drawn
+// slice's scalar (the buffer slice) to this one's, looked up for the ray's own
+// slab length.
+struct PreintOp {
+    using Scratch = PreintScratch;
+    const ScalarView& stack;
+    const PreintTable& table;
+    bool bilinear;
+    const Factorization& f;
+    const IntermediateGrid& g;
+    const SliceRange& slices;
+    Intermediate& out;
+    const SliceWeights& weights;
+    const ClipIndex* clip;
+    const std::vector<double>& depth;
+    float lead;
+    float eye_scalar;
+    float ert;
+    std::size_t na;
+
+    void start(Scratch& sc) const {
+        sc.row.resize(na);
+        sc.front.resize(static_cast<std::size_t>(g.width));
+        sc.length.resize(static_cast<std::size_t>(g.width));
+    }
+    void begin_row(int v, Scratch& sc) const {
+        sc.im = out.row(v);
+        ray_lengths(f, g, v, stack.d0, sc.length);
+        std::fill(sc.front.begin(), sc.front.end(), none);
+        sc.prev_lo = 0;
+        sc.prev_hi = -1;
+    }
+    bool open(const Scratch&) const { return true; }
+    void slice(int n, int v, const Taps& ta, Taps::Pixel rb, Scratch& sc) const {
+        const int rows = rb.count, j0 = rb.start;
+        const float* wv = rb.weight;
+        const int u_lo = rows > 0 ? ta.first : 0, u_hi = rows > 0 ? ta.last : -1;
+        // Rays that leave the volume end their slab.
+        for (int u = sc.prev_lo; u <= sc.prev_hi; ++u)
+            if (u < u_lo || u > u_hi) sc.front[u] = none;
+        sc.prev_lo = u_lo;
+        sc.prev_hi = u_hi;
+        if (u_lo > u_hi) return;
+        const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
+        // The slab ending at pixel u, from the previous slice's scalar `prev`
+        // to this one's `back` (both resolved).
+        const auto add_slab = [&](int u, float prev, float back) {
+            float* px = sc.im + static_cast<std::size_t>(u) * 4;
+            if (px[3] >= ert) return;
+            float sf = prev, k = sc.length[u], s_back = back;
+            double slab_lo = n > 0 ? depth[static_cast<std::size_t>(n) - 1] : 0.0;
+            const double slab_hi = depth[static_cast<std::size_t>(n)];
+            if (prev < 0) {
+                if (n != 0 || !(lead > 0)) return;
+                sf = eye_scalar >= 0 ? eye_scalar : back;
+                k *= lead;
+                slab_lo = slab_hi - lead;
+            }
+            if (clip) {  // the slab's part on the kept side: its scalar and length cut
+                const double c0 = std::max(slab_lo, sc.clip.lo[u]), c1 = std::min(slab_hi, sc.clip.hi[u]);
+                if (!(c1 > c0)) return;
+                const double len = slab_hi - slab_lo;
+                if (c1 - c0 < len) {
+                    const float v0 = static_cast<float>((c0 - slab_lo) / len),
+                                v1 = static_cast<float>((c1 - slab_lo) / len), d = back - sf;
+                    s_back = sf + v1 * d;
+                    sf = sf + v0 * d;
+                    k *= static_cast<float>((c1 - c0) / len);
+                }
+            }
+            // Both ends where the table holds no opacity: nothing to add.
+            if ((sf < table.visible_lo && s_back < table.visible_lo) ||
+                (sf > table.visible_hi && s_back > table.visible_hi))
+                return;
+            float c[4];
+            slab(table, bilinear, sf, s_back, k, c);
+            if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
+        };
+        // A front scalar the previous slice left unresolved (below/above): now.
+        const auto resolve = [&](float prev, int u) {
+            return prev == below || prev == above ? resample_at(weights, stack, slices, n - 1, u, v) : prev;
+        };
+        // Rows whose scalars all lie below (or all above) what the table can
+        // see: a slab from such a scalar to one on the same side adds
+        // nothing, so the row is not resampled (57% of the rows of
+        // Marschner-Lobb 128^3); pixels whose slab may be visible get their
+        // scalar on their own, with the same arithmetic (the image is the same).
+        int side = 0;
+        if (stack.row_min && stack.row_max && n > 0) {
+            float mn = 2, mx = -1;
+            for (int t = 0; t < rows; ++t) {
+                mn = std::min(mn, stack.row_min[row0 + static_cast<std::size_t>(j0 + t)]);
+                mx = std::max(mx, stack.row_max[row0 + static_cast<std::size_t>(j0 + t)]);
+            }
+            side = mx < table.visible_lo ? -1 : mn > table.visible_hi ? 1 : 0;
+        }
+        if (side != 0) {
+            const float mark = side < 0 ? below : above;
+            for (int u = u_lo; u <= u_hi; ++u) {
+                const float prev = sc.front[u];
+                const bool same = prev == mark || (prev >= 0 && (side < 0 ? prev < table.visible_lo
+                                                                       : prev > table.visible_hi));
+                if (same || prev == none || sc.im[4 * static_cast<std::size_t>(u) + 3] >= ert) {
+                    sc.front[u] = mark;  // resolved if the next slab needs it
+                    continue;
+                }
+                const float back = resample_at(weights, stack, slices, n, u, v);
+                sc.front[u] = back;
+                if (back < 0) continue;  // mostly outside the volume
+                add_slab(u, resolve(prev, u), back);
+            }
+            return;
+        }
+        // Resample the scalars along b over the columns the pixels read.
+        const int lo = ta.start[0];
+        const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
+        const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
+        const float coverage_b = blend_rows(stack.t + (row0 + static_cast<std::size_t>(j0)) * na, na, wv, rows,
+                                            lo, hi, sc.row.data());
+        for (int u = u_lo; u <= u_hi; ++u) {
+            float coverage = 0;
+            const float value = ta.sum(u, sc.row.data(), coverage);
+            coverage *= coverage_b;
+            // A footprint mostly outside the volume: the ray is outside.
+            if (!(coverage >= 0.5f)) {
+                sc.front[u] = none;
+                continue;
+            }
+            const float back = normalised(value, coverage);
+            const float prev = sc.front[u];
+            sc.front[u] = back;
+            add_slab(u, resolve(prev, u), back);
+        }
+    }
+    void end_row(int, Scratch&) const {}
+};
+
 }  // namespace
 
 void composite_preintegrated(const ScalarView& stack, const PreintTable& table, bool bilinear,
@@ -102,138 +242,12 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
     // The eye inside the volume: the lead slab runs from the eye's own scalar.
     float eye_scalar = none;
     if (!in_box(f, f.eye) || !stack_sample(stack.t, stack.na, stack.nb, stack.nc, 1, f.eye, &eye_scalar)) eye_scalar = none;
-    const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
-    const float ert = s.ert_threshold;
-    const std::size_t na = static_cast<std::size_t>(stack.na);
     const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
     // Slab n ends at slice n's depth; slab 0 (the lead) starts `lead` before it.
     const std::vector<double> depth = slice_depths(f, slices);
-
-    std::vector<Scratch> scratch(static_cast<std::size_t>(pool.size()));
-    constexpr int rows_per_task = 4;
-    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
-    pool.run(tasks, [&](int task, int worker) {
-        Scratch& sc = scratch[static_cast<std::size_t>(worker)];
-        sc.row.resize(na);
-        sc.front.resize(static_cast<std::size_t>(g.width));
-        sc.length.resize(static_cast<std::size_t>(g.width));
-        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
-        for (int v = task * rows_per_task; v < v_end; ++v) {
-            float* im = out.row(v);
-            const double q = g.q0 + v * g.pitch;
-            for (int u = 0; u < g.width; ++u) {
-                const double p = g.p0 + u * g.pitch;
-                sc.length[u] = static_cast<float>(std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / stack.d0);
-            }
-            std::fill(sc.front.begin(), sc.front.end(), none);
-            if (clip) sc.clip.compute(*clip, g, v);
-            int prev_lo = 0, prev_hi = -1;  // pixels the previous slice covered
-            for (int n = 0; n < slices.count; ++n) {
-                const Taps& tb = weights.b[n];
-                const Taps& ta = weights.a[n];
-                const Taps::Pixel rb = ta.empty() ? Taps::Pixel{} : tb.pixel(v);
-                const int rows = rb.count, j0 = rb.start;
-                const float* wv = rb.weight;
-                const int u_lo = rows > 0 ? ta.first : 0, u_hi = rows > 0 ? ta.last : -1;
-                // Rays that leave the volume end their slab.
-                for (int u = prev_lo; u <= prev_hi; ++u)
-                    if (u < u_lo || u > u_hi) sc.front[u] = none;
-                prev_lo = u_lo;
-                prev_hi = u_hi;
-                if (u_lo > u_hi) continue;
-                const std::size_t row0 = static_cast<std::size_t>(slices.at(n)) * stack.nb;
-                // The slab ending at pixel u, from the previous slice's scalar `prev`
-                // to this one's `back` (both resolved).
-                const auto add_slab = [&](int u, float prev, float back) {
-                    float* px = im + static_cast<std::size_t>(u) * 4;
-                    if (px[3] >= ert) return;
-                    float sf = prev, k = sc.length[u], s_back = back;
-                    double slab_lo = n > 0 ? depth[static_cast<std::size_t>(n) - 1] : 0.0;
-                    const double slab_hi = depth[static_cast<std::size_t>(n)];
-                    if (prev < 0) {
-                        if (n != 0 || !(lead > 0)) return;
-                        sf = eye_scalar >= 0 ? eye_scalar : back;
-                        k *= lead;
-                        slab_lo = slab_hi - lead;
-                    }
-                    if (clip) {  // the slab's part on the kept side: its scalar and length cut
-                        const double c0 = std::max(slab_lo, sc.clip.lo[u]), c1 = std::min(slab_hi, sc.clip.hi[u]);
-                        if (!(c1 > c0)) return;
-                        const double len = slab_hi - slab_lo;
-                        if (c1 - c0 < len) {
-                            const float v0 = static_cast<float>((c0 - slab_lo) / len),
-                                        v1 = static_cast<float>((c1 - slab_lo) / len), d = back - sf;
-                            s_back = sf + v1 * d;
-                            sf = sf + v0 * d;
-                            k *= static_cast<float>((c1 - c0) / len);
-                        }
-                    }
-                    // Both ends where the table holds no opacity: nothing to add.
-                    if ((sf < table.visible_lo && s_back < table.visible_lo) ||
-                        (sf > table.visible_hi && s_back > table.visible_hi))
-                        return;
-                    float c[4];
-                    slab(table, bilinear, sf, s_back, k, c);
-                    if (c[3] > 0) composite_under(px, c[0], c[1], c[2], c[3]);
-                };
-                // A front scalar the previous slice left unresolved (below/above): now.
-                const auto resolve = [&](float prev, int u) {
-                    return prev == below || prev == above ? resample_at(weights, stack, slices, n - 1, u, v) : prev;
-                };
-                // Rows whose scalars all lie below (or all above) what the table can
-                // see: a slab from such a scalar to one on the same side adds
-                // nothing, so the row is not resampled (57% of the rows of
-                // Marschner-Lobb 128^3); pixels whose slab may be visible get their
-                // scalar on their own, with the same arithmetic (the image is the same).
-                int side = 0;
-                if (stack.row_min && stack.row_max && n > 0) {
-                    float mn = 2, mx = -1;
-                    for (int t = 0; t < rows; ++t) {
-                        mn = std::min(mn, stack.row_min[row0 + static_cast<std::size_t>(j0 + t)]);
-                        mx = std::max(mx, stack.row_max[row0 + static_cast<std::size_t>(j0 + t)]);
-                    }
-                    side = mx < table.visible_lo ? -1 : mn > table.visible_hi ? 1 : 0;
-                }
-                if (side != 0) {
-                    const float mark = side < 0 ? below : above;
-                    for (int u = u_lo; u <= u_hi; ++u) {
-                        const float prev = sc.front[u];
-                        const bool same = prev == mark || (prev >= 0 && (side < 0 ? prev < table.visible_lo
-                                                                               : prev > table.visible_hi));
-                        if (same || prev == none || im[4 * static_cast<std::size_t>(u) + 3] >= ert) {
-                            sc.front[u] = mark;  // resolved if the next slab needs it
-                            continue;
-                        }
-                        const float back = resample_at(weights, stack, slices, n, u, v);
-                        sc.front[u] = back;
-                        if (back < 0) continue;  // mostly outside the volume
-                        add_slab(u, resolve(prev, u), back);
-                    }
-                    continue;
-                }
-                // Resample the scalars along b over the columns the pixels read.
-                const int lo = ta.start[0];
-                const std::size_t last = static_cast<std::size_t>(ta.last - ta.first);
-                const int hi = ta.start[last] + std::max(ta.count[last], 1) - 1;
-                const float coverage_b = blend_rows(stack.t + (row0 + static_cast<std::size_t>(j0)) * na, na, wv, rows,
-                                                    lo, hi, sc.row.data());
-                for (int u = u_lo; u <= u_hi; ++u) {
-                    float coverage = 0;
-                    const float value = ta.sum(u, sc.row.data(), coverage);
-                    coverage *= coverage_b;
-                    // A footprint mostly outside the volume: the ray is outside.
-                    if (!(coverage >= 0.5f)) {
-                        sc.front[u] = none;
-                        continue;
-                    }
-                    const float back = normalised(value, coverage);
-                    const float prev = sc.front[u];
-                    sc.front[u] = back;
-                    add_slab(u, resolve(prev, u), back);
-                }
-            }
-        }
-    });
+    const PreintOp op{stack, table, bilinear, f, g, slices, out, weights, clip, depth, lead, eye_scalar,
+                      s.ert_threshold, static_cast<std::size_t>(stack.na)};
+    composite_rows(op, weights, slices, g, clip, pool);
 }
 
 }  // namespace volio::render::persp

@@ -1,0 +1,59 @@
+// The perspective shear-warp's one row driver: the intermediate rows in bands
+// of four over the pool, each row through every drawn slice front to back,
+// with the clip plane's kept depths per pixel. The compositing operators
+// (standard, pre-integrated, MIP; persp_composite.cpp, persp_preint.cpp,
+// persp_mip.cpp) are template arguments, so their loops inline into it.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "persp_composite.h"
+
+namespace volio::render::persp {
+
+// An operator `Op` has a `Scratch` type (one per worker) with a `RowClip clip`
+// member, and
+//   void start(Scratch&)                 a worker's band begins (size its buffers)
+//   void begin_row(int v, Scratch&)      row v begins (sc.clip holds its kept depths)
+//   bool open(const Scratch&)            whether the row still takes slices
+//   void slice(int n, int v, const Taps& a, Taps::Pixel b, Scratch&)
+//                                        drawn slice n: its taps along a, row v's along b
+//                                        (no taps when a is empty)
+//   void end_row(int v, Scratch&)        row v is done
+template <class Op>
+void composite_rows(Op& op, const SliceWeights& w, const SliceRange& slices, const IntermediateGrid& g,
+                    const ClipIndex* clip, ThreadPool& pool) {
+    std::vector<typename Op::Scratch> scratch(static_cast<std::size_t>(pool.size()));
+    constexpr int rows_per_task = 4;
+    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
+    pool.run(tasks, [&](int task, int worker) {
+        typename Op::Scratch& sc = scratch[static_cast<std::size_t>(worker)];
+        op.start(sc);
+        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
+        for (int v = task * rows_per_task; v < v_end; ++v) {
+            if (clip) sc.clip.compute(*clip, g, v);
+            op.begin_row(v, sc);
+            for (int n = 0; n < slices.count && op.open(sc); ++n) {
+                const Taps& ta = w.a[static_cast<std::size_t>(n)];
+                op.slice(n, v, ta, ta.empty() ? Taps::Pixel{} : w.b[static_cast<std::size_t>(n)].pixel(v), sc);
+            }
+            op.end_row(v, sc);
+        }
+    });
+}
+
+// Per pixel of intermediate row v: its ray's length per index unit along c,
+// in units of `unit` mm (the rays' slopes fix it, the same in every slice).
+inline void ray_lengths(const Factorization& f, const IntermediateGrid& g, int v, double unit, std::vector<float>& out) {
+    const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
+    const double q = g.q0 + v * g.pitch;
+    for (int u = 0; u < g.width; ++u) {
+        const double p = g.p0 + u * g.pitch;
+        out[static_cast<std::size_t>(u)] = static_cast<float>(std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / unit);
+    }
+}
+
+}  // namespace volio::render::persp

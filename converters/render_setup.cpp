@@ -74,7 +74,8 @@ std::string wrapped(std::string_view text, std::size_t width) {
     std::size_t at = 0;
     while (at < text.size()) {
         const std::size_t space = text.find(' ', at);
-        const std::string_view word = text.substr(at, space == std::string_view::npos ? std::string_view::npos : space - at);
+        const std::string_view word =
+            text.substr(at, space == std::string_view::npos ? std::string_view::npos : space - at);
         if (!line.empty() && line.size() + 1 + word.size() > width) {
             out += line + "\n";
             line.clear();

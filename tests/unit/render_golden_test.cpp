@@ -59,9 +59,12 @@ Volume multi_channel(std::uint32_t n, std::uint32_t channels, SampleType type) {
             double x = src[i] + c / 8.0;
             if (x > 1) x -= 1;
             const std::size_t at = i * channels + c;
-            if (type == SampleType::u8) v.samples<std::uint8_t>(0)[at] = static_cast<std::uint8_t>(std::lround(x * top));
-            else if (type == SampleType::u16) v.samples<std::uint16_t>(0)[at] = static_cast<std::uint16_t>(std::lround(x * top));
-            else v.samples<float>(0)[at] = static_cast<float>(x);
+            if (type == SampleType::u8)
+                v.samples<std::uint8_t>(0)[at] = static_cast<std::uint8_t>(std::lround(x * top));
+            else if (type == SampleType::u16)
+                v.samples<std::uint16_t>(0)[at] = static_cast<std::uint16_t>(std::lround(x * top));
+            else
+                v.samples<float>(0)[at] = static_cast<float>(x);
         }
     return v;
 }

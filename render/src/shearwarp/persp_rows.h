@@ -47,12 +47,14 @@ void composite_rows(Op& op, const SliceWeights& w, const SliceRange& slices, con
 
 // Per pixel of intermediate row v: its ray's length per index unit along c,
 // in units of `unit` mm (the rays' slopes fix it, the same in every slice).
-inline void ray_lengths(const Factorization& f, const IntermediateGrid& g, int v, double unit, std::vector<float>& out) {
+inline void ray_lengths(const Factorization& f, const IntermediateGrid& g, int v, double unit,
+                        std::vector<float>& out) {
     const double sa = f.spacing[0], sb = f.spacing[1], sp_c = f.spacing[2];
     const double q = g.q0 + v * g.pitch;
     for (int u = 0; u < g.width; ++u) {
         const double p = g.p0 + u * g.pitch;
-        out[static_cast<std::size_t>(u)] = static_cast<float>(std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / unit);
+        out[static_cast<std::size_t>(u)] =
+            static_cast<float>(std::sqrt(p * p * sa * sa + q * q * sb * sb + sp_c * sp_c) / unit);
     }
 }
 

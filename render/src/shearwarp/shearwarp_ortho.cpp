@@ -176,6 +176,12 @@ struct Scratch {
     std::vector<float> cur;             // pre-integration: this slice's samples
     std::vector<float> col;             // one slice row blended along b (na values)
     std::vector<float> inner;           // sub-slab inner samples: (sub - 1) x W
+    // Pre-integration, along the row: the pixels the previous slice covered,
+    // its scalar range, its row sample and slice.
+    int px0 = 0, px1 = -1;
+    float prev_lo = 1, prev_hi = 0;
+    RowSample prev;
+    int prev_k = 0;
 };
 
 // Union of the runs of two rows (sorted, disjoint) into `out`, dilated by one
@@ -278,27 +284,30 @@ inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename
 // Standard shear-warp: pre-classified slices, bilinear, opacity-corrected.
 // Slice k stands for the ray segment c in [k - 1/2, k + 1/2], cut to the box.
 template <class Voxels>
-void composite_standard(const Job& j, const ClassifiedStack& s, const Voxels& vx, const Correction& corr, int y,
-                        Scratch& sc) {
-    const Factor& fc = j.fc;
-    float* I = j.im.row(y);
-    int alo = 0, ahi = fc.W - 1;  // pixels not yet opaque (early ray termination)
-    const double iq = 1.0 / fc.q, half_sa = 0.5 * std::abs(fc.sa);
-    for (int n = 0; n < fc.nc; ++n) {
-        const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
-        if (!j.lim.slice_kept(k)) continue;
-        RowSample rs;
-        if (!row_sample(fc, y, k, 0.5, rs) || !j.lim.row_kept(rs.b)) continue;
+struct StandardOp {
+    static constexpr bool front_to_back = true, terminates = true;
+    static constexpr double reach = 0.5;  // slabs beyond the box a sample still stands for
+    const Job& j;
+    const ClassifiedStack& s;
+    const Voxels& vx;
+    const Correction& corr;
+
+    void begin_row(float*, Scratch&) const {}
+    void slice(int k, const RowSample* row, float* I, int alo, int ahi, Scratch& sc) const {
+        if (!row) return;
+        const RowSample& rs = *row;
+        const Factor& fc = j.fc;
+        const double iq = 1.0 / fc.q, half_sa = 0.5 * std::abs(fc.sa);
         double u0 = std::max(-0.5, -static_cast<double>(k)), u1 = std::min(0.5, fc.nc - 1.0 - k);
         keep_inside(rs.b, fc.sb, 0, fc.nb - 1, u0, u1);
-        if (!(u1 > u0 + 1e-9)) continue;
+        if (!(u1 > u0 + 1e-9)) return;
         const double row_frac = u1 - u0;
         // Pixels whose whole segment lies inside along a.
         const int xi0 = static_cast<int>(std::ceil((half_sa - rs.a0) * fc.q - eps));
         const int xi1 = static_cast<int>(std::floor((fc.na - 1 - half_sa - rs.a0) * fc.q + eps));
         int x0 = std::max(rs.x0, alo), x1 = std::min(rs.x1, ahi), cut0, cut1;
         j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
-        if (x0 > x1) continue;
+        if (x0 > x1) return;
         const typename Voxels::Row r0 = vx.row(k, rs.bi), r1 = vx.row(k, rs.bi + rs.bstep);
         const bool two = rs.fb > 0 && rs.bstep;
         if (j.o.empty_space_skipping) merge_runs(s, s.row_id(k, rs.bi), s.row_id(k, rs.bi + rs.bstep), two, sc.merged);
@@ -359,11 +368,9 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Voxels& vx
             for (int x = std::max(fhi + 1, lo); x <= hi; ++x)
                 if (I[4 * x + 3] < j.ert) generic(x);
         }
-        while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
-        while (ahi >= alo && I[4 * ahi + 3] >= j.ert) --ahi;
-        if (alo > ahi) break;
     }
-}
+    void end_row(float*, Scratch&) const {}
+};
 
 // Bilinear scalar of a slice row at a (clamped to the slice).
 inline float scalar_at(const Factor& fc, const float* r0, const float* r1, float wb0, float wb1, double a) {
@@ -464,26 +471,37 @@ inline void lookup_under(const PreintTable& tab, bool bilinear, float sf, float 
 // Pre-integrated shear-warp: slabs between consecutive slices, the previous
 // slice's scalars kept per pixel (the buffer slice). A slab that crosses a side
 // face of the box counts for the part inside.
-void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab, int y, Scratch& sc) {
-    const Factor& fc = j.fc;
-    float* I = j.im.row(y);
-    constexpr float none = -1.0f;
-    sc.front.assign(fc.W, none);
-    sc.cur.resize(fc.W);
-    const double iq = 1.0 / fc.q;
-    const bool bilinear = j.o.preint_bilinear;
-    int alo = 0, ahi = fc.W - 1;
-    int px0 = 0, px1 = -1;  // pixels the previous slice covered
-    float prev_lo = 1, prev_hi = 0;
-    RowSample prev;
-    int prev_k = 0;
-    const int sub = j.sub;
-    for (int n = 0; n < fc.nc; ++n) {
-        const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
+// Pre-integrated shear-warp: slabs between consecutive slices, the previous
+// slice's scalars kept per pixel (the buffer slice). A slab that crosses a side
+// face of the box counts for the part inside.
+struct PreintOp {
+    static constexpr bool front_to_back = true, terminates = true;
+    static constexpr double reach = 1.0;
+    static constexpr float none = -1.0f;
+    const Job& j;
+    const ScalarStack& s;
+    const PreintTable& tab;
+
+    void begin_row(float*, Scratch& sc) const {
+        sc.front.assign(j.fc.W, none);
+        sc.cur.resize(j.fc.W);
+        sc.px0 = 0;
+        sc.px1 = -1;
+        sc.prev_lo = 1;
+        sc.prev_hi = 0;
+        sc.prev = RowSample{};
+        sc.prev_k = 0;
+    }
+    void slice(int k, const RowSample* row, float* I, int alo, int ahi, Scratch& sc) const {
+        const Factor& fc = j.fc;
+        const double iq = 1.0 / fc.q;
+        const bool bilinear = j.o.preint_bilinear;
+        const int sub = j.sub;
         RowSample rs;
         int x0 = 0, x1 = -1, cut0, cut1;
         float lo = 1, hi = 0;
-        if (j.lim.slice_kept(k) && row_sample(fc, y, k, 1.0, rs) && j.lim.row_kept(rs.b)) {
+        if (row) {
+            rs = *row;
             x0 = rs.x0;
             x1 = rs.x1;
             j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
@@ -491,14 +509,14 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             lo = std::min(s.row_min[r], s.row_min[r + rs.bstep]);
             hi = std::max(s.row_max[r], s.row_max[r + rs.bstep]);
         }
-        for (int x = px0; x <= px1; ++x)  // pixels the slice no longer covers end their slab
+        for (int x = sc.px0; x <= sc.px1; ++x)  // pixels the slice no longer covers end their slab
             if (x < x0 || x > x1) sc.front[x] = none;
         if (x0 > x1) {
-            px0 = 0;
-            px1 = -1;
-            continue;
+            sc.px0 = 0;
+            sc.px1 = -1;
+            return;
         }
-        const bool visible = px0 <= px1 && tab.any_visible(std::min(lo, prev_lo), std::max(hi, prev_hi));
+        const bool visible = sc.px0 <= sc.px1 && tab.any_visible(std::min(lo, sc.prev_lo), std::max(hi, sc.prev_hi));
         const float* r0 = s.row(k, rs.bi);
         const float* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na;
         const float wb1 = rs.fb, wb0 = 1 - rs.fb;
@@ -507,9 +525,9 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
         double u0 = 0, u1 = 1;
         int xi0 = 0, xi1 = -1;
         if (visible) {
-            keep_inside(prev.b, rs.b - prev.b, 0, fc.nb - 1, u0, u1);
-            xi0 = static_cast<int>(std::ceil(std::max(-prev.a0, -rs.a0) * fc.q - eps));
-            xi1 = static_cast<int>(std::floor((fc.na - 1 - std::max(prev.a0, rs.a0)) * fc.q + eps));
+            keep_inside(sc.prev.b, rs.b - sc.prev.b, 0, fc.nb - 1, u0, u1);
+            xi0 = static_cast<int>(std::ceil(std::max(-sc.prev.a0, -rs.a0) * fc.q - eps));
+            xi1 = static_cast<int>(std::floor((fc.na - 1 - std::max(sc.prev.a0, rs.a0)) * fc.q + eps));
         }
         const bool any_slab = visible && u1 > u0 + 1e-9;
         // This slice's samples: the two voxel rows blended along b once, then
@@ -521,17 +539,17 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             sc.inner.resize(static_cast<std::size_t>(sub - 1) * fc.W);
             for (int i = 1; i < sub; ++i) {
                 const float u = static_cast<float>(i) / sub;
-                const double bu = std::clamp(prev.b + u * (rs.b - prev.b), 0.0, fc.nb - 1.0);
+                const double bu = std::clamp(sc.prev.b + u * (rs.b - sc.prev.b), 0.0, fc.nb - 1.0);
                 const int bi = fc.nb > 1 ? std::min(static_cast<int>(bu), fc.nb - 2) : 0;
                 const float fb = static_cast<float>(bu - bi);
-                const float* f0 = s.row(prev_k, bi);
-                const float* f1 = s.row(prev_k, bi + rs.bstep);
+                const float* f0 = s.row(sc.prev_k, bi);
+                const float* f1 = s.row(sc.prev_k, bi + rs.bstep);
                 const float* b0 = s.row(k, bi);
                 const float* b1 = s.row(k, bi + rs.bstep);
                 sc.col.resize(fc.na);
                 for (int aa = 0; aa < fc.na; ++aa)
                     sc.col[aa] = (1 - u) * ((1 - fb) * f0[aa] + fb * f1[aa]) + u * ((1 - fb) * b0[aa] + fb * b1[aa]);
-                lerp_row(fc, sc.col.data(), prev.a0 + u * (rs.a0 - prev.a0), x0, x1,
+                lerp_row(fc, sc.col.data(), sc.prev.a0 + u * (rs.a0 - sc.prev.a0), x0, x1,
                          sc.inner.data() + static_cast<std::size_t>(i - 1) * fc.W);
             }
         }
@@ -563,7 +581,7 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             }
             double v0 = u0, v1 = u1;
             if (x < xi0 || x > xi1) {
-                const double a = x * iq + rs.a0, af = x * iq + prev.a0;
+                const double a = x * iq + rs.a0, af = x * iq + sc.prev.a0;
                 keep_inside(af, a - af, 0, fc.na - 1, v0, v1);
                 if (!(v1 > v0 + 1e-9)) continue;
             }
@@ -585,28 +603,31 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             composite_under(px, c[0], c[1], c[2], c[3]);
         }
         if (x0 <= x1) std::copy(sc.cur.begin() + x0, sc.cur.begin() + x1 + 1, sc.front.begin() + x0);
-        px0 = x0;
-        px1 = x1;
-        prev = rs;
-        prev_k = k;
-        prev_lo = lo;
-        prev_hi = hi;
-        while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
-        while (ahi >= alo && I[4 * ahi + 3] >= j.ert) --ahi;
-        if (alo > ahi) break;
+        sc.px0 = x0;
+        sc.px1 = x1;
+        sc.prev = rs;
+        sc.prev_k = k;
+        sc.prev_lo = lo;
+        sc.prev_hi = hi;
     }
-}
+    void end_row(float*, Scratch&) const {}
+};
 
 // Maximum-intensity projection: the largest bilinear scalar along each
 // intermediate ray, then classified.
-void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y, Scratch& sc) {
-    const Factor& fc = j.fc;
-    float* I = j.im.row(y);
-    sc.front.assign(fc.W, -1.0f);
-    const double iq = 1.0 / fc.q;
-    for (int k = 0; k < fc.nc; ++k) {
-        RowSample rs;
-        if (!j.lim.slice_kept(k) || !row_sample(fc, y, k, 0.0, rs) || !j.lim.row_kept(rs.b)) continue;
+struct MipOp {
+    static constexpr bool front_to_back = false, terminates = false;  // a maximum has no order
+    static constexpr double reach = 0.0;
+    const Job& j;
+    const ScalarStack& s;
+    const TfTable& lut;
+
+    void begin_row(float*, Scratch& sc) const { sc.front.assign(j.fc.W, -1.0f); }
+    void slice(int k, const RowSample* row, float*, int, int, Scratch& sc) const {
+        if (!row) return;
+        const RowSample& rs = *row;
+        const Factor& fc = j.fc;
+        const double iq = 1.0 / fc.q;
         int x0 = rs.x0, x1 = rs.x1, cut0, cut1;
         j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
         const float* r0 = s.row(k, rs.bi);
@@ -615,7 +636,32 @@ void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y
         for (int x = x0; x <= x1; ++x)
             sc.front[x] = std::max(sc.front[x], scalar_at(fc, r0, r1, wb0, wb1, x * iq + rs.a0));
     }
-    lut.classify_maxima(sc.front.data(), fc.W, I);
+    void end_row(float* I, Scratch& sc) const { lut.classify_maxima(sc.front.data(), j.fc.W, I); }
+};
+
+// The orthographic row driver: intermediate row y through the slices (front
+// to back, or in k order where the operator's result has none), each slice
+// row sampled within the operator's reach of the box and kept by the probe
+// (else the operator sees no row); with early ray termination the pixels
+// still open narrow, and the row ends when none is left.
+template <class Op>
+void composite_row(const Job& j, const Op& op, int y, Scratch& sc) {
+    const Factor& fc = j.fc;
+    float* I = j.im.row(y);
+    op.begin_row(I, sc);
+    int alo = 0, ahi = fc.W - 1;  // pixels not yet opaque
+    for (int n = 0; n < fc.nc; ++n) {
+        const int k = Op::front_to_back && fc.back_to_front_k ? fc.nc - 1 - n : n;
+        RowSample rs;
+        const bool kept = j.lim.slice_kept(k) && row_sample(fc, y, k, Op::reach, rs) && j.lim.row_kept(rs.b);
+        op.slice(k, kept ? &rs : nullptr, I, alo, ahi, sc);
+        if constexpr (Op::terminates) {
+            while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
+            while (ahi >= alo && I[4 * ahi + 3] >= j.ert) --ahi;
+            if (alo > ahi) break;
+        }
+    }
+    op.end_row(I, sc);
 }
 
 }  // namespace
@@ -657,17 +703,20 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         half.set_half_of(full);
         const Correction corr{full, half, fc.k_len};
         with_voxels(s, [&](const auto& vx) {
-            rows([&](int y, Scratch& sc) { composite_standard(job, s, vx, corr, y, sc); });
+            const StandardOp<std::decay_t<decltype(vx)>> op{job, s, vx, corr};
+            rows([&](int y, Scratch& sc) { composite_row(job, op, y, sc); });
         });
     } else if (o.mode == Mode::preintegrated) {
         const ScalarStack& s = stacks.scalars(fc.c);
         PreintTable& tab = stacks.preint(o.preint_table_size);
         tab.for_length(fc.k_len / sub, &pool);
-        rows([&](int y, Scratch& sc) { composite_preint(job, s, tab, y, sc); });
+        const PreintOp op{job, s, tab};
+        rows([&](int y, Scratch& sc) { composite_row(job, op, y, sc); });
     } else {
         const ScalarStack& s = stacks.scalars(fc.c);
         const TfTable& lut = stacks.classify_table();
-        rows([&](int y, Scratch& sc) { composite_mip(job, s, lut, y, sc); });
+        const MipOp op{job, s, lut};
+        rows([&](int y, Scratch& sc) { composite_row(job, op, y, sc); });
     }
     Footprint fp;
     fp.q = fc.q;

@@ -110,8 +110,8 @@ struct StandardOp {
     const std::vector<DepthRange>& cell;
     const ClipIndex* clip;
     const PerRayCorrection& correct;
-    float ert;
-    std::size_t na;
+    float ert_level;
+    std::size_t columns;
     bool eye_sample;
     const float* eye_rgba;
     double eye_end;
@@ -119,7 +119,7 @@ struct StandardOp {
     static constexpr float unit = 1.0f / 65535.0f;
 
     void start(Scratch& sc) const {
-        sc.row.resize(na * 4);
+        sc.row.resize(columns * 4);
         sc.length.resize(static_cast<std::size_t>(g.width));
     }
     void begin_row(int v, Scratch& sc) const {
@@ -145,7 +145,10 @@ struct StandardOp {
     }
     bool open(const Scratch& sc) const { return sc.open_lo <= sc.open_hi; }
     void slice(int n, int, const Taps& ta, Taps::Pixel rb, Scratch& sc) const {
-        const float* im = sc.im;
+        // Locals, not members: the pixel stores below cannot alias them.
+        const float ert = ert_level;
+        const std::size_t na = columns;
+        float* const im = sc.im;
         if (rb.count == 0 || ta.empty()) return;
         const int rows = rb.count, j0 = rb.start;
         const float* wv = rb.weight;
@@ -227,7 +230,7 @@ struct StandardOp {
             const int m0 = ta.start[pu];
             if (cnt == 0 || m0 + cnt - 1 < lo) continue;
             if (m0 > hi) break;
-            float* px = sc.im + static_cast<std::size_t>(u) * 4;
+            float* px = im + static_cast<std::size_t>(u) * 4;
             const float acc_a = px[3];
             if (acc_a >= ert) continue;
             const float* wu = ta.weight.data() + pu * ta.stride;

@@ -104,13 +104,13 @@ struct PreintOp {
     const SliceWeights& weights;
     const ClipIndex* clip;
     const std::vector<double>& depth;
-    float lead;
-    float eye_scalar;
-    float ert;
-    std::size_t na;
+    float lead_length;
+    float eye_t;
+    float ert_level;
+    std::size_t columns;
 
     void start(Scratch& sc) const {
-        sc.row.resize(na);
+        sc.row.resize(columns);
         sc.front.resize(static_cast<std::size_t>(g.width));
         sc.length.resize(static_cast<std::size_t>(g.width));
     }
@@ -123,6 +123,10 @@ struct PreintOp {
     }
     bool open(const Scratch&) const { return true; }
     void slice(int n, int v, const Taps& ta, Taps::Pixel rb, Scratch& sc) const {
+        // Locals, not members: the pixel stores below cannot alias them.
+        const float ert = ert_level, lead = lead_length, eye_scalar = eye_t;
+        const std::size_t na = columns;
+        float* const im = sc.im;
         const int rows = rb.count, j0 = rb.start;
         const float* wv = rb.weight;
         const int u_lo = rows > 0 ? ta.first : 0, u_hi = rows > 0 ? ta.last : -1;
@@ -136,7 +140,7 @@ struct PreintOp {
         // The slab ending at pixel u, from the previous slice's scalar `prev`
         // to this one's `back` (both resolved).
         const auto add_slab = [&](int u, float prev, float back) {
-            float* px = sc.im + static_cast<std::size_t>(u) * 4;
+            float* px = im + static_cast<std::size_t>(u) * 4;
             if (px[3] >= ert) return;
             float sf = prev, k = sc.length[u], s_back = back;
             double slab_lo = n > 0 ? depth[static_cast<std::size_t>(n) - 1] : 0.0;
@@ -191,7 +195,7 @@ struct PreintOp {
                 const float prev = sc.front[u];
                 const bool same = prev == mark || (prev >= 0 && (side < 0 ? prev < table.visible_lo
                                                                        : prev > table.visible_hi));
-                if (same || prev == none || sc.im[4 * static_cast<std::size_t>(u) + 3] >= ert) {
+                if (same || prev == none || im[4 * static_cast<std::size_t>(u) + 3] >= ert) {
                     sc.front[u] = mark;  // resolved if the next slab needs it
                     continue;
                 }

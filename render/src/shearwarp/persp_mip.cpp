@@ -33,10 +33,10 @@ struct MipOp {
     Intermediate& out;
     const ClipIndex* clip;
     const std::vector<double>& depth;
-    std::size_t na;
+    std::size_t columns;
 
     void start(Scratch& sc) const {
-        sc.row.resize(na);
+        sc.row.resize(columns);
         sc.best.resize(static_cast<std::size_t>(g.width));
     }
     void begin_row(int v, Scratch& sc) const {
@@ -68,6 +68,9 @@ struct MipOp {
     bool open(const Scratch&) const { return true; }
     void slice(int n, int, const Taps& ta, Taps::Pixel rb, Scratch& sc) const {
         if (rb.count == 0 || ta.empty()) return;
+        // Locals, not members: the stores below cannot alias them.
+        const std::size_t na = columns;
+        float* const best = sc.best.data();
         const int rows = rb.count, j0 = rb.start;
         const float* wv = rb.weight;
         const int lo = ta.start[0];
@@ -80,7 +83,7 @@ struct MipOp {
             float top = -1;
             for (int t = 0; t < rows; ++t) top = std::max(top, stack.row_max[row0 + static_cast<std::size_t>(j0 + t)]);
             float lowest = 2;
-            for (int u = ta.first; u <= ta.last; ++u) lowest = std::min(lowest, sc.best[static_cast<std::size_t>(u)]);
+            for (int u = ta.first; u <= ta.last; ++u) lowest = std::min(lowest, best[u]);
             if (top <= lowest) return;
         }
         const float coverage_b = blend_rows(stack.t + (row0 + static_cast<std::size_t>(j0)) * na, na, wv, rows,
@@ -94,7 +97,7 @@ struct MipOp {
             // A footprint mostly outside the volume: no sample (as pre-integration).
             if (!(coverage >= 0.5f)) continue;
             const float t = coverage > 0.99999f ? value : value / coverage;  // no division inside
-            sc.best[u] = std::max(sc.best[u], std::clamp(t, 0.0f, 1.0f));
+            best[u] = std::max(best[u], std::clamp(t, 0.0f, 1.0f));
         }
     }
     void end_row(int v, Scratch& sc) const { lut.classify_maxima(sc.best.data(), g.width, out.row(v)); }

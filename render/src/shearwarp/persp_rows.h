@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 #include "persp_composite.h"
@@ -24,23 +25,26 @@ namespace volio::render::persp {
 //                                        (no taps when a is empty)
 //   void end_row(int v, Scratch&)        row v is done
 template <class Op>
-void composite_rows(Op& op, const SliceWeights& w, const SliceRange& slices, const IntermediateGrid& g,
+void composite_rows(const Op& op, const SliceWeights& w, const SliceRange& slices, const IntermediateGrid& g,
                     const ClipIndex* clip, ThreadPool& pool) {
     std::vector<typename Op::Scratch> scratch(static_cast<std::size_t>(pool.size()));
     constexpr int rows_per_task = 4;
     const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
     pool.run(tasks, [&](int task, int worker) {
+        // A copy per task (a few pointers and values): the compiler keeps its
+        // fields in registers, as it would the locals of a loop written out.
+        const std::remove_const_t<Op> op_here = op;
         typename Op::Scratch& sc = scratch[static_cast<std::size_t>(worker)];
-        op.start(sc);
+        op_here.start(sc);
         const int v_end = std::min(g.height, (task + 1) * rows_per_task);
         for (int v = task * rows_per_task; v < v_end; ++v) {
             if (clip) sc.clip.compute(*clip, g, v);
-            op.begin_row(v, sc);
-            for (int n = 0; n < slices.count && op.open(sc); ++n) {
+            op_here.begin_row(v, sc);
+            for (int n = 0; n < slices.count && op_here.open(sc); ++n) {
                 const Taps& ta = w.a[static_cast<std::size_t>(n)];
-                op.slice(n, v, ta, ta.empty() ? Taps::Pixel{} : w.b[static_cast<std::size_t>(n)].pixel(v), sc);
+                op_here.slice(n, v, ta, ta.empty() ? Taps::Pixel{} : w.b[static_cast<std::size_t>(n)].pixel(v), sc);
             }
-            op.end_row(v, sc);
+            op_here.end_row(v, sc);
         }
     });
 }

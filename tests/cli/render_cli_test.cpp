@@ -296,6 +296,24 @@ TEST(RenderCli, ChannelsPastTheFourthAreDrawn) {
     }
 }
 
+// --mode takes the mode table's names and aliases (volio/render_modes.h); its
+// refusal and its help list the table's names.
+TEST(RenderCli, ModesAreTheTablesNames) {
+    TempDir dir;
+    const std::string in = write_volume(dir, "ball.rvf", ball(8));
+    for (const char* m : {"shearwarp", "preint", "preintegrated", "mip", "reference", "reference-mip"}) {
+        const auto r = run_cli({"render", in, "--size", "8", "--mode", m, "--json"});
+        EXPECT_EQ(r.exit_code, 0) << m << ": " << r.err;
+    }
+    const auto bad = run_cli({"render", in, "--mode", "fast"});
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.err.find("--mode wants shearwarp, preint, mip, reference or reference-mip, got 'fast'"),
+              std::string::npos)
+        << bad.err;
+    const auto help = run_cli({"render", "--help"});
+    EXPECT_NE(help.out.find("shearwarp, preint (pre-integrated), mip, reference (exact,"), std::string::npos);
+}
+
 TEST(RenderCli, TurntableFilesFromAPattern) {
     TempDir dir;
     const std::string in = write_volume(dir, "ball.rvf", ball(8));

@@ -3,7 +3,7 @@
 // scaled and shifted by its own SliceMap, resampled with persp_resample's
 // weights, opacity corrected for each ray's own segment length), then warp the
 // intermediate image onto the output image through the projective warp matrix
-// (shearwarp_common.h's warp, which both shear-warps share).
+// (common/warp.h's warp, which both shear-warps share).
 #pragma once
 
 #include <algorithm>
@@ -158,7 +158,7 @@ inline bool in_box(const Factorization& f, const Vec3& at) {
     return true;
 }
 
-// The warp for shearwarp_common.h's warp(): output pixel -> intermediate pixel.
+// The warp for common/warp.h's warp(): output pixel -> intermediate pixel.
 std::array<double, 9> warp_coefficients(const Mat3& warp);
 
 }  // namespace volio::render::persp

@@ -46,6 +46,8 @@ run_one() {  # TARGET: one run, its log and findings under $WORK/TARGET
 }
 export -f run_one
 export BUILD WORK T manifest
+# The leaks of dependencies that test.sh's sanitizer pass suppresses too.
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 printf '%s\n' $want | xargs -P "$JOBS" -I{} bash -c 'run_one {}'
 
 found=0

@@ -16,13 +16,20 @@ file(GLOB_RECURSE VOLIO_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}
 # Every format linked in (not loaded as plugins), so that all of it is instrumented.
 list(FILTER VOLIO_FUZZ_LIB_SOURCES EXCLUDE REGEX "_plugin\\.cpp$")
 add_library(volio_fuzz_lib STATIC ${VOLIO_FUZZ_LIB_SOURCES})
+# OpenImageIO's glue, as objects every target links whole: nothing calls it by
+# name (the image-stack reader looks its functions up in the program:
+# io/plugin.cpp, and ENABLE_EXPORTS on the targets below).
+add_library(volio_fuzz_oiio OBJECT ${PROJECT_SOURCE_DIR}/plugins/oiio/oiio_read.cpp
+            ${PROJECT_SOURCE_DIR}/plugins/oiio/oiio_write.cpp)
+target_compile_options(volio_fuzz_oiio PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
+target_link_libraries(volio_fuzz_oiio PRIVATE PkgConfig::OIIO volio_warnings)
 target_include_directories(volio_fuzz_lib
   PUBLIC ${PROJECT_SOURCE_DIR}/libvolio/include
   PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src ${PROJECT_SOURCE_DIR}/plugins/oiio)
 target_compile_options(volio_fuzz_lib PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_compile_definitions(volio_fuzz_lib PRIVATE VOLIO_FORMATS_LINKED_IN)
 find_package(BZip2 REQUIRED)  # the Nrrd bzip2 encoding
-target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 ${CMAKE_DL_LIBS} PRIVATE volio_warnings)
+target_link_libraries(volio_fuzz_lib PUBLIC ZLIB::ZLIB BZip2::BZip2 PkgConfig::OIIO ${CMAKE_DL_LIBS} PRIVATE volio_warnings)
 find_package(TIFF REQUIRED)
 target_link_libraries(volio_fuzz_lib PUBLIC TIFF::TIFF PkgConfig::LIBDEFLATE)
 find_package(DCMTK CONFIG REQUIRED)
@@ -54,6 +61,8 @@ foreach(i RANGE 0 ${last} 3)
   target_compile_options(fuzz_${name} PRIVATE ${VOLIO_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_${name} PRIVATE volio_fuzz_harness volio_warnings)
+  target_sources(fuzz_${name} PRIVATE $<TARGET_OBJECTS:volio_fuzz_oiio>)
+  set_target_properties(fuzz_${name} PROPERTIES ENABLE_EXPORTS ON)
   volio_fuzz_seeds(${name} seeds)
   list(JOIN seeds " " seeds)
   set(dict ${CMAKE_CURRENT_SOURCE_DIR}/dict/${name}.dict)

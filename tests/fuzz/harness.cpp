@@ -1,6 +1,8 @@
 // The shared checks of the reader targets (harness.h).
 #include "harness.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 
@@ -48,6 +50,9 @@ void exercise(std::span<const std::byte> data, const std::string& format, const 
     opts.options = options;
     auto ov = open(memory_source(data), opts);
     if (!ov.ok()) {
+        // VOLIO_FUZZ_VERBOSE=1: why each input was refused (to see what seeds reach).
+        static const bool verbose = std::getenv("VOLIO_FUZZ_VERBOSE") != nullptr;
+        if (verbose) std::fprintf(stderr, "%s: %s\n", format.c_str(), ov.error().message.c_str());
         // Errors are values with a reason; never "ok" nor an exit status of 0.
         check(ov.error().code != Errc::ok, "error with code ok");
         check(!ov.error().message.empty(), "error without a message");

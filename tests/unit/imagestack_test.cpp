@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -250,3 +251,29 @@ TEST(ImageStackWrite, NoClobberLeavesNothingAndRefusals) {
 }
 
 }  // namespace
+
+// A 13-byte GIF whose logical screen claims 65535 x 65535: OpenImageIO would
+// make a 16 GiB canvas as it opens, so the screen is checked first, from memory
+// and from a file alike.
+TEST(ImageStack, GifScreenBeyondTheLimitsIsRefusedBeforeTheDecoderOpens) {
+    const unsigned char gif[] = {'G', 'I', 'F', '8', '9', 'a', 0xff, 0xff, 0xff, 0xff, 0x00, 0x00, 0x00, ';'};
+    std::vector<std::byte> b(sizeof gif);
+    std::memcpy(b.data(), gif, sizeof gif);
+    volio::ReadOptions o;
+    o.format = "imagestack";
+    auto mem = volio::open(volio::memory_source(b), o);
+    ASSERT_FALSE(mem.ok());
+    EXPECT_EQ(mem.error().code, volio::Errc::limit_exceeded) << mem.error().to_string();
+    EXPECT_NE(mem.error().message.find("GIF logical screen of 65535x65535"), std::string::npos)
+        << mem.error().to_string();
+
+    TempDir d;
+    const std::string path = (d.path() / "huge.gif").string();
+    {
+        std::ofstream f(path, std::ios::binary);
+        f.write(reinterpret_cast<const char*>(gif), sizeof gif);
+    }
+    auto file = volio::open(path, o);
+    ASSERT_FALSE(file.ok());
+    EXPECT_EQ(file.error().code, volio::Errc::limit_exceeded) << file.error().to_string();
+}

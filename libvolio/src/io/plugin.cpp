@@ -114,6 +114,13 @@ private:
 }  // namespace
 
 void* symbol(const char* name, const char* fn, std::string& why) {
+#ifdef VOLIO_FORMATS_LINKED_IN
+    // Every plugin is linked into the program (the instrumented fuzz build,
+    // whose executables export their symbols): its functions are the program's own.
+    if (void* p = ::dlsym(RTLD_DEFAULT, fn)) return p;
+    why = std::string("plugin ") + name + ": " + fn + " is not linked into this program";
+    return nullptr;
+#endif
     const Loaded& l = loaded(name);
     if (!l.handle) {
         why = l.failure;

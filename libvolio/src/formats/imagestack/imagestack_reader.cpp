@@ -2,6 +2,9 @@
 // its extension (or, from memory, of its magic number) and nothing else: OIIO
 // would otherwise try every reader it has on a file that fails its own. OIIO
 // itself is reached through its plugin (io/plugin.h).
+#include <algorithm>
+#include <array>
+#include <fstream>
 #include <optional>
 #include <vector>
 
@@ -69,9 +72,36 @@ struct Image {
     bool more_subimages = false;
 };
 
+// What a decoder allocates as it opens, before volio sees the image's size:
+// OpenImageIO's GIF reader makes its canvas (the logical screen, 4 bytes a
+// pixel) in open(), so a 13-byte GIF claiming 65535 x 65535 would cost 16 GiB.
+// The screen is checked against the limits first (the other formats allocate
+// when read_image() fills volio's own buffer, sized after the gate).
+Status check_canvas(std::span<const std::byte> head, std::string_view format, const std::string& name,
+                    const Limits& limits) {
+    if (format != "gif" || head.size() < 10) return Status::success();
+    const auto u16 = [&](std::size_t i) {
+        return std::to_integer<std::uint64_t>(head[i]) | std::to_integer<std::uint64_t>(head[i + 1]) << 8;
+    };
+    const std::uint64_t w = u16(6), h = u16(8);
+    if (w > limits.max_axis || h > limits.max_axis || w * h * 4 > limits.max_total_bytes)
+        return make_error(Errc::limit_exceeded, name, 6,
+                          "GIF logical screen of " + std::to_string(w) + "x" + std::to_string(h) +
+                              " pixels: its decoder's canvas would exceed the limits");
+    return Status::success();
+}
+
 // `file` non-empty: read it from disk; else from `mem`, named `name`.
 Result<Image> open_image(const std::string& file, std::span<const std::byte> mem, std::string_view format,
                          const std::string& name, const Limits& limits) {
+    std::array<std::byte, 16> head{};
+    std::span<const std::byte> first = mem.first(std::min<std::size_t>(mem.size(), head.size()));
+    if (!file.empty()) {
+        std::ifstream in(file, std::ios::binary);
+        in.read(reinterpret_cast<char*>(head.data()), head.size());
+        first = std::span<const std::byte>(head).first(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+    }
+    VOLIO_TRY(check_canvas(first, format, name, limits));
     auto f = oiio(name);
     if (!f) return f.take_error();
     const std::string fmt(format);

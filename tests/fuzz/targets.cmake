@@ -22,6 +22,24 @@ set(VOLIO_FUZZ_TABLE
   vtf         fuzz_vtf.cpp      -
   readers     fuzz_readers.cpp  -)
 
+# The table as three lists, for `foreach(row IN ZIP_LISTS VOLIO_FUZZ_NAMES
+# VOLIO_FUZZ_SOURCES VOLIO_FUZZ_FORMATS)` (row_0, row_1, row_2).
+set(VOLIO_FUZZ_NAMES "")
+set(VOLIO_FUZZ_SOURCES "")
+set(VOLIO_FUZZ_FORMATS "")
+list(LENGTH VOLIO_FUZZ_TABLE n)
+math(EXPR last "${n} - 1")
+foreach(i RANGE 0 ${last} 3)
+  math(EXPR j "${i} + 1")
+  math(EXPR k "${i} + 2")
+  list(GET VOLIO_FUZZ_TABLE ${i} name)
+  list(GET VOLIO_FUZZ_TABLE ${j} source)
+  list(GET VOLIO_FUZZ_TABLE ${k} format)
+  list(APPEND VOLIO_FUZZ_NAMES ${name})
+  list(APPEND VOLIO_FUZZ_SOURCES ${source})
+  list(APPEND VOLIO_FUZZ_FORMATS ${format})
+endforeach()
+
 # volio_fuzz_target(NAME SOURCE FORMAT EXE [SOURCES...]): the executable EXE
 # of one row, its sources and definitions, without the libraries it links
 # (those differ between the two builds; each links harness.cpp built once).

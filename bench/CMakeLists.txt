@@ -21,3 +21,6 @@ target_link_libraries(render_bench PRIVATE volio_render volpack PkgConfig::OIIO)
 
 # The perspective shear-warp on Marschner-Lobb 128^3 (bench/RESULTS.md); a plain timing program.
 target_link_libraries(persp_bench PRIVATE volio_render)
+
+# Accuracy for any transfer function (issue 18): the sweep against the reference and VolPack.
+target_link_libraries(tf_sweep PRIVATE volio_render volpack)

@@ -176,6 +176,7 @@ struct Scratch {
     std::vector<float> cur;             // pre-integration: this slice's samples
     std::vector<float> col;             // one slice row blended along b (na values)
     std::vector<float> inner;           // sub-slab inner samples: (sub - 1) x W
+    std::uint64_t samples = 0;  // RenderStats: samples taken
 };
 
 // Union of the runs of two rows (sorted, disjoint) into `out`, dilated by one
@@ -232,7 +233,7 @@ inline __m128 load_voxel(const float* v) { return _mm_loadu_ps(v); }
 // row's constant weights (b: w0, w1 with the 1/65535 scale folded in; a: fa). The
 // b-blend of a column serves two pixels, so each voxel is read once per row.
 template <class Voxels>
-inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename Voxels::Row v1, int c0, float* I,
+inline int composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename Voxels::Row v1, int c0, float* I,
                              int count, float w0, float w1, float fa, const OpacityCorrection& corr, float ert) {
 #if defined(__SSE2__)
     const __m128 W0 = _mm_set1_ps(w0), W1 = _mm_set1_ps(w1), FA = _mm_set1_ps(fa), GA = _mm_set1_ps(1 - fa);
@@ -241,10 +242,12 @@ inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename
         return _mm_add_ps(_mm_mul_ps(W0, load_voxel(vx.at(v0, c0 + i))), _mm_mul_ps(W1, load_voxel(vx.at(v1, c0 + i))));
     };
     __m128 prev = column(0);
+    int taken = 0;
     for (int i = 0; i < count; ++i) {
         const __m128 next = column(i + 1);
         float* px = I + 4 * i;
         if (px[3] < ert) {
+            ++taken;
             const __m128 c = _mm_add_ps(_mm_mul_ps(GA, prev), _mm_mul_ps(FA, next));
             const float alpha = _mm_cvtss_f32(_mm_shuffle_ps(c, c, 0xff));
             if (alpha > 0) {
@@ -256,11 +259,14 @@ inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename
         }
         prev = next;
     }
+    return taken;
 #else
     const float ga = 1 - fa;
+    int taken = 0;
     for (int i = 0; i < count; ++i) {
         float* px = I + 4 * i;
         if (px[3] >= ert) continue;
+        ++taken;
         const auto* a = vx.at(v0, c0 + i);
         const auto* a1 = vx.at(v0, c0 + i + 1);
         const auto* b = vx.at(v1, c0 + i);
@@ -272,6 +278,7 @@ inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename
         const float r = corr.ratio(std::min(c[3], 1.0f));
         composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
     }
+    return taken;
 #endif
 }
 
@@ -344,20 +351,21 @@ void composite_standard(const Job& j, const ClassifiedStack& s, const Voxels& vx
                 const float r = corr.ratio(std::min(c[3], 1.0f), frac);
                 composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
             };
+            std::uint64_t& taken = sc.samples;
             if (!fast) {
                 for (int x = lo; x <= hi; ++x)
-                    if (I[4 * x + 3] < j.ert) generic(x);
+                    if (I[4 * x + 3] < j.ert) generic(x), ++taken;
                 continue;
             }
             // One voxel per pixel (q = 1): the same weights for the whole row.
             const int flo = std::max(lo, fxi0), fhi = std::min(hi, fxi1);
             for (int x = lo; x < std::min(flo, hi + 1); ++x)
-                if (I[4 * x + 3] < j.ert) generic(x);
+                if (I[4 * x + 3] < j.ert) generic(x), ++taken;
             if (flo <= fhi)
-                composite_run_q1(vx, r0, r1, flo + ia0, I + 4 * flo, fhi - flo + 1, wb0 * scale, wb1 * scale, fa0,
-                                 *row_table, j.ert);
+                taken += composite_run_q1(vx, r0, r1, flo + ia0, I + 4 * flo, fhi - flo + 1, wb0 * scale, wb1 * scale,
+                                          fa0, *row_table, j.ert);
             for (int x = std::max(fhi + 1, lo); x <= hi; ++x)
-                if (I[4 * x + 3] < j.ert) generic(x);
+                if (I[4 * x + 3] < j.ert) generic(x), ++taken;
         }
         while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
         while (ahi >= alo && I[4 * ahi + 3] >= j.ert) --ahi;
@@ -544,6 +552,7 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             if ((sf < vlo && sb < vlo) || (sf > vhi && sb > vhi)) continue;
             float* px = I + 4 * x;
             if (px[3] >= j.ert) continue;
+            ++sc.samples;
             auto whole = [&] {  // the whole slab inside: its sub-slabs
                 if (sub == 1) {
                     lookup_under(tab, bilinear, sf, sb, px);
@@ -614,8 +623,27 @@ void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y
         const float wb1 = rs.fb, wb0 = 1 - rs.fb;
         for (int x = x0; x <= x1; ++x)
             sc.front[x] = std::max(sc.front[x], scalar_at(fc, r0, r1, wb0, wb1, x * iq + rs.a0));
+        if (x0 <= x1) sc.samples += static_cast<std::uint64_t>(x1 - x0 + 1);
     }
     lut.classify_maxima(sc.front.data(), fc.W, I);
+}
+
+// RenderStats of a composited frame: the samples the workers took, the
+// (pixel, slice) pairs whose ray crosses the box, the intermediate pixels.
+void frame_stats(const Job& j, const std::vector<Scratch>& scratch, float ert, RenderStats& st) {
+    st = RenderStats{};
+    for (const Scratch& sc : scratch) st.samples += sc.samples;
+    const Factor& fc = j.fc;
+    for (int y = 0; y < fc.H; ++y)
+        for (int k = 0; k < fc.nc; ++k) {
+            RowSample rs;
+            if (row_sample(fc, y, k, 0.0, rs)) st.samples_in_box += static_cast<std::uint64_t>(rs.x1 - rs.x0 + 1);
+        }
+    st.pixels = static_cast<std::uint64_t>(fc.W) * fc.H;
+    for (std::size_t i = 3; i < st.pixels * 4; i += 4) {
+        st.pixels_lit += j.im.rgba[i] > 0;
+        st.pixels_opaque += j.im.rgba[i] >= ert;
+    }
 }
 
 }  // namespace
@@ -669,6 +697,7 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         const TfTable& lut = stacks.classify_table();
         rows([&](int y, Scratch& sc) { composite_mip(job, s, lut, y, sc); });
     }
+    if (o.stats) frame_stats(job, scratch, ert, *o.stats);
     Footprint fp;
     fp.q = fc.q;
     fp.a0 = fc.a0;

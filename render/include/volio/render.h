@@ -75,6 +75,19 @@ struct Probe {  // the detail probe: only this axis-aligned box (world units) is
     std::array<double, 3> min{}, max{};
 };
 
+// What one orthographic shear-warp frame touched (Options::stats): the work
+// empty-space skipping, early ray termination and the clip plane / probe saved.
+// Samples are (intermediate pixel, slice) pairs, one voxel's worth of data each at
+// quality 1 (pre-integrated: slabs; MIP: every slice sample); `samples_in_box`
+// counts those whose ray crosses the box, what no skipping at all would take.
+// Perspective frames, the references and 2-D volumes leave the counts at 0.
+struct RenderStats {
+    std::uint64_t samples = 0, samples_in_box = 0;
+    std::uint64_t pixels = 0;         // intermediate image pixels (W x H)
+    std::uint64_t pixels_lit = 0;     // of them with opacity > 0 after compositing
+    std::uint64_t pixels_opaque = 0;  // of them terminated early (opacity >= ert_threshold)
+};
+
 struct Options {
     Mode mode = Mode::shearwarp;
     Camera camera;
@@ -101,6 +114,7 @@ struct Options {
     // limit. Past it the least recently used stacks are freed; the stack a
     // frame needs is built even when it alone exceeds the budget.
     std::uint64_t memory_budget = 0;
+    RenderStats* stats = nullptr;  // when set, filled by the frame (zeroed first)
 };
 
 // Premultiplied float RGBA, row 0 at the top, over a black background.

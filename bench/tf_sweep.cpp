@@ -186,11 +186,32 @@ std::uint64_t tf_hash(const TransferFunction& tf, const Dataset& ds) {
 
 // --- one case -------------------------------------------------------------------
 
+// What a mode touched over the error views (volio's orthographic shear-warps).
+struct Touched {
+    bool on = false;  // count this frame (the error pass, not the timed frames)
+    render::RenderStats sum;
+    void add(const render::RenderStats& s) {
+        sum.samples += s.samples;
+        sum.samples_in_box += s.samples_in_box;
+        sum.pixels += s.pixels;
+        sum.pixels_lit += s.pixels_lit;
+        sum.pixels_opaque += s.pixels_opaque;
+    }
+};
+
 struct ModeResult {
     std::string mode;
     double ms = 0, rmse = 0;
     int frames = 0;
+    render::RenderStats touched;  // samples_in_box 0: not counted (VolPack)
 };
+
+std::string percent(std::uint64_t part, std::uint64_t whole) {
+    if (whole == 0) return "-";
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f", 100.0 * double(part) / double(whole));
+    return b;
+}
 
 const std::vector<std::pair<double, double>> kViews = {{0, 0}, {30, 0}, {44, 0}, {30, 30}};
 
@@ -240,6 +261,7 @@ struct Runner {
     std::function<bool(double, double)> render;  // one frame (what is timed)
     std::function<void(render::Image&)> image;   // that frame as float RGBA
     std::vector<double> ms;
+    std::shared_ptr<Touched> touched;
 };
 
 std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const TransferFunction& tf,
@@ -264,18 +286,23 @@ std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const Trans
         o.width = o.height = sw.size;
         o.threads = c.threads;
         auto own = std::make_shared<render::Image>();
+        auto touched = std::make_shared<Touched>();
         runners.push_back({c.name,
-                           [r, o, own, name = c.name](double az, double el) mutable {
+                           [r, o, own, touched, name = c.name](double az, double el) mutable {
                                o.camera.azimuth_deg = az;
                                o.camera.elevation_deg = el;
-                               if (Status st = r->render(o, *own); !st) {
-                                   std::fprintf(stderr, "%s: %s\n", name, st.error().to_string().c_str());
+                               render::RenderStats st;
+                               o.stats = touched->on ? &st : nullptr;
+                               if (Status s = r->render(o, *own); !s) {
+                                   std::fprintf(stderr, "%s: %s\n", name, s.error().to_string().c_str());
                                    return false;
                                }
+                               if (touched->on) touched->add(st);
                                return true;
                            },
                            [own](render::Image& out) { out = *own; },
-                           {}});
+                           {},
+                           touched});
     }
     std::vector<std::unique_ptr<VolPack>> volpacks;
     for (double op : {1.0, 0.95}) {
@@ -285,20 +312,25 @@ std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const Trans
         if (!vp->classify()) std::exit(1);
         const int W = sw.size;
         runners.push_back({op == 1.0 ? "volpack" : "volpack_op0.95", [vp, W](double az, double el) { return vp->render(az, el, W); },
-                           [vp, W](render::Image& out) { vp->image(W, out); }, {}});
+                           [vp, W](render::Image& out) { vp->image(W, out); }, {}, nullptr});
     }
     // Errors first (this also builds every cache), then the timed frames.
     std::vector<ModeResult> out;
     render::Image img;
     for (Runner& run : runners) {
         double s = 0;
+        if (run.touched) run.touched->on = true;
         for (std::size_t v = 0; v < kViews.size(); ++v) {
             if (!run.render(kViews[v].first, kViews[v].second)) std::exit(1);
             run.image(img);
             const double e = rgb_rmse(img, refs[v]);
             s += e * e;
         }
-        out.push_back({run.mode, 0, std::sqrt(s / double(kViews.size())), 0});
+        out.push_back({run.mode, 0, std::sqrt(s / double(kViews.size())), 0, {}});
+        if (run.touched) {
+            run.touched->on = false;
+            out.back().touched = run.touched->sum;
+        }
     }
     std::mt19937 rng(12345);
     std::vector<std::size_t> order(runners.size());
@@ -609,8 +641,9 @@ int main(int argc, char** argv) {
                     "slice vs pre | q1 vs slice | q4 vs slice | VolPack vs slice | VolPack vs q1 |\n"
                     "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     else
-        std::printf("| dataset | TF | mode | ms/frame median (n) | RMSE | PSNR dB | RMSE / VolPack's | time / VolPack's |\n"
-                    "|---|---|---|---|---|---|---|---|\n");
+        std::printf("| dataset | TF | mode | ms/frame median (n) | RMSE | PSNR dB | RMSE / VolPack's | time / VolPack's "
+                    "| samples %% of box | int. pixels lit %% | int. pixels terminated %% |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::map<std::string, Tally> tally;
     std::vector<std::string> order;
     for (const Dataset& ds : sets) {
@@ -633,8 +666,11 @@ int main(int argc, char** argv) {
             for (const ModeResult& r : results)
                 if (r.mode == "volpack") vp = &r;
             for (const ModeResult& r : results) {
-                std::printf("| %s | %s | %s | %.3f (%d) | %.5f | %.2f | %.3f | %.2f |\n", dname.c_str(), tf.name.c_str(),
-                            r.mode.c_str(), r.ms, r.frames, r.rmse, psnr_of(r.rmse), r.rmse / vp->rmse, r.ms / vp->ms);
+                const render::RenderStats& u = r.touched;
+                std::printf("| %s | %s | %s | %.3f (%d) | %.5f | %.2f | %.3f | %.2f | %s | %s | %s |\n", dname.c_str(),
+                            tf.name.c_str(), r.mode.c_str(), r.ms, r.frames, r.rmse, psnr_of(r.rmse), r.rmse / vp->rmse,
+                            r.ms / vp->ms, percent(u.samples, u.samples_in_box).c_str(),
+                            percent(u.pixels_lit, u.pixels).c_str(), percent(u.pixels_opaque, u.pixels).c_str());
                 if (!tally.count(r.mode)) order.push_back(r.mode);
                 Tally& t = tally[r.mode];
                 const double ratio = r.rmse / vp->rmse, db = psnr_of(r.rmse);

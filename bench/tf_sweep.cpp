@@ -17,7 +17,7 @@
 // their value range (VolPack takes bytes); volio renders them as they are.
 //
 // usage: tf_sweep [--only DATASET] [--tf NAME] [--reps N] [--size N] [--den PATH] [--ct DIR]
-//                 [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources]
+//                 [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources] [--probe]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -222,6 +222,7 @@ struct Sweep {
     double ref_step = 0.125;
     bool refs_only = false;
     bool sources = false;
+    bool probe = false;
 };
 
 std::vector<render::Image> references(const Sweep& sw, const Dataset& ds, const TransferFunction& tf) {
@@ -574,6 +575,82 @@ void sources(const Sweep& sw, const Dataset& ds, const TransferFunction& tf, con
     std::fflush(stdout);
 }
 
+
+// --- the probe (--probe) ----------------------------------------------------------
+//
+// A detail probe of 1/8 of the volume (the central box of half the extent per
+// axis) against the full frame: time (medians of interleaved frames, one thread)
+// and the samples taken, per mode; a probe should cost about 1/8 of the frame.
+void probe_case(const Sweep& sw, const Dataset& ds, const TransferFunction& tf, const std::string& dname) {
+    struct Cfg {
+        const char* name;
+        render::Mode mode;
+        bool probe;
+    };
+    // The last two: the same frames with a TF of no opacity anywhere, what a frame costs
+    // besides compositing (clearing the intermediate image, the warp of every output pixel).
+    const Cfg cfgs[] = {{"shearwarp", render::Mode::shearwarp, false}, {"shearwarp", render::Mode::shearwarp, true},
+                        {"preint", render::Mode::preintegrated, false}, {"preint", render::Mode::preintegrated, true},
+                        {"shearwarp", render::Mode::shearwarp, false}, {"preint", render::Mode::preintegrated, false}};
+    constexpr std::size_t n_cfg = std::size(cfgs);
+    render::Probe pr;
+    for (int a = 0; a < 3; ++a) {
+        const double half = 0.5 * (double(ds.volume.spec.dims[a]) - 1) * ds.volume.spec.spacing[a];
+        pr.min[a] = -half / 2;
+        pr.max[a] = half / 2;
+    }
+    std::vector<std::unique_ptr<render::Renderer>> rs;
+    std::vector<render::Options> opts;
+    std::vector<render::Image> imgs(n_cfg);
+    std::vector<std::vector<double>> ms(n_cfg);
+    std::vector<render::RenderStats> st(n_cfg);
+    TransferFunction none;
+    none.widgets.push_back({"zero", Peak{0.5f, 1.0f, 1.0f, 0.0f, std::nullopt}});
+    for (const Cfg& c : cfgs) {
+        rs.push_back(std::make_unique<render::Renderer>(ds.volume));
+        render::Options o;
+        o.mode = c.mode;
+        o.tf = opts.size() < 4 ? tf : none;
+        o.width = o.height = sw.size;
+        o.threads = 1;
+        if (c.probe) o.probe = pr;
+        opts.push_back(o);
+    }
+    for (std::size_t i = 0; i < n_cfg; ++i)  // caches, and what each touched over the views
+        for (auto [az, el] : kViews) {
+            render::Options o = opts[i];
+            o.camera.azimuth_deg = az;
+            o.camera.elevation_deg = el;
+            render::RenderStats s;
+            o.stats = &s;
+            if (!rs[i]->render(o, imgs[i])) std::exit(1);
+            st[i].samples += s.samples;
+            st[i].samples_in_box += s.samples_in_box;
+        }
+    std::mt19937 rng(7);
+    std::vector<std::size_t> order(n_cfg);
+    for (std::size_t i = 0; i < n_cfg; ++i) order[i] = i;
+    for (int rep = 0; rep < sw.reps; ++rep)
+        for (auto [az, el] : kViews) {
+            std::shuffle(order.begin(), order.end(), rng);
+            for (std::size_t i : order) {
+                render::Options o = opts[i];
+                o.camera.azimuth_deg = az;
+                o.camera.elevation_deg = el;
+                const auto t0 = Clock::now();
+                if (!rs[i]->render(o, imgs[i])) std::exit(1);
+                ms[i].push_back(ms_since(t0));
+            }
+        }
+    for (std::size_t i = 0; i < 4; i += 2) {
+        const double full = median(ms[i]), part = median(ms[i + 1]);
+        std::printf("| %s | %s | %s | %.3f | %.3f | %.3f | %s | %s | %.3f |\n", dname.c_str(), tf.name.c_str(),
+                    cfgs[i].name, full, part, part / full, percent(st[i].samples, st[i].samples_in_box).c_str(),
+                    percent(st[i + 1].samples, st[i + 1].samples_in_box).c_str(), median(ms[4 + i / 2]));
+    }
+    std::fflush(stdout);
+}
+
 // --- summary --------------------------------------------------------------------
 
 struct Tally {
@@ -605,9 +682,10 @@ int main(int argc, char** argv) {
         else if (a == "--ref-step" && i + 1 < argc) sw.ref_step = std::clamp(std::atof(argv[++i]), 1.0 / 256, 1.0);
         else if (a == "--list") list = true;
         else if (a == "--sources") sw.sources = true;
+        else if (a == "--probe") sw.probe = true;
         else {
             std::fprintf(stderr, "usage: tf_sweep [--only DATASET] [--tf NAME] [--reps N] [--size N] [--den PATH] "
-                                 "[--ct DIR] [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources]\n");
+                                 "[--ct DIR] [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources] [--probe]\n");
             return 2;
         }
     }
@@ -636,7 +714,10 @@ int main(int argc, char** argv) {
         return 0;
     }
 
-    if (sw.sources)
+    if (sw.probe)
+        std::printf("| dataset | TF | mode (1 thread) | full frame ms | probe 1/8 ms | probe / full | full: samples %% of box | "
+                    "probe: samples %% of box | full frame, empty TF ms |\n|---|---|---|---|---|---|---|---|---|\n");
+    else if (sw.sources)
         std::printf("| dataset | TF | pre vs ref | slice vs ref | shearwarp q1 vs ref | q2 | q4 | VolPack vs ref | "
                     "slice vs pre | q1 vs slice | q4 vs slice | VolPack vs slice | VolPack vs q1 |\n"
                     "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -652,6 +733,10 @@ int main(int argc, char** argv) {
                                   std::to_string(d[2]);
         for (const TransferFunction& tf : sweep_tfs(ds.lo, ds.hi)) {
             if (!only_tf.empty() && tf.name != only_tf) continue;
+            if (sw.probe) {  // times only: no reference
+                probe_case(sw, ds, tf, dname);
+                continue;
+            }
             const auto refs = references(sw, ds, tf);
             if (sw.refs_only) {
                 std::fprintf(stderr, "%s %s: references ready\n", dname.c_str(), tf.name.c_str());
@@ -690,7 +775,7 @@ int main(int argc, char** argv) {
             std::fflush(stdout);
         }
     }
-    if (sw.refs_only || sw.sources) return 0;
+    if (sw.refs_only || sw.sources || sw.probe) return 0;
     std::printf("\n| mode | cases | RMSE <= VolPack's | time <= VolPack's | both | worst RMSE ratio | median PSNR | "
                 "worst PSNR | >= 40 dB | ml41: >= 40 dB within 3x VolPack's time |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");

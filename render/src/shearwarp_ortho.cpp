@@ -629,15 +629,16 @@ void composite_mip(const Job& j, const ScalarStack& s, const TfTable& lut, int y
 }
 
 // RenderStats of a composited frame: the samples the workers took, the
-// (pixel, slice) pairs whose ray crosses the box, the intermediate pixels.
-void frame_stats(const Job& j, const std::vector<Scratch>& scratch, float ert, RenderStats& st) {
+// (pixel, slice) pairs whose ray crosses the box (within the mode's `reach` of
+// slabs beyond it, where a segment still counts), the intermediate pixels.
+void frame_stats(const Job& j, const std::vector<Scratch>& scratch, float ert, double reach, RenderStats& st) {
     st = RenderStats{};
     for (const Scratch& sc : scratch) st.samples += sc.samples;
     const Factor& fc = j.fc;
     for (int y = 0; y < fc.H; ++y)
         for (int k = 0; k < fc.nc; ++k) {
             RowSample rs;
-            if (row_sample(fc, y, k, 0.0, rs)) st.samples_in_box += static_cast<std::uint64_t>(rs.x1 - rs.x0 + 1);
+            if (row_sample(fc, y, k, reach, rs)) st.samples_in_box += static_cast<std::uint64_t>(rs.x1 - rs.x0 + 1);
         }
     st.pixels = static_cast<std::uint64_t>(fc.W) * fc.H;
     for (std::size_t i = 3; i < st.pixels * 4; i += 4) {
@@ -697,7 +698,8 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         const TfTable& lut = stacks.classify_table();
         rows([&](int y, Scratch& sc) { composite_mip(job, s, lut, y, sc); });
     }
-    if (o.stats) frame_stats(job, scratch, ert, *o.stats);
+    if (o.stats) frame_stats(job, scratch, ert, o.mode == Mode::shearwarp ? 0.5 : o.mode == Mode::preintegrated ? 1.0 : 0.0,
+                             *o.stats);
     Footprint fp;
     fp.q = fc.q;
     fp.a0 = fc.a0;

@@ -11,18 +11,22 @@
 // bench/render_bench.cpp measures) and PSNR, and the ratios of RMSE and time to
 // VolPack's (classified, max ray opacity 1.0, same TF). A summary per mode
 // follows, with the goals: shearwarp RMSE <= VolPack's at <= its time;
-// preintegrated >= 40 dB on Marschner-Lobb 41^3 within 3x VolPack's time.
+// preintegrated >= 40 dB on Marschner-Lobb 41^3 within 3x VolPack's time. Time is
+// compared as CPU time (all threads; see cpu_ms()): this machine is shared, and
+// wall time there measures the load as much as the renderer.
 //
 // Data that are not 8-bit (the CT) reach VolPack quantised to 256 levels over
 // their value range (VolPack takes bytes); volio renders them as they are.
 //
 // usage: tf_sweep [--only DATASET] [--tf NAME] [--reps N] [--size N] [--den PATH] [--ct DIR]
 //                 [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources] [--probe]
+//                 [--preint-sources]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <map>
 #include <memory>
@@ -199,9 +203,18 @@ struct Touched {
     }
 };
 
+// CPU time of the whole process (every thread, spinning workers included), ms:
+// on a loaded machine a frame that outlasts a time slice waits for the CPU, so
+// wall time swells with the load while CPU time stays the work done.
+double cpu_ms() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 struct ModeResult {
     std::string mode;
-    double ms = 0, rmse = 0;
+    double ms = 0, cpu = 0, rmse = 0;
     int frames = 0;
     render::RenderStats touched;  // samples_in_box 0: not counted (VolPack)
 };
@@ -223,6 +236,7 @@ struct Sweep {
     bool refs_only = false;
     bool sources = false;
     bool probe = false;
+    bool preint_sources = false;
 };
 
 std::vector<render::Image> references(const Sweep& sw, const Dataset& ds, const TransferFunction& tf) {
@@ -261,7 +275,7 @@ struct Runner {
     std::string mode;
     std::function<bool(double, double)> render;  // one frame (what is timed)
     std::function<void(render::Image&)> image;   // that frame as float RGBA
-    std::vector<double> ms;
+    std::vector<double> ms, cpu;
     std::shared_ptr<Touched> touched;
 };
 
@@ -303,6 +317,7 @@ std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const Trans
                            },
                            [own](render::Image& out) { out = *own; },
                            {},
+                           {},
                            touched});
     }
     std::vector<std::unique_ptr<VolPack>> volpacks;
@@ -313,7 +328,7 @@ std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const Trans
         if (!vp->classify()) std::exit(1);
         const int W = sw.size;
         runners.push_back({op == 1.0 ? "volpack" : "volpack_op0.95", [vp, W](double az, double el) { return vp->render(az, el, W); },
-                           [vp, W](render::Image& out) { vp->image(W, out); }, {}, nullptr});
+                           [vp, W](render::Image& out) { vp->image(W, out); }, {}, {}, nullptr});
     }
     // Errors first (this also builds every cache), then the timed frames.
     std::vector<ModeResult> out;
@@ -327,7 +342,7 @@ std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const Trans
             const double e = rgb_rmse(img, refs[v]);
             s += e * e;
         }
-        out.push_back({run.mode, 0, std::sqrt(s / double(kViews.size())), 0, {}});
+        out.push_back({run.mode, 0, 0, std::sqrt(s / double(kViews.size())), 0, {}});
         if (run.touched) {
             run.touched->on = false;
             out.back().touched = run.touched->sum;
@@ -340,13 +355,16 @@ std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const Trans
         for (auto [az, el] : kViews) {
             std::shuffle(order.begin(), order.end(), rng);
             for (std::size_t n : order) {
+                const double c0 = cpu_ms();
                 const auto t0 = Clock::now();
                 if (!runners[n].render(az, el)) std::exit(1);
                 runners[n].ms.push_back(ms_since(t0));
+                runners[n].cpu.push_back(cpu_ms() - c0);
             }
         }
     for (std::size_t n = 0; n < runners.size(); ++n) {
         out[n].ms = median(runners[n].ms);
+        out[n].cpu = median(runners[n].cpu);
         out[n].frames = int(runners[n].ms.size());
     }
     return out;
@@ -579,7 +597,7 @@ void sources(const Sweep& sw, const Dataset& ds, const TransferFunction& tf, con
 // --- the probe (--probe) ----------------------------------------------------------
 //
 // A detail probe of 1/8 of the volume (the central box of half the extent per
-// axis) against the full frame: time (medians of interleaved frames, one thread)
+// axis) against the full frame: CPU time (medians of interleaved frames, one thread)
 // and the samples taken, per mode; a probe should cost about 1/8 of the frame.
 void probe_case(const Sweep& sw, const Dataset& ds, const TransferFunction& tf, const std::string& dname) {
     struct Cfg {
@@ -637,9 +655,9 @@ void probe_case(const Sweep& sw, const Dataset& ds, const TransferFunction& tf, 
                 render::Options o = opts[i];
                 o.camera.azimuth_deg = az;
                 o.camera.elevation_deg = el;
-                const auto t0 = Clock::now();
+                const double c0 = cpu_ms();
                 if (!rs[i]->render(o, imgs[i])) std::exit(1);
-                ms[i].push_back(ms_since(t0));
+                ms[i].push_back(cpu_ms() - c0);
             }
         }
     for (std::size_t i = 0; i < 4; i += 2) {
@@ -648,6 +666,40 @@ void probe_case(const Sweep& sw, const Dataset& ds, const TransferFunction& tf, 
                     cfgs[i].name, full, part, part / full, percent(st[i].samples, st[i].samples_in_box).c_str(),
                     percent(st[i + 1].samples, st[i + 1].samples_in_box).c_str(), median(ms[4 + i / 2]));
     }
+    std::fflush(stdout);
+}
+
+
+// Pre-integration's error against its knobs: quality (intermediate pixels per
+// voxel and sub-slabs per slab) and the table's resolution (--preint-sources).
+void preint_sources(const Sweep& sw, const Dataset& ds, const TransferFunction& tf,
+                    const std::vector<render::Image>& refs, const std::string& dname) {
+    struct Knob {
+        double q;
+        int table;
+    };
+    const Knob knobs[] = {{1, 128}, {1.5, 128}, {1.5, 512}, {1.5, 2048}, {3, 128}, {3, 512}, {3, 2048}, {4, 2048}};
+    std::printf("| %s | %s |", dname.c_str(), tf.name.c_str());
+    render::Renderer rr(ds.volume);
+    for (const Knob& k : knobs) {
+        double s = 0;
+        for (std::size_t v = 0; v < kViews.size(); ++v) {
+            render::Options o;
+            o.mode = render::Mode::preintegrated;
+            o.tf = tf;
+            o.width = o.height = sw.size;
+            o.camera.azimuth_deg = kViews[v].first;
+            o.camera.elevation_deg = kViews[v].second;
+            o.quality = k.q;
+            o.preint_table_size = k.table;
+            o.ert_threshold = 1.0;
+            auto img = rr.render(o);
+            if (!img) std::exit(1);
+            s += std::pow(rgb_rmse(*img, refs[v]), 2);
+        }
+        std::printf(" %.5f |", std::sqrt(s / double(kViews.size())));
+    }
+    std::printf("\n");
     std::fflush(stdout);
 }
 
@@ -683,9 +735,11 @@ int main(int argc, char** argv) {
         else if (a == "--list") list = true;
         else if (a == "--sources") sw.sources = true;
         else if (a == "--probe") sw.probe = true;
+        else if (a == "--preint-sources") sw.preint_sources = true;
         else {
             std::fprintf(stderr, "usage: tf_sweep [--only DATASET] [--tf NAME] [--reps N] [--size N] [--den PATH] "
-                                 "[--ct DIR] [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources] [--probe]\n");
+                                 "[--ct DIR] [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources] [--probe] "
+                                 "[--preint-sources]\n");
             return 2;
         }
     }
@@ -715,16 +769,19 @@ int main(int argc, char** argv) {
     }
 
     if (sw.probe)
-        std::printf("| dataset | TF | mode (1 thread) | full frame ms | probe 1/8 ms | probe / full | full: samples %% of box | "
-                    "probe: samples %% of box | full frame, empty TF ms |\n|---|---|---|---|---|---|---|---|---|\n");
+        std::printf("| dataset | TF | mode (1 thread) | full frame CPU ms | probe 1/8 CPU ms | probe / full | full: samples %% of box | "
+                    "probe: samples %% of box | full frame, empty TF CPU ms |\n|---|---|---|---|---|---|---|---|---|\n");
+    else if (sw.preint_sources)
+        std::printf("| dataset | TF | q 1, table 128 | q 1.5, 128 (default) | 1.5, 512 | 1.5, 2048 | 3, 128 | 3, 512 | 3, 2048 | "
+                    "4, 2048 |\n|---|---|---|---|---|---|---|---|---|---|\n");
     else if (sw.sources)
         std::printf("| dataset | TF | pre vs ref | slice vs ref | shearwarp q1 vs ref | q2 | q4 | VolPack vs ref | "
                     "slice vs pre | q1 vs slice | q4 vs slice | VolPack vs slice | VolPack vs q1 |\n"
                     "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     else
-        std::printf("| dataset | TF | mode | ms/frame median (n) | RMSE | PSNR dB | RMSE / VolPack's | time / VolPack's "
+        std::printf("| dataset | TF | mode | ms/frame median (n) | CPU ms median | RMSE | PSNR dB | RMSE / VolPack's | CPU / VolPack's "
                     "| samples %% of box | int. pixels lit %% | int. pixels terminated %% |\n"
-                    "|---|---|---|---|---|---|---|---|---|---|---|\n");
+                    "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::map<std::string, Tally> tally;
     std::vector<std::string> order;
     for (const Dataset& ds : sets) {
@@ -746,38 +803,42 @@ int main(int argc, char** argv) {
                 sources(sw, ds, tf, refs, dname);
                 continue;
             }
+            if (sw.preint_sources) {
+                preint_sources(sw, ds, tf, refs, dname);
+                continue;
+            }
             const auto results = run_case(sw, ds, tf, refs);
             const ModeResult* vp = nullptr;
             for (const ModeResult& r : results)
                 if (r.mode == "volpack") vp = &r;
             for (const ModeResult& r : results) {
                 const render::RenderStats& u = r.touched;
-                std::printf("| %s | %s | %s | %.3f (%d) | %.5f | %.2f | %.3f | %.2f | %s | %s | %s |\n", dname.c_str(),
-                            tf.name.c_str(), r.mode.c_str(), r.ms, r.frames, r.rmse, psnr_of(r.rmse), r.rmse / vp->rmse,
-                            r.ms / vp->ms, percent(u.samples, u.samples_in_box).c_str(),
+                std::printf("| %s | %s | %s | %.3f (%d) | %.3f | %.5f | %.2f | %.3f | %.2f | %s | %s | %s |\n",
+                            dname.c_str(), tf.name.c_str(), r.mode.c_str(), r.ms, r.frames, r.cpu, r.rmse, psnr_of(r.rmse), r.rmse / vp->rmse,
+                            r.cpu / vp->cpu, percent(u.samples, u.samples_in_box).c_str(),
                             percent(u.pixels_lit, u.pixels).c_str(), percent(u.pixels_opaque, u.pixels).c_str());
                 if (!tally.count(r.mode)) order.push_back(r.mode);
                 Tally& t = tally[r.mode];
                 const double ratio = r.rmse / vp->rmse, db = psnr_of(r.rmse);
                 ++t.cases;
                 t.better += ratio <= 1;
-                t.faster += r.ms <= vp->ms;
-                t.both += ratio <= 1 && r.ms <= vp->ms;
+                t.faster += r.cpu <= vp->cpu;
+                t.both += ratio <= 1 && r.cpu <= vp->cpu;
                 t.db40 += db >= 40;
                 t.worst_ratio = std::max(t.worst_ratio, ratio);
                 t.worst_db = std::min(t.worst_db, db);
                 t.db.push_back(db);
                 if (ds.name == "ml41") {
                     ++t.ml41;
-                    t.ml41_goal += db >= 40 && r.ms <= 3 * vp->ms;
+                    t.ml41_goal += db >= 40 && r.cpu <= 3 * vp->cpu;
                 }
             }
             std::fflush(stdout);
         }
     }
-    if (sw.refs_only || sw.sources || sw.probe) return 0;
-    std::printf("\n| mode | cases | RMSE <= VolPack's | time <= VolPack's | both | worst RMSE ratio | median PSNR | "
-                "worst PSNR | >= 40 dB | ml41: >= 40 dB within 3x VolPack's time |\n");
+    if (sw.refs_only || sw.sources || sw.probe || sw.preint_sources) return 0;
+    std::printf("\n| mode | cases | RMSE <= VolPack's | CPU <= VolPack's | both | worst RMSE ratio | median PSNR | "
+                "worst PSNR | >= 40 dB | ml41: >= 40 dB within 3x VolPack's CPU |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (const std::string& m : order) {
         const Tally& t = tally[m];

@@ -506,7 +506,17 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             px1 = -1;
             continue;
         }
-        const bool visible = px0 <= px1 && tab.any_visible(std::min(lo, prev_lo), std::max(hi, prev_hi));
+        float slab_lo = std::min(lo, prev_lo), slab_hi = std::max(hi, prev_hi);
+        if (sub > 1 && px0 <= px1 && x0 <= x1 && prev.bi != rs.bi) {
+            // The sub-slabs' inner samples read each slice at the other slice's rows too.
+            for (const auto& [kk, bb] : {std::pair{k, prev.bi}, std::pair{prev_k, rs.bi}})
+                for (int e = 0; e <= rs.bstep; ++e) {
+                    const std::size_t r = static_cast<std::size_t>(kk) * s.nb + bb + e;
+                    slab_lo = std::min(slab_lo, s.row_min[r]);
+                    slab_hi = std::max(slab_hi, s.row_max[r]);
+                }
+        }
+        const bool visible = px0 <= px1 && tab.any_visible(slab_lo, slab_hi);
         const float* r0 = s.row(k, rs.bi);
         const float* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na;
         const float wb1 = rs.fb, wb0 = 1 - rs.fb;
@@ -549,7 +559,20 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
         for (int x = any_slab ? sx0 : sx1 + 1; x <= sx1; ++x) {
             const float sf = sc.front[x], sb = sc.cur[x];
             if (sf < 0) continue;
-            if ((sf < vlo && sb < vlo) || (sf > vhi && sb > vhi)) continue;
+            if ((sf < vlo && sb < vlo) || (sf > vhi && sb > vhi)) {
+                // Both ends on one side of the visible scalars: nothing to add when the
+                // scalar is linear between them (one sub-slab). With sub-slabs it is
+                // not (an oblique ray through a cell), so an inner sample may still
+                // reach the visible range: the grazing rays of a steep TF.
+                if (sub == 1) continue;
+                bool low = sf < vlo, high = sf > vhi;
+                for (int i = 1; i < sub; ++i) {
+                    const float s_i = sc.inner[static_cast<std::size_t>(i - 1) * fc.W + x];
+                    low = low && s_i < vlo;
+                    high = high && s_i > vhi;
+                }
+                if (low || high) continue;
+            }
             float* px = I + 4 * x;
             if (px[3] >= j.ert) continue;
             ++sc.samples;

@@ -376,4 +376,30 @@ TEST(RenderShearWarp, QualityZeroIsTheModeDefault) {
     }
 }
 
+// Pre-integration skips the slabs whose ends both lie on one side of the TF's
+// visible scalars. With sub-slabs the scalar between the slices is not linear
+// along an oblique ray, so a slab whose ends are both invisible may still cross
+// the visible range between them (a grazing ray of a steep TF): skipping must
+// not change the image. The same TF plus an opacity of 1e-30 everywhere makes
+// every slab visible (nothing skipped) and the image the same to 1e-6; before
+// the sub-slabs' inner samples counted, pixels differed by 0.31 to 0.52.
+TEST(RenderShearWarp, PreintegrationSkipsNoVisibleSubSlab) {
+    const Volume ml = marschner_lobb(41);
+    TransferFunction tf = steep_tf();
+    TransferFunction everywhere = tf;
+    everywhere.widgets.push_back({"faint", Peak{0.5f, 1.0f, 1.0f, 1e-30f, std::nullopt}});
+    Renderer a(ml), b(ml);
+    for (double q : {2.0, 4.0})
+        for (const ViewCase c : {ViewCase{30, 0}, ViewCase{44, 0}, ViewCase{30, 30}}) {
+            Options o = view(Mode::preintegrated, c.az, c.el, 64, tf);
+            o.quality = q;
+            o.ert_threshold = 1;
+            auto skipped = a.render(o);
+            o.tf = everywhere;
+            auto all = b.render(o);
+            ASSERT_TRUE(skipped.ok() && all.ok());
+            EXPECT_LT(max_abs_diff(*skipped, *all), 1e-6) << "quality " << q << ", view " << c.az << "," << c.el;
+        }
+}
+
 }  // namespace

@@ -586,6 +586,18 @@ void sources(const Sweep& sw, const Dataset& ds, const TransferFunction& tf, con
         vp.image(sw.size, v);
         vp_img.push_back(std::move(v));
     }
+    // The mean RGB of each image set (stderr): the sign of each one's bias.
+    auto mean = [](const std::vector<render::Image>& a) {
+        double s = 0;
+        std::size_t n = 0;
+        for (const render::Image& i : a)
+            for (std::size_t k = 0; k < i.rgba.size(); ++k)
+                if (k % 4 != 3) s += i.rgba[k], ++n;
+        return s / double(n);
+    };
+    std::fprintf(stderr, "%s %s mean RGB: reference %.5f pre %.5f slice %.5f q1 %.5f q4 %.5f VolPack %.5f\n",
+                 dname.c_str(), tf.name.c_str(), mean(refs), mean(pre), mean(slice), mean(swq[0]), mean(swq[2]),
+                 mean(vp_img));
     std::printf("| %s | %s | %.5f | %.5f | %.5f | %.5f | %.5f | %.5f | %.5f | %.5f | %.5f | %.5f | %.5f |\n",
                 dname.c_str(), tf.name.c_str(), rms(pre, refs), rms(slice, refs), rms(swq[0], refs), rms(swq[1], refs),
                 rms(swq[2], refs), rms(vp_img, refs), rms(slice, pre), rms(swq[0], slice), rms(swq[2], slice),

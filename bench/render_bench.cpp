@@ -127,20 +127,6 @@ void print_row(const Row& r) {
     std::fflush(stdout);
 }
 
-// RGB RMSE of `a` shifted by (dx, dy) pixels against `b`, over the pixels both cover.
-double shifted_rmse(const render::Image& a, const render::Image& b, int dx, int dy) {
-    double s = 0;
-    std::size_t n = 0;
-    for (int r = 1; r < a.height - 1; ++r)
-        for (int c = 1; c < a.width - 1; ++c)
-            for (int k = 0; k < 3; ++k) {
-                const double e = double(a.pixel(c + dx, r + dy)[k]) - b.pixel(c, r)[k];
-                s += e * e;
-                ++n;
-            }
-    return std::sqrt(s / double(n));
-}
-
 // Error over the views: RMS of the per-view RMSE values (the anchors' "RMS over the saved views").
 // A best integer shift other than (0,0) means the mapping is off: said on stderr.
 void add_error(Row& row, const std::vector<render::Image>& imgs, const std::vector<render::Image>& refs) {

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <volpack.h>
@@ -45,6 +46,35 @@ inline double rgb_rmse(const render::Image& a, const render::Image& b) {
 }
 
 inline double psnr_of(double rmse) { return rmse > 0 ? 20 * std::log10(1 / rmse) : INFINITY; }
+
+// RGB RMSE of `a` shifted by (dx, dy) pixels against `b`, over the pixels both cover.
+inline double shifted_rmse(const render::Image& a, const render::Image& b, int dx, int dy) {
+    double s = 0;
+    std::size_t n = 0;
+    for (int r = 1; r < a.height - 1; ++r)
+        for (int c = 1; c < a.width - 1; ++c)
+            for (int k = 0; k < 3; ++k) {
+                const double e = double(a.pixel(c + dx, r + dy)[k]) - b.pixel(c, r)[k];
+                s += e * e;
+                ++n;
+            }
+    return std::sqrt(s / double(n));
+}
+
+// The integer shift (within +-1 pixel) of `a` that best matches `b`: anything
+// but (0, 0) means the mapping is off (a shift must gain 1% to count).
+inline std::pair<int, int> best_shift(const render::Image& a, const render::Image& b) {
+    int bx = 0, by = 0;
+    double best = shifted_rmse(a, b, 0, 0);
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+            if (double e = shifted_rmse(a, b, dx, dy); e < best * 0.99) {
+                best = e;
+                bx = dx;
+                by = dy;
+            }
+    return {bx, by};
+}
 
 // --- reference cache: "VREF" magic, width, height, then width * height * 4 floats ---
 

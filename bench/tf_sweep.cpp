@@ -341,6 +341,10 @@ std::vector<ModeResult> run_case(const Sweep& sw, const Dataset& ds, const Trans
             run.image(img);
             const double e = rgb_rmse(img, refs[v]);
             s += e * e;
+            if (auto [dx, dy] = best_shift(img, refs[v]); dx || dy)
+                std::fprintf(stderr, "%s %s %s view (%g,%g): best shift (%d,%d), RMSE %.5f there, %.5f unshifted\n",
+                             ds.name.c_str(), tf.name.c_str(), run.mode.c_str(), kViews[v].first, kViews[v].second, dx,
+                             dy, shifted_rmse(img, refs[v], dx, dy), shifted_rmse(img, refs[v], 0, 0));
         }
         out.push_back({run.mode, 0, 0, std::sqrt(s / double(kViews.size())), 0, {}});
         if (run.touched) {

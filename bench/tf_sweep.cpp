@@ -15,8 +15,19 @@
 // compared as CPU time (all threads; see cpu_ms()): this machine is shared, and
 // wall time there measures the load as much as the renderer.
 //
+// Beside the time, what each volio mode touched (Options::stats): the samples
+// taken of those whose ray crosses the box, the intermediate pixels lit and
+// terminated early. Each image's best integer shift against the reference
+// other than (0,0) is said on stderr.
+//
 // Data that are not 8-bit (the CT) reach VolPack quantised to 256 levels over
 // their value range (VolPack takes bytes); volio renders them as they are.
+// The reference runs at step 1/8 (--ref-step; 1/8 and 1/32 differ by 4e-5 to
+// 2e-4 on Marschner-Lobb 41^3) and is cached in --ref-cache.
+//
+// --sources: float64 models of the standard shear-warp's steps (where its error
+// comes from); --preint-sources: pre-integration against quality and table
+// size; --probe: a probe of 1/8 of the volume against the full frame.
 //
 // usage: tf_sweep [--only DATASET] [--tf NAME] [--reps N] [--size N] [--den PATH] [--ct DIR]
 //                 [--ref-cache DIR] [--ref-step H] [--refs-only] [--list] [--sources] [--probe]
@@ -694,7 +705,7 @@ void preint_sources(const Sweep& sw, const Dataset& ds, const TransferFunction& 
         double q;
         int table;
     };
-    const Knob knobs[] = {{1, 128}, {1.5, 128}, {1.5, 512}, {1.5, 2048}, {3, 128}, {3, 512}, {3, 2048}, {4, 2048}};
+    const Knob knobs[] = {{1, 128}, {1.5, 128}, {1.5, 512}, {1.5, 1024}, {3, 128}, {3, 512}, {3, 1024}, {4, 1024}};
     std::printf("| %s | %s |", dname.c_str(), tf.name.c_str());
     render::Renderer rr(ds.volume);
     for (const Knob& k : knobs) {
@@ -788,8 +799,8 @@ int main(int argc, char** argv) {
         std::printf("| dataset | TF | mode (1 thread) | full frame CPU ms | probe 1/8 CPU ms | probe / full | full: samples %% of box | "
                     "probe: samples %% of box | full frame, empty TF CPU ms |\n|---|---|---|---|---|---|---|---|---|\n");
     else if (sw.preint_sources)
-        std::printf("| dataset | TF | q 1, table 128 | q 1.5, 128 (default) | 1.5, 512 | 1.5, 2048 | 3, 128 | 3, 512 | 3, 2048 | "
-                    "4, 2048 |\n|---|---|---|---|---|---|---|---|---|---|\n");
+        std::printf("| dataset | TF | q 1, table 128 | q 1.5, 128 (default) | 1.5, 512 | 1.5, 1024 | 3, 128 | 3, 512 | 3, 1024 | "
+                    "4, 1024 |\n|---|---|---|---|---|---|---|---|---|---|\n");
     else if (sw.sources)
         std::printf("| dataset | TF | pre vs ref | slice vs ref | shearwarp q1 vs ref | q2 | q4 | VolPack vs ref | "
                     "slice vs pre | q1 vs slice | q4 vs slice | VolPack vs slice | VolPack vs q1 |\n"

@@ -486,19 +486,44 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
     RowSample prev;
     int prev_k = 0;
     const int sub = j.sub;
+    // Slice kk's row for this intermediate row: its geometry, the pixels [x0, x1]
+    // it covers (clip plane and probe applied) and its stack rows' scalar range.
+    auto slice_row = [&](int kk, RowSample& r, int& x0, int& x1, float& lo, float& hi) {
+        x0 = 0;
+        x1 = -1;
+        lo = 1;
+        hi = 0;
+        if (j.lim.slice_kept(kk) && row_sample(fc, y, kk, 1.0, r) && j.lim.row_kept(r.b)) {
+            x0 = r.x0;
+            x1 = r.x1;
+            int cut0, cut1;
+            j.lim.columns(kk, r.b, r.a0, x0, x1, cut0, cut1);
+            const std::size_t ri = static_cast<std::size_t>(kk) * s.nb + r.bi;
+            lo = std::min(s.row_min[ri], s.row_min[ri + r.bstep]);
+            hi = std::max(s.row_max[ri], s.row_max[ri + r.bstep]);
+        }
+    };
+    // Can the slab from slice kf (row rf) to slice kb (row rb) hold opacity? The
+    // rows' scalar ranges; with sub-slabs also each slice at the other's rows,
+    // which the inner samples read.
+    auto slab_visible = [&](int kf, const RowSample& rf, float flo, float fhi, int kb, const RowSample& rb, float blo,
+                            float bhi) {
+        float slab_lo = std::min(blo, flo), slab_hi = std::max(bhi, fhi);
+        if (sub > 1 && rf.bi != rb.bi)
+            for (const auto& [kk, bb] : {std::pair{kb, rf.bi}, std::pair{kf, rb.bi}})
+                for (int e = 0; e <= rb.bstep; ++e) {
+                    const std::size_t r = static_cast<std::size_t>(kk) * s.nb + bb + e;
+                    slab_lo = std::min(slab_lo, s.row_min[r]);
+                    slab_hi = std::max(slab_hi, s.row_max[r]);
+                }
+        return tab.any_visible(slab_lo, slab_hi);
+    };
     for (int n = 0; n < fc.nc; ++n) {
         const int k = fc.back_to_front_k ? fc.nc - 1 - n : n;
         RowSample rs;
-        int x0 = 0, x1 = -1, cut0, cut1;
-        float lo = 1, hi = 0;
-        if (j.lim.slice_kept(k) && row_sample(fc, y, k, 1.0, rs) && j.lim.row_kept(rs.b)) {
-            x0 = rs.x0;
-            x1 = rs.x1;
-            j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
-            const std::size_t r = static_cast<std::size_t>(k) * s.nb + rs.bi;
-            lo = std::min(s.row_min[r], s.row_min[r + rs.bstep]);
-            hi = std::max(s.row_max[r], s.row_max[r + rs.bstep]);
-        }
+        int x0, x1;
+        float lo, hi;
+        slice_row(k, rs, x0, x1, lo, hi);
         for (int x = px0; x <= px1; ++x)  // pixels the slice no longer covers end their slab
             if (x < x0 || x > x1) sc.front[x] = none;
         if (x0 > x1) {
@@ -506,17 +531,19 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             px1 = -1;
             continue;
         }
-        float slab_lo = std::min(lo, prev_lo), slab_hi = std::max(hi, prev_hi);
-        if (sub > 1 && px0 <= px1 && x0 <= x1 && prev.bi != rs.bi) {
-            // The sub-slabs' inner samples read each slice at the other slice's rows too.
-            for (const auto& [kk, bb] : {std::pair{k, prev.bi}, std::pair{prev_k, rs.bi}})
-                for (int e = 0; e <= rs.bstep; ++e) {
-                    const std::size_t r = static_cast<std::size_t>(kk) * s.nb + bb + e;
-                    slab_lo = std::min(slab_lo, s.row_min[r]);
-                    slab_hi = std::max(slab_hi, s.row_max[r]);
-                }
+        const bool visible = px0 <= px1 && slab_visible(prev_k, prev, prev_lo, prev_hi, k, rs, lo, hi);
+        // This slice's scalars serve the slab before it and the one after it; when
+        // neither can hold opacity they are not resampled (never read: a slab the
+        // row test finds invisible makes no lookup).
+        bool next_visible = false;
+        if (!visible && n + 1 < fc.nc) {
+            const int kn = fc.back_to_front_k ? k - 1 : k + 1;
+            RowSample rn;
+            int nx0, nx1;
+            float nlo, nhi;
+            slice_row(kn, rn, nx0, nx1, nlo, nhi);
+            next_visible = nx0 <= nx1 && slab_visible(k, rs, lo, hi, kn, rn, nlo, nhi);
         }
-        const bool visible = px0 <= px1 && tab.any_visible(slab_lo, slab_hi);
         const float* r0 = s.row(k, rs.bi);
         const float* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na;
         const float wb1 = rs.fb, wb0 = 1 - rs.fb;
@@ -532,7 +559,7 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
         const bool any_slab = visible && u1 > u0 + 1e-9;
         // This slice's samples: the two voxel rows blended along b once, then
         // linear along a per pixel.
-        sample_row(fc, r0, r1, wb0, wb1, rs.a0, x0, x1, sc.col, sc.cur.data());
+        if (visible || next_visible) sample_row(fc, r0, r1, wb0, wb1, rs.a0, x0, x1, sc.col, sc.cur.data());
         // Sub-slab i of `sub` ends on the trilinear sample at u = i / sub of the
         // slab: both slices bilinear at row b(u) and column a(u), mixed linearly.
         if (any_slab && sub > 1) {
@@ -616,7 +643,7 @@ void composite_preint(const Job& j, const ScalarStack& s, const PreintTable& tab
             if (c[3] <= 0) continue;
             composite_under(px, c[0], c[1], c[2], c[3]);
         }
-        if (x0 <= x1) std::copy(sc.cur.begin() + x0, sc.cur.begin() + x1 + 1, sc.front.begin() + x0);
+        if (visible || next_visible) std::copy(sc.cur.begin() + x0, sc.cur.begin() + x1 + 1, sc.front.begin() + x0);
         px0 = x0;
         px1 = x1;
         prev = rs;

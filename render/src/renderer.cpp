@@ -48,6 +48,7 @@ Result<Image> Renderer::render(const Options& o) {
     if (o.probe)
         for (int a = 0; a < 3; ++a)
             if (!finite(o.probe->min[a]) || !finite(o.probe->max[a])) return usage("the probe box must be finite");
+    if (o.stats) *o.stats = RenderStats{};  // the modes that count fill it in
     SliceStacks& st = cache_->stacks;
     if (Status s = st.prepare(o); !s) return s.error();
     // A 2-D volume is drawn as the image it is, in every mode.

@@ -402,4 +402,55 @@ TEST(RenderShearWarp, PreintegrationSkipsNoVisibleSubSlab) {
         }
 }
 
+// RenderStats: looking down z at quality 1, every slice's samples cover the
+// same na x nb pixels, so with no skipping the frame takes one sample per
+// voxel, exactly the pairs in the box; skipping, termination and the probe only
+// take fewer; an invisible TF takes none; a perspective frame does not count.
+TEST(RenderShearWarp, StatsCountWhatTheFrameTouched) {
+    const Volume ml = marschner_lobb(24);
+    Renderer r(ml);
+    const std::uint64_t voxels = 24 * 24 * 24;
+    auto stats = [&](Options o) {
+        RenderStats st;
+        o.stats = &st;
+        EXPECT_TRUE(r.render(o).ok());
+        return st;
+    };
+    Options o = view(Mode::shearwarp, 0, 0, 48, marschner_lobb_tf());
+    o.empty_space_skipping = false;
+    o.ert_threshold = 1;
+    const RenderStats all = stats(o);
+    EXPECT_EQ(all.samples, voxels);
+    EXPECT_EQ(all.samples_in_box, voxels);
+    EXPECT_EQ(all.pixels, 25u * 25u);  // the intermediate image: n + 1 pixels a side at quality 1
+    EXPECT_EQ(all.pixels_opaque, 0u);
+    EXPECT_GT(all.pixels_lit, 0u);
+    o.empty_space_skipping = true;
+    const RenderStats ess = stats(o);
+    EXPECT_LT(ess.samples, all.samples);
+    EXPECT_EQ(ess.samples_in_box, voxels);
+    EXPECT_EQ(ess.pixels_lit, all.pixels_lit);
+    o.tf = steep_tf();
+    o.ert_threshold = 0.5;
+    const RenderStats ert = stats(o);
+    EXPECT_GT(ert.pixels_opaque, 0u);
+    EXPECT_LE(ert.pixels_opaque, ert.pixels_lit);
+    o.probe = Probe{{-5, -5, -5}, {5, 5, 5}};
+    EXPECT_LT(stats(o).samples, ert.samples);
+    o.probe.reset();
+    TransferFunction invisible;
+    invisible.widgets.push_back({"zero", Peak{0.5f, 1.0f, 1.0f, 0.0f, std::nullopt}});
+    o.tf = invisible;
+    const RenderStats none = stats(o);
+    EXPECT_EQ(none.samples, 0u);
+    EXPECT_EQ(none.pixels_lit, 0u);
+    o.tf = marschner_lobb_tf();
+    o.camera.distance = 80;
+    RenderStats persp = all;  // left over from another frame: zeroed
+    o.stats = &persp;
+    EXPECT_TRUE(r.render(o).ok());
+    EXPECT_EQ(persp.samples, 0u);
+    EXPECT_EQ(persp.samples_in_box, 0u);
+}
+
 }  // namespace

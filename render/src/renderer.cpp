@@ -18,6 +18,7 @@ std::size_t Renderer::stack_bytes() const { return cache_->stacks.stack_bytes();
 
 Result<Image> Renderer::render(const Options& o) {
     if (Status s = check_options(volume_.spec, o); !s) return s.error();
+    if (o.stats) *o.stats = RenderStats{};  // the modes that count fill it in
     SliceStacks& st = cache_->stacks;
     if (Status s = st.prepare(o); !s) return s.error();
     // A 2-D volume is drawn as the image it is, in every mode.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -182,6 +184,8 @@ struct Scratch {
     float prev_lo = 1, prev_hi = 0;
     RowSample prev;
     int prev_k = 0;
+    int y = 0;                  // the intermediate row
+    std::uint64_t samples = 0;  // RenderStats: samples taken
 };
 
 // Union of the runs of two rows (sorted, disjoint) into `out`, dilated by one
@@ -212,6 +216,12 @@ struct Job {
     int sub;  // pre-integration: sub-slabs per slab
 };
 
+// Slice k's row for intermediate row y, sampled within `reach` of the box and
+// kept by the probe.
+inline bool kept_row(const Job& j, int y, int k, double reach, RowSample& rs) {
+    return j.lim.slice_kept(k) && row_sample(j.fc, y, k, reach, rs) && j.lim.row_kept(rs.b);
+}
+
 // alpha' / alpha for a segment of `frac` slabs: tables for the common cases.
 struct Correction {
     const OpacityCorrection& full;
@@ -238,8 +248,8 @@ inline __m128 load_voxel(const float* v) { return _mm_loadu_ps(v); }
 // row's constant weights (b: w0, w1 with the 1/65535 scale folded in; a: fa). The
 // b-blend of a column serves two pixels, so each voxel is read once per row.
 template <class Voxels>
-inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename Voxels::Row v1, int c0, float* I,
-                             int count, float w0, float w1, float fa, const OpacityCorrection& corr, float ert) {
+inline int composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename Voxels::Row v1, int c0, float* I,
+                            int count, float w0, float w1, float fa, const OpacityCorrection& corr, float ert) {
 #if defined(__SSE2__)
     const __m128 W0 = _mm_set1_ps(w0), W1 = _mm_set1_ps(w1), FA = _mm_set1_ps(fa), GA = _mm_set1_ps(1 - fa);
     const __m128 one = _mm_set1_ps(1.0f);
@@ -247,10 +257,12 @@ inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename
         return _mm_add_ps(_mm_mul_ps(W0, load_voxel(vx.at(v0, c0 + i))), _mm_mul_ps(W1, load_voxel(vx.at(v1, c0 + i))));
     };
     __m128 prev = column(0);
+    int taken = 0;
     for (int i = 0; i < count; ++i) {
         const __m128 next = column(i + 1);
         float* px = I + 4 * i;
         if (px[3] < ert) {
+            ++taken;
             const __m128 c = _mm_add_ps(_mm_mul_ps(GA, prev), _mm_mul_ps(FA, next));
             const float alpha = _mm_cvtss_f32(_mm_shuffle_ps(c, c, 0xff));
             if (alpha > 0) {
@@ -262,11 +274,14 @@ inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename
         }
         prev = next;
     }
+    return taken;
 #else
     const float ga = 1 - fa;
+    int taken = 0;
     for (int i = 0; i < count; ++i) {
         float* px = I + 4 * i;
         if (px[3] >= ert) continue;
+        ++taken;
         const auto* a = vx.at(v0, c0 + i);
         const auto* a1 = vx.at(v0, c0 + i + 1);
         const auto* b = vx.at(v1, c0 + i);
@@ -278,6 +293,7 @@ inline void composite_run_q1(const Voxels& vx, typename Voxels::Row v0, typename
         const float r = corr.ratio(std::min(c[3], 1.0f));
         composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
     }
+    return taken;
 #endif
 }
 
@@ -292,7 +308,7 @@ struct StandardOp {
     const Voxels& vx;
     const Correction& corr;
 
-    void begin_row(float*, Scratch&) const {}
+    void begin_row(int, float*, Scratch&) const {}
     void slice(int k, const RowSample* row, float* I, int alo, int ahi, Scratch& sc) const {
         if (!row) return;
         const RowSample& rs = *row;
@@ -353,20 +369,21 @@ struct StandardOp {
                 const float r = corr.ratio(std::min(c[3], 1.0f), frac);
                 composite_under(px, c[0] * r, c[1] * r, c[2] * r, c[3] * r);
             };
+            std::uint64_t& taken = sc.samples;
             if (!fast) {
                 for (int x = lo; x <= hi; ++x)
-                    if (I[4 * x + 3] < j.ert) generic(x);
+                    if (I[4 * x + 3] < j.ert) generic(x), ++taken;
                 continue;
             }
             // One voxel per pixel (q = 1): the same weights for the whole row.
             const int flo = std::max(lo, fxi0), fhi = std::min(hi, fxi1);
             for (int x = lo; x < std::min(flo, hi + 1); ++x)
-                if (I[4 * x + 3] < j.ert) generic(x);
+                if (I[4 * x + 3] < j.ert) generic(x), ++taken;
             if (flo <= fhi)
-                composite_run_q1(vx, r0, r1, flo + ia0, I + 4 * flo, fhi - flo + 1, wb0 * scale, wb1 * scale, fa0,
-                                 *row_table, j.ert);
+                taken += composite_run_q1(vx, r0, r1, flo + ia0, I + 4 * flo, fhi - flo + 1, wb0 * scale, wb1 * scale,
+                                          fa0, *row_table, j.ert);
             for (int x = std::max(fhi + 1, lo); x <= hi; ++x)
-                if (I[4 * x + 3] < j.ert) generic(x);
+                if (I[4 * x + 3] < j.ert) generic(x), ++taken;
         }
     }
     void end_row(float*, Scratch&) const {}
@@ -471,9 +488,6 @@ inline void lookup_under(const PreintTable& tab, bool bilinear, float sf, float 
 // Pre-integrated shear-warp: slabs between consecutive slices, the previous
 // slice's scalars kept per pixel (the buffer slice). A slab that crosses a side
 // face of the box counts for the part inside.
-// Pre-integrated shear-warp: slabs between consecutive slices, the previous
-// slice's scalars kept per pixel (the buffer slice). A slab that crosses a side
-// face of the box counts for the part inside.
 struct PreintOp {
     static constexpr bool front_to_back = true, terminates = true;
     static constexpr double reach = 1.0;
@@ -482,7 +496,8 @@ struct PreintOp {
     const ScalarStack& s;
     const PreintTable& tab;
 
-    void begin_row(float*, Scratch& sc) const {
+    void begin_row(int y, float*, Scratch& sc) const {
+        sc.y = y;
         sc.front.assign(j.fc.W, none);
         sc.cur.resize(j.fc.W);
         sc.px0 = 0;
@@ -492,23 +507,50 @@ struct PreintOp {
         sc.prev = RowSample{};
         sc.prev_k = 0;
     }
+    // Slice kk's row (none: not kept): the pixels [x0, x1] it covers (clip plane
+    // and probe applied) and its stack rows' scalar range [lo, hi].
+    struct SliceRow {
+        RowSample rs;
+        int x0 = 0, x1 = -1;
+        float lo = 1, hi = 0;
+    };
+    SliceRow slice_row(int kk, const RowSample* row) const {
+        SliceRow r;
+        if (!row) return r;
+        r.rs = *row;
+        r.x0 = row->x0;
+        r.x1 = row->x1;
+        int cut0, cut1;
+        j.lim.columns(kk, row->b, row->a0, r.x0, r.x1, cut0, cut1);
+        const std::size_t ri = static_cast<std::size_t>(kk) * s.nb + row->bi;
+        r.lo = std::min(s.row_min[ri], s.row_min[ri + row->bstep]);
+        r.hi = std::max(s.row_max[ri], s.row_max[ri + row->bstep]);
+        return r;
+    }
+    // Can the slab from slice kf (row rf, scalars [flo, fhi]) to slice kb (row
+    // rb, [blo, bhi]) hold opacity? The rows' scalar ranges; with sub-slabs also
+    // each slice at the other's rows, which the inner samples read.
+    bool slab_visible(int kf, const RowSample& rf, float flo, float fhi, int kb, const RowSample& rb, float blo,
+                      float bhi) const {
+        float slab_lo = std::min(blo, flo), slab_hi = std::max(bhi, fhi);
+        if (j.sub > 1 && rf.bi != rb.bi)
+            for (const auto& [kk, bb] : {std::pair{kb, rf.bi}, std::pair{kf, rb.bi}})
+                for (int e = 0; e <= rb.bstep; ++e) {
+                    const std::size_t r = static_cast<std::size_t>(kk) * s.nb + bb + e;
+                    slab_lo = std::min(slab_lo, s.row_min[r]);
+                    slab_hi = std::max(slab_hi, s.row_max[r]);
+                }
+        return tab.any_visible(slab_lo, slab_hi);
+    }
     void slice(int k, const RowSample* row, float* I, int alo, int ahi, Scratch& sc) const {
         const Factor& fc = j.fc;
         const double iq = 1.0 / fc.q;
         const bool bilinear = j.o.preint_bilinear;
         const int sub = j.sub;
-        RowSample rs;
-        int x0 = 0, x1 = -1, cut0, cut1;
-        float lo = 1, hi = 0;
-        if (row) {
-            rs = *row;
-            x0 = rs.x0;
-            x1 = rs.x1;
-            j.lim.columns(k, rs.b, rs.a0, x0, x1, cut0, cut1);
-            const std::size_t r = static_cast<std::size_t>(k) * s.nb + rs.bi;
-            lo = std::min(s.row_min[r], s.row_min[r + rs.bstep]);
-            hi = std::max(s.row_max[r], s.row_max[r + rs.bstep]);
-        }
+        const SliceRow cur = slice_row(k, row);
+        const RowSample& rs = cur.rs;
+        const int x0 = cur.x0, x1 = cur.x1;
+        const float lo = cur.lo, hi = cur.hi;
         for (int x = sc.px0; x <= sc.px1; ++x)  // pixels the slice no longer covers end their slab
             if (x < x0 || x > x1) sc.front[x] = none;
         if (x0 > x1) {
@@ -516,7 +558,18 @@ struct PreintOp {
             sc.px1 = -1;
             return;
         }
-        const bool visible = sc.px0 <= sc.px1 && tab.any_visible(std::min(lo, sc.prev_lo), std::max(hi, sc.prev_hi));
+        const bool visible =
+            sc.px0 <= sc.px1 && slab_visible(sc.prev_k, sc.prev, sc.prev_lo, sc.prev_hi, k, rs, lo, hi);
+        // This slice's scalars serve the slab before it and the one after it; when
+        // neither can hold opacity they are not resampled (never read: a slab the
+        // row test finds invisible makes no lookup).
+        bool next_visible = false;
+        const int kn = fc.back_to_front_k ? k - 1 : k + 1;
+        if (!visible && kn >= 0 && kn < fc.nc) {
+            RowSample rn;
+            const SliceRow next = slice_row(kn, kept_row(j, sc.y, kn, reach, rn) ? &rn : nullptr);
+            next_visible = next.x0 <= next.x1 && slab_visible(k, rs, lo, hi, kn, next.rs, next.lo, next.hi);
+        }
         const float* r0 = s.row(k, rs.bi);
         const float* r1 = r0 + static_cast<std::size_t>(rs.bstep) * s.na;
         const float wb1 = rs.fb, wb0 = 1 - rs.fb;
@@ -532,7 +585,7 @@ struct PreintOp {
         const bool any_slab = visible && u1 > u0 + 1e-9;
         // This slice's samples: the two voxel rows blended along b once, then
         // linear along a per pixel.
-        sample_row(fc, r0, r1, wb0, wb1, rs.a0, x0, x1, sc.col, sc.cur.data());
+        if (visible || next_visible) sample_row(fc, r0, r1, wb0, wb1, rs.a0, x0, x1, sc.col, sc.cur.data());
         // Sub-slab i of `sub` ends on the trilinear sample at u = i / sub of the
         // slab: both slices bilinear at row b(u) and column a(u), mixed linearly.
         if (any_slab && sub > 1) {
@@ -559,9 +612,23 @@ struct PreintOp {
         for (int x = any_slab ? sx0 : sx1 + 1; x <= sx1; ++x) {
             const float sf = sc.front[x], sb = sc.cur[x];
             if (sf < 0) continue;
-            if ((sf < vlo && sb < vlo) || (sf > vhi && sb > vhi)) continue;
+            if ((sf < vlo && sb < vlo) || (sf > vhi && sb > vhi)) {
+                // Both ends on one side of the visible scalars: nothing to add when the
+                // scalar is linear between them (one sub-slab). With sub-slabs it is
+                // not (an oblique ray through a cell), so an inner sample may still
+                // reach the visible range: the grazing rays of a steep TF.
+                if (sub == 1) continue;
+                bool low = sf < vlo, high = sf > vhi;
+                for (int i = 1; i < sub; ++i) {
+                    const float s_i = sc.inner[static_cast<std::size_t>(i - 1) * fc.W + x];
+                    low = low && s_i < vlo;
+                    high = high && s_i > vhi;
+                }
+                if (low || high) continue;
+            }
             float* px = I + 4 * x;
             if (px[3] >= j.ert) continue;
+            ++sc.samples;
             auto whole = [&] {  // the whole slab inside: its sub-slabs
                 if (sub == 1) {
                     lookup_under(tab, bilinear, sf, sb, px);
@@ -602,7 +669,7 @@ struct PreintOp {
             if (c[3] <= 0) continue;
             composite_under(px, c[0], c[1], c[2], c[3]);
         }
-        if (x0 <= x1) std::copy(sc.cur.begin() + x0, sc.cur.begin() + x1 + 1, sc.front.begin() + x0);
+        if (visible || next_visible) std::copy(sc.cur.begin() + x0, sc.cur.begin() + x1 + 1, sc.front.begin() + x0);
         sc.px0 = x0;
         sc.px1 = x1;
         sc.prev = rs;
@@ -622,7 +689,7 @@ struct MipOp {
     const ScalarStack& s;
     const TfTable& lut;
 
-    void begin_row(float*, Scratch& sc) const { sc.front.assign(j.fc.W, -1.0f); }
+    void begin_row(int, float*, Scratch& sc) const { sc.front.assign(j.fc.W, -1.0f); }
     void slice(int k, const RowSample* row, float*, int, int, Scratch& sc) const {
         if (!row) return;
         const RowSample& rs = *row;
@@ -635,6 +702,7 @@ struct MipOp {
         const float wb1 = rs.fb, wb0 = 1 - rs.fb;
         for (int x = x0; x <= x1; ++x)
             sc.front[x] = std::max(sc.front[x], scalar_at(fc, r0, r1, wb0, wb1, x * iq + rs.a0));
+        if (x0 <= x1) sc.samples += static_cast<std::uint64_t>(x1 - x0 + 1);
     }
     void end_row(float* I, Scratch& sc) const { lut.classify_maxima(sc.front.data(), j.fc.W, I); }
 };
@@ -648,12 +716,12 @@ template <class Op>
 void composite_row(const Job& j, const Op& op, int y, Scratch& sc) {
     const Factor& fc = j.fc;
     float* I = j.im.row(y);
-    op.begin_row(I, sc);
+    op.begin_row(y, I, sc);
     int alo = 0, ahi = fc.W - 1;  // pixels not yet opaque
     for (int n = 0; n < fc.nc; ++n) {
         const int k = Op::front_to_back && fc.back_to_front_k ? fc.nc - 1 - n : n;
         RowSample rs;
-        const bool kept = j.lim.slice_kept(k) && row_sample(fc, y, k, Op::reach, rs) && j.lim.row_kept(rs.b);
+        const bool kept = kept_row(j, y, k, Op::reach, rs);
         op.slice(k, kept ? &rs : nullptr, I, alo, ahi, sc);
         if constexpr (Op::terminates) {
             while (alo <= ahi && I[4 * alo + 3] >= j.ert) ++alo;
@@ -662,6 +730,25 @@ void composite_row(const Job& j, const Op& op, int y, Scratch& sc) {
         }
     }
     op.end_row(I, sc);
+}
+
+// RenderStats of a composited frame: the samples the workers took, the
+// (pixel, slice) pairs whose ray crosses the box (within the mode's `reach` of
+// slabs beyond it, where a segment still counts), the intermediate pixels.
+void frame_stats(const Job& j, const std::vector<Scratch>& scratch, double reach, RenderStats& st) {
+    st = RenderStats{};
+    for (const Scratch& sc : scratch) st.samples += sc.samples;
+    const Factor& fc = j.fc;
+    for (int y = 0; y < fc.H; ++y)
+        for (int k = 0; k < fc.nc; ++k) {
+            RowSample rs;
+            if (row_sample(fc, y, k, reach, rs)) st.samples_in_box += static_cast<std::uint64_t>(rs.x1 - rs.x0 + 1);
+        }
+    st.pixels = static_cast<std::uint64_t>(fc.W) * fc.H;
+    for (std::size_t i = 3; i < st.pixels * 4; i += 4) {
+        st.pixels_lit += j.im.rgba[i] > 0;
+        st.pixels_opaque += j.im.rgba[i] >= j.ert;
+    }
 }
 
 }  // namespace
@@ -691,10 +778,13 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     std::vector<Scratch> scratch(pool.size());
     constexpr int rows_per_task = 4;
     const int tasks = (fc.H + rows_per_task - 1) / rows_per_task;
-    auto rows = [&](auto&& fn) {
+    // Every row through the operator's row driver, then the frame's RenderStats.
+    auto rows = [&](const auto& op) {
         pool.run(tasks, [&](int t, int worker) {
-            for (int y = t * rows_per_task; y < std::min(fc.H, (t + 1) * rows_per_task); ++y) fn(y, scratch[worker]);
+            for (int y = t * rows_per_task; y < std::min(fc.H, (t + 1) * rows_per_task); ++y)
+                composite_row(job, op, y, scratch[worker]);
         });
+        if (o.stats) frame_stats(job, scratch, std::decay_t<decltype(op)>::reach, *o.stats);
     };
     if (o.mode == Mode::shearwarp) {
         const ClassifiedStack& s = stacks.classified(fc.c);
@@ -704,19 +794,19 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
         const Correction corr{full, half, fc.k_len};
         with_voxels(s, [&](const auto& vx) {
             const StandardOp<std::decay_t<decltype(vx)>> op{job, s, vx, corr};
-            rows([&](int y, Scratch& sc) { composite_row(job, op, y, sc); });
+            rows(op);
         });
     } else if (o.mode == Mode::preintegrated) {
         const ScalarStack& s = stacks.scalars(fc.c);
         PreintTable& tab = stacks.preint(o.preint_table_size);
         tab.for_length(fc.k_len / sub, &pool);
         const PreintOp op{job, s, tab};
-        rows([&](int y, Scratch& sc) { composite_row(job, op, y, sc); });
+        rows(op);
     } else {
         const ScalarStack& s = stacks.scalars(fc.c);
         const TfTable& lut = stacks.classify_table();
         const MipOp op{job, s, lut};
-        rows([&](int y, Scratch& sc) { composite_row(job, op, y, sc); });
+        rows(op);
     }
     Footprint fp;
     fp.q = fc.q;

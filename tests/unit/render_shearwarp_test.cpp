@@ -376,4 +376,81 @@ TEST(RenderShearWarp, QualityZeroIsTheModeDefault) {
     }
 }
 
+// Pre-integration skips the slabs whose ends both lie on one side of the TF's
+// visible scalars. With sub-slabs the scalar between the slices is not linear
+// along an oblique ray, so a slab whose ends are both invisible may still cross
+// the visible range between them (a grazing ray of a steep TF): skipping must
+// not change the image. The same TF plus an opacity of 1e-30 everywhere makes
+// every slab visible (nothing skipped) and the image the same to 1e-6; before
+// the sub-slabs' inner samples counted, pixels differed by 0.31 to 0.52.
+TEST(RenderShearWarp, PreintegrationSkipsNoVisibleSubSlab) {
+    const Volume ml = marschner_lobb(41);
+    TransferFunction tf = steep_tf();
+    TransferFunction everywhere = tf;
+    everywhere.widgets.push_back({"faint", Peak{0.5f, 1.0f, 1.0f, 1e-30f, std::nullopt}});
+    Renderer a(ml), b(ml);
+    for (double q : {2.0, 4.0})
+        for (const ViewCase c : {ViewCase{30, 0}, ViewCase{44, 0}, ViewCase{30, 30}}) {
+            Options o = view(Mode::preintegrated, c.az, c.el, 64, tf);
+            o.quality = q;
+            o.ert_threshold = 1;
+            auto skipped = a.render(o);
+            o.tf = everywhere;
+            auto all = b.render(o);
+            ASSERT_TRUE(skipped.ok() && all.ok());
+            EXPECT_LT(max_abs_diff(*skipped, *all), 1e-6) << "quality " << q << ", view " << c.az << "," << c.el;
+        }
+}
+
+// RenderStats: looking down z at quality 1, every slice's samples cover the
+// same na x nb pixels, so with no skipping the frame takes one sample per
+// voxel, exactly the pairs in the box; skipping, termination and the probe only
+// take fewer; an invisible TF takes none; a perspective frame does not count.
+TEST(RenderShearWarp, StatsCountWhatTheFrameTouched) {
+    const Volume ml = marschner_lobb(24);
+    Renderer r(ml);
+    const std::uint64_t voxels = 24 * 24 * 24;
+    auto stats = [&](Options o) {
+        RenderStats st;
+        o.stats = &st;
+        EXPECT_TRUE(r.render(o).ok());
+        return st;
+    };
+    Options o = view(Mode::shearwarp, 0, 0, 48, marschner_lobb_tf());
+    o.empty_space_skipping = false;
+    o.ert_threshold = 1;
+    const RenderStats all = stats(o);
+    EXPECT_EQ(all.samples, voxels);
+    EXPECT_EQ(all.samples_in_box, voxels);
+    EXPECT_EQ(all.pixels, 25u * 25u);  // the intermediate image: n + 1 pixels a side at quality 1
+    EXPECT_EQ(all.pixels_opaque, 0u);
+    EXPECT_GT(all.pixels_lit, 0u);
+    o.empty_space_skipping = true;
+    const RenderStats ess = stats(o);
+    EXPECT_LT(ess.samples, all.samples);
+    EXPECT_EQ(ess.samples_in_box, voxels);
+    EXPECT_EQ(ess.pixels_lit, all.pixels_lit);
+    o.tf = steep_tf();
+    o.ert_threshold = 0.5;
+    const RenderStats ert = stats(o);
+    EXPECT_GT(ert.pixels_opaque, 0u);
+    EXPECT_LE(ert.pixels_opaque, ert.pixels_lit);
+    o.probe = Probe{{-5, -5, -5}, {5, 5, 5}};
+    EXPECT_LT(stats(o).samples, ert.samples);
+    o.probe.reset();
+    TransferFunction invisible;
+    invisible.widgets.push_back({"zero", Peak{0.5f, 1.0f, 1.0f, 0.0f, std::nullopt}});
+    o.tf = invisible;
+    const RenderStats none = stats(o);
+    EXPECT_EQ(none.samples, 0u);
+    EXPECT_EQ(none.pixels_lit, 0u);
+    o.tf = marschner_lobb_tf();
+    o.camera.distance = 80;
+    RenderStats persp = all;  // left over from another frame: zeroed
+    o.stats = &persp;
+    EXPECT_TRUE(r.render(o).ok());
+    EXPECT_EQ(persp.samples, 0u);
+    EXPECT_EQ(persp.samples_in_box, 0u);
+}
+
 }  // namespace

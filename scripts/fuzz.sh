@@ -65,7 +65,7 @@ for t in $want; do
     [ -e "$a" ] || continue
     kind=$(basename "$a" | cut -d- -f1)
     small=$w/artifacts/min-$(basename "$a")
-    "$BUILD/tests/fuzz/$exe" -minimize_crash=1 -runs=20000 -exact_artifact_path="$small" "$a" \
+    "$BUILD/tests/fuzz/$exe" -minimize_crash=1 -runs=20000 -max_total_time=120 -exact_artifact_path="$small" "$a" \
         >"$w/minimize.log" 2>&1 || true
     [ -s "$small" ] || small=$a
     dest=$corpus/regress-$kind-$(sha1sum "$small" | cut -c1-12)

@@ -290,6 +290,38 @@ Result<std::vector<std::uint8_t>> frame_fragments(DcmPixelSequence& seq, std::ui
     return code;
 }
 
+// The transfer syntaxes DCMTK's dcmjpeg decodes (baseline, extended, spectral,
+// progressive, lossless process 14 and its first-order prediction).
+bool dcmjpeg_syntax(const std::string& uid) {
+    static const char* const uids[] = {"1.2.840.10008.1.2.4.50", "1.2.840.10008.1.2.4.51",
+                                       "1.2.840.10008.1.2.4.53", "1.2.840.10008.1.2.4.55",
+                                       "1.2.840.10008.1.2.4.57", "1.2.840.10008.1.2.4.70"};
+    for (const char* u : uids)
+        if (uid == u) return true;
+    return false;
+}
+
+// dcmjpeg (3.6.7) finds a frame's bit depth by walking the markers of its first
+// fragment, and does not step past a TEM marker (FF01): a fragment whose walk
+// reaches one before a frame header hangs the process (found by fuzz_dicom).
+// The same walk, here first; true where dcmjpeg's would never end.
+bool dcmjpeg_scan_would_hang(const Uint8* d, std::size_t n) {
+    std::size_t at = 0;
+    while (at + 4 < n) {
+        if (d[at] != 0xff) return false;  // not a marker: dcmjpeg stops
+        const unsigned m = d[at + 1];
+        const auto segment = [&] { return (std::size_t{d[at + 2]} << 8 | d[at + 3]) + 2; };
+        if (m == 0x01) return true;                                            // TEM
+        if (m == 0xff) at += 1;                                                // fill byte
+        else if (m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc) return false;  // SOFn
+        else if (m >= 0xd0 && m <= 0xd9) at += 2;                              // RSTn, SOI, EOI
+        else if (m == 0xc4 || m == 0xc8 || m == 0xcc || m >= 0xda) at += segment();
+        else if (m > 2 && m <= 0xbf) at += 2;                                  // reserved
+        else return false;                                                     // invalid: it stops
+    }
+    return false;
+}
+
 }  // namespace
 
 Status decode_frame(DcmDataset& ds, const SliceHeader& h, const PixelPlan& plan, std::uint64_t frame,
@@ -338,6 +370,21 @@ Status decode_frame(DcmDataset& ds, const SliceHeader& h, const PixelPlan& plan,
     }
 
     PixelPlan now = plan;
+    if (h.encapsulated && dcmjpeg_syntax(h.transfer_syntax_uid)) {
+        E_TransferSyntax x = EXS_Unknown;
+        const DcmRepresentationParameter* rp = nullptr;
+        pd->getOriginalRepresentationKey(x, rp);
+        DcmPixelSequence* seq = nullptr;
+        if (pd->getEncapsulatedRepresentation(x, rp, seq).good() && seq)
+            for (unsigned long i = 1; i < seq->card(); ++i) {
+                DcmPixelItem* item = nullptr;
+                Uint8* d = nullptr;
+                if (seq->getItem(item, i).good() && item && item->getUint8Array(d).good() && d &&
+                    dcmjpeg_scan_would_hang(d, item->getLength()))
+                    return corrupt(name, "JPEG fragment " + std::to_string(i) +
+                                             " has a TEM marker (FF01) before its frame header");
+            }
+    }
     if (h.encapsulated) {
         // DCMTK decompresses every frame in place once; later calls find it done.
         OFCondition c = ds.chooseRepresentation(EXS_LittleEndianExplicit, nullptr);

@@ -1,8 +1,10 @@
 #include "memory.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -51,6 +53,16 @@ void resize_prefaulted(std::vector<float>& v, std::size_t n) {
         prefault(v.data(), n * sizeof(float));
     }
     v.resize(n);
+}
+
+Image transparent_image(int width, int height, std::vector<float> pixels) {
+    Image img;
+    img.width = width;
+    img.height = height;
+    img.rgba = std::move(pixels);
+    resize_prefaulted(img.rgba, static_cast<std::size_t>(width) * height * 4);
+    std::fill(img.rgba.begin(), img.rgba.end(), 0.0f);
+    return img;
 }
 
 }  // namespace volio::render

@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "volio/render.h"
+
 namespace volio::render {
 
 // Large buffers that are written once right after allocation (the classified
@@ -21,5 +23,8 @@ void* allocate_huge(std::size_t bytes);  // never null (throws std::bad_alloc)
 void prefault(void* p, std::size_t bytes);
 // `v` holding n elements of no meaning (new memory faulted in at once).
 void resize_prefaulted(std::vector<float>& v, std::size_t n);
+// A width x height image, every pixel transparent black, in the memory of
+// `pixels` (a caller's buffer reused from frame to frame).
+Image transparent_image(int width, int height, std::vector<float> pixels);
 
 }  // namespace volio::render

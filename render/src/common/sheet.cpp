@@ -11,12 +11,7 @@ namespace volio::render {
 Result<Image> render_sheet(const Field& f, int flat, const TfTable& fine, const Options& o, ThreadPool& pool,
                            std::vector<float> pixels) {
     const View view = make_view(o.camera, o.width, o.height, f);
-    Image img;
-    img.width = o.width;
-    img.height = o.height;
-    img.rgba = std::move(pixels);
-    resize_prefaulted(img.rgba, static_cast<std::size_t>(o.width) * o.height * 4);
-    std::fill(img.rgba.begin(), img.rgba.end(), 0.0f);
+    Image img = transparent_image(o.width, o.height, std::move(pixels));
     // An image has no depth for opacity per unit length to act over: the
     // transfer function's opacity is read relative to its largest, so that the
     // most opaque value shows at full strength (the opacity ramp is the window).

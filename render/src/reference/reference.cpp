@@ -19,12 +19,7 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 Result<Image> render_reference(const Field& f, const TfTable& fine, const Options& o, ThreadPool& pool,
                                bool mip, std::vector<float> pixels) {
     const View view = make_view(o.camera, o.width, o.height, f);
-    Image img;
-    img.width = o.width;
-    img.height = o.height;
-    img.rgba = std::move(pixels);
-    resize_prefaulted(img.rgba, static_cast<std::size_t>(o.width) * o.height * 4);
-    std::fill(img.rgba.begin(), img.rgba.end(), 0.0f);
+    Image img = transparent_image(o.width, o.height, std::move(pixels));
     const double step = (o.reference_step > 0 && std::isfinite(o.reference_step) ? o.reference_step : 1.0 / 32) * f.d0;
     // Total variation of the transfer function up to each entry: where a step
     // crosses much of it, the step is cut into sub-steps (steep transfer functions).

@@ -11,12 +11,7 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     // check_options (modes.cpp) has checked the camera, the size and the clip
     // plane; a missing distance is a caller's slip, not the user's.
     if (!cam.distance) return make_error(Errc::internal, "", std::nullopt, "perspective needs an eye distance");
-    Image img;
-    img.width = options.width;
-    img.height = options.height;
-    img.rgba = std::move(pixels);
-    resize_prefaulted(img.rgba, static_cast<std::size_t>(options.width) * options.height * 4);
-    std::fill(img.rgba.begin(), img.rgba.end(), 0.0f);
+    Image img = transparent_image(options.width, options.height, std::move(pixels));
     const Factorization f = factorize(spec, cam, options.probe);
     const SliceRange slices = visible_slices(f, near_plane_depth);
     const Mat3 ps = pixel_to_slopes(f, spec, cam, options.width, options.height);

@@ -110,6 +110,9 @@ void exercise(std::span<const std::byte> data, const std::string& format, const 
                 again.format = std::string(ov->format->name);
                 again.options = readback ? readback(v->spec) : FormatOptions{};
                 auto back = open(memory_source(sink.data()), again);
+                if (!back.ok() && std::getenv("VOLIO_FUZZ_VERBOSE"))
+                    std::fprintf(stderr, "written %s does not open: %s\n", ov->format->name.data(),
+                                 back.error().message.c_str());
                 check(back.ok(), "written output does not open");
                 auto bv = back->read_all();
                 check(bv.ok(), "written output does not read");

@@ -2,6 +2,7 @@
 // TransformMatrix row i is the direction of axis i (ITK's SetDirection(i, ...)),
 // Offset the centre of the first voxel; the model keeps the volume's centre.
 // A 2-D image gets z = (0, 0, 1); a 4-D one puts its 4th axis in the time steps.
+#include <algorithm>
 #include <cmath>
 
 #include "formats/metaimage/metaimage.h"
@@ -60,10 +61,16 @@ Result<Spec> to_spec(const Header& h, const std::string& file) {
         for (unsigned i = 0; i < std::min(n, 3u); ++i)
             for (unsigned j = 0; j < std::min(n, 3u); ++j) s.orientation[3 * i + j] = h.matrix[i * n + j];
         for (int i = 0; i < 3; ++i) {
-            const double len = std::sqrt(s.orientation[3 * i] * s.orientation[3 * i] + s.orientation[3 * i + 1] * s.orientation[3 * i + 1] +
-                                         s.orientation[3 * i + 2] * s.orientation[3 * i + 2]);
+            double* row = &s.orientation[3 * i];
+            // Scaled by its largest entry first: squares of entries near 1e200
+            // overflow to inf and the row would normalise to zeros (fuzz_metaimage).
+            const double big = std::max({std::fabs(row[0]), std::fabs(row[1]), std::fabs(row[2])});
+            if (!std::isfinite(big))
+                return fail(Errc::corrupt, "MetaImage TransformMatrix row for axis " + std::to_string(i) +
+                                               " is not finite");
+            const double len = big > 0 ? big * std::hypot(row[0] / big, row[1] / big, row[2] / big) : 0.0;
             if (!(len > 1e-6)) return fail(Errc::corrupt, "MetaImage TransformMatrix has a zero row for axis " + std::to_string(i));
-            for (int j = 0; j < 3; ++j) s.orientation[3 * i + j] /= len;
+            for (int j = 0; j < 3; ++j) row[j] /= len;
         }
     }
     std::array<double, 3> origin{0, 0, 0};

@@ -38,6 +38,12 @@ struct Buffer {
     std::span<std::byte> span() { return {data.get(), size}; }
 };
 
+// VOLIO_FUZZ_VERBOSE=1: why each input was refused (to see what seeds reach).
+static bool verbose() {
+    static const bool on = std::getenv("VOLIO_FUZZ_VERBOSE") != nullptr;
+    return on;
+}
+
 std::span<const std::byte> bytes(const std::uint8_t* data, std::size_t size) {
     return {reinterpret_cast<const std::byte*>(data), size};
 }
@@ -50,9 +56,7 @@ void exercise(std::span<const std::byte> data, const std::string& format, const 
     opts.options = options;
     auto ov = open(memory_source(data), opts);
     if (!ov.ok()) {
-        // VOLIO_FUZZ_VERBOSE=1: why each input was refused (to see what seeds reach).
-        static const bool verbose = std::getenv("VOLIO_FUZZ_VERBOSE") != nullptr;
-        if (verbose) std::fprintf(stderr, "%s: %s\n", format.c_str(), ov.error().message.c_str());
+        if (verbose()) std::fprintf(stderr, "%s: %s\n", format.c_str(), ov.error().message.c_str());
         // Errors are values with a reason; never "ok" nor an exit status of 0.
         check(ov.error().code != Errc::ok, "error with code ok");
         check(!ov.error().message.empty(), "error without a message");
@@ -110,7 +114,7 @@ void exercise(std::span<const std::byte> data, const std::string& format, const 
                 again.format = std::string(ov->format->name);
                 again.options = readback ? readback(v->spec) : FormatOptions{};
                 auto back = open(memory_source(sink.data()), again);
-                if (!back.ok() && std::getenv("VOLIO_FUZZ_VERBOSE"))
+                if (!back.ok() && verbose())
                     std::fprintf(stderr, "written %s does not open: %s\n", ov->format->name.data(),
                                  back.error().message.c_str());
                 check(back.ok(), "written output does not open");

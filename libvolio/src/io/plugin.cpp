@@ -121,6 +121,7 @@ void* symbol(const char* name, const char* fn, std::string& why) {
     why = std::string("plugin ") + name + ": " + fn + " is not linked into this program";
     return nullptr;
 #endif
+    // (Not an #else: the loader below stays compiled, and used, in both builds.)
     const Loaded& l = loaded(name);
     if (!l.handle) {
         why = l.failure;

@@ -370,7 +370,8 @@ Status decode_frame(DcmDataset& ds, const SliceHeader& h, const PixelPlan& plan,
     }
 
     PixelPlan now = plan;
-    if (h.encapsulated && dcmjpeg_syntax(h.transfer_syntax_uid)) {
+    // Once, before DCMTK decodes: after it, the decoded representation is there.
+    if (h.encapsulated && dcmjpeg_syntax(h.transfer_syntax_uid) && !pd->hasRepresentation(EXS_LittleEndianExplicit)) {
         E_TransferSyntax x = EXS_Unknown;
         const DcmRepresentationParameter* rp = nullptr;
         pd->getOriginalRepresentationKey(x, rp);

@@ -15,6 +15,7 @@ namespace {
 struct Handle {
     std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
     std::unique_ptr<OIIO::ImageInput> in;
+    OIIO::ImageSpec spec;  // of the first subimage, as open() found it
     int channels = 0;
 };
 
@@ -73,6 +74,7 @@ extern "C" void* volio_oiio_open(const char* format, const char* path, const voi
                                                              : VOLIO_OIIO_OTHER;
         std::snprintf(info->type_name, sizeof info->type_name, "%s", spec.format.c_str());
         h->channels = spec.nchannels;
+        h->spec = spec;
         info->more_subimages = h->in->seek_subimage(1, 0) ? 1 : 0;
         if (info->more_subimages) {
             if (!h->in->seek_subimage(0, 0)) {
@@ -93,7 +95,15 @@ extern "C" int volio_oiio_read_native(void* handle, int type, void* dst, char* e
     auto* h = static_cast<Handle*>(handle);
     try {
         const OIIO::TypeDesc t = type == VOLIO_OIIO_U16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
-        if (!h->in->read_image(0, 0, 0, h->channels, t, dst)) {
+        const OIIO::ImageSpec& s = h->spec;
+        // Scanlines already in the asked type and layout go straight into dst.
+        // read_image() would stage them through a 64 MiB buffer of its own per
+        // call (OpenImageIO 2.4's read_scanlines chunk), whatever the image's
+        // size: nothing in a release build, but 100 ms of poisoning under ASan.
+        const bool native = s.tile_width == 0 && s.channelformats.empty() && s.format == t;
+        const bool ok = native ? h->in->read_native_scanlines(0, 0, s.y, s.y + s.height, s.z, dst)
+                               : h->in->read_image(0, 0, 0, h->channels, t, dst);
+        if (!ok) {
             set_error(err, err_len, "cannot decode the image: " + take_error(h->in.get()));
             return 1;
         }

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds volio, and runs it on the
-# bundled samples — inspects each, converts RVF <-> AVF and to XVF, checks that
-# the voxels come back, draws a contact sheet of thumbnails, and validates
-# everything it wrote. It prints a short account; the details are in out/.
+# bundled samples — converts a real MR series (DICOM, samples/SOURCES.md) to
+# XVF, Nrrd and TIFF, inspects each sample, converts RVF <-> AVF and to XVF,
+# checks that the voxels come back (`validate --against`), draws a contact sheet
+# of thumbnails of every sample, and validates everything it wrote. It prints a
+# short account; the details and the pictures are in out/.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -14,8 +16,21 @@ VOLIO=build/converters/volio
 
 rm -rf out && mkdir -p out
 samples=(samples/*.rvf samples/*.avf)
+dicom=samples/dicom/mr_sag_t1
 log=out/details.txt
 : > "$log"
+
+# The mission first: a scanner's series to the formats people convert it to,
+# each checked voxel for voxel against the DICOM files it came from.
+"$VOLIO" info "$dicom" > out/mr_sag_t1.info.txt
+converted=()
+for ext in xvf nrrd tiff; do
+  "$VOLIO" convert "$dicom" "out/mr_sag_t1.$ext" 2>>"$log"
+  "$VOLIO" validate --against "$dicom" "out/mr_sag_t1.$ext" >> "$log" 2>&1 \
+    || { echo "out/mr_sag_t1.$ext is not a faithful conversion of $dicom (out/details.txt)" >&2; exit 1; }
+  converted+=("out/mr_sag_t1.$ext")
+done
+echo "converted the MR series $dicom ($(ls "$dicom" | wc -l) DICOM files) to ${converted[*]}: every voxel equal"
 
 "$VOLIO" info "${samples[@]}" > out/info.txt
 "$VOLIO" info --json "${samples[@]}" > out/info.json
@@ -58,8 +73,9 @@ for f in "${samples[@]}"; do
 done
 echo "wrote    $xvf XVF files with a 32-pixel icon; every voxel read back equals the sample's"
 
-"$VOLIO" thumb "${samples[@]}" --sheet -o out/thumbnails.png 2>>"$log"
-echo "rendered a contact sheet of ${#samples[@]} thumbnails: out/thumbnails.png"
+"$VOLIO" thumb "$dicom" "${samples[@]}" --sheet -o out/thumbnails.png 2>>"$log"
+"$VOLIO" thumb "$dicom" -o out/mr_sag_t1.png 2>>"$log"
+echo "rendered a contact sheet of $(( ${#samples[@]} + 1 )) thumbnails: out/thumbnails.png"
 
 # Each conversion against its sample: exact where the format keeps the type and
 # values, within one quantisation step where --type uint8 changed them
@@ -79,10 +95,11 @@ for f in "${samples[@]}"; do
 done
 echo "checked  $pairs conversions against their samples (volio validate --against): all faithful"
 
-written=(out/*.rvf out/*.avf out/*.xvf)
+written=(out/*.rvf out/*.avf out/*.xvf out/*.nrrd out/*.tiff)
 if "$VOLIO" validate "${written[@]}" >> "$log"; then
   echo "checked  ${#written[@]} written files with volio validate: all ok"
 else
   echo "checked  ${#written[@]} written files with volio validate: FAILED (out/details.txt)" >&2; exit 1
 fi
+echo "pictures: out/thumbnails.png (every sample), out/mr_sag_t1.png (the MR series)"
 echo "details: $log"

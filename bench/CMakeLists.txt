@@ -26,3 +26,7 @@ target_link_libraries(persp_bench PRIVATE volio_render)
 
 # Accuracy for any transfer function (issue 18): the sweep against the reference and VolPack.
 target_link_libraries(tf_sweep PRIVATE volio_render volpack)
+
+# The many-page TIFF stacks of bench/tiff_pages.sh (a plain program).
+find_package(TIFF REQUIRED)
+target_link_libraries(tiff_pages_gen PRIVATE TIFF::TIFF)

@@ -54,7 +54,7 @@ struct Options {
 tmsize_t source_read(thandle_t h, void* buf, tmsize_t n) {
     auto* t = static_cast<SourceTiff*>(h);
     if (n <= 0) return 0;
-    auto r = t->source().read_some(t->pos, {static_cast<std::byte*>(buf), static_cast<std::size_t>(n)});
+    auto r = t->read_at(t->pos, {static_cast<std::byte*>(buf), static_cast<std::size_t>(n)});
     if (!r) {
         t->set_io_error(r.take_error());
         return -1;
@@ -100,6 +100,24 @@ int source_map(thandle_t h, void** base, toff_t* size) {
 }
 
 void source_unmap(thandle_t, void*, toff_t) {}
+
+}  // namespace
+
+Result<std::size_t> SourceTiff::read_at(std::uint64_t at, std::span<std::byte> dst) {
+    if (dst.size() > window_.size() / 2 || !src_->memory().empty()) return src_->read_some(at, dst);
+    if (at < window_at_ || at - window_at_ + dst.size() > window_size_) {
+        auto r = src_->read_some(at, window_);
+        if (!r) return r.take_error();
+        window_at_ = at;
+        window_size_ = *r;
+    }
+    const auto from = static_cast<std::size_t>(at - window_at_);
+    const std::size_t k = std::min(dst.size(), window_size_ - from);
+    std::memcpy(dst.data(), window_.data() + from, k);
+    return k;
+}
+
+namespace {
 
 // --- writing into memory ---------------------------------------------------
 

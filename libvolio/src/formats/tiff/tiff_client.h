@@ -5,6 +5,7 @@
 
 #include <tiffio.h>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -41,6 +42,13 @@ public:
     // The first read error of the Source itself (an I/O failure, not bad content).
     const std::optional<Error>& io_error() const { return io_error_; }
 
+    // Up to dst.size() bytes at `at` (fewer only where the source ends). Small
+    // reads of a file come from a window read ahead in one call: walking a
+    // directory is a read each for the entry count, the entries, the next
+    // offset and every out-of-line value, so 10^5 pages were 10^6 preads.
+    // Strips (bigger than half the window) and memory go straight to the Source.
+    Result<std::size_t> read_at(std::uint64_t at, std::span<std::byte> dst);
+
     // For libtiff's callbacks.
     std::uint64_t pos = 0;
     void set_io_error(Error e) {
@@ -53,6 +61,9 @@ private:
     TIFF* tif_ = nullptr;
     Messages messages_;
     std::optional<Error> io_error_;
+    std::uint64_t window_at_ = 0;
+    std::size_t window_size_ = 0;
+    std::array<std::byte, 8192> window_;
 };
 
 // A TIFF written straight into a seekable Sink (sink.seekable()): big strips
@@ -128,6 +139,13 @@ public:
     // Flushes and closes the handle; false when libtiff reported an error.
     bool close();
     const std::vector<std::byte>& bytes() const { return bytes_; }
+
+    // Up to dst.size() bytes at `at` (fewer only where the source ends). Small
+    // reads of a file come from a window read ahead in one call: walking a
+    // directory is a read each for the entry count, the entries, the next
+    // offset and every out-of-line value, so 10^5 pages were 10^6 preads.
+    // Strips (bigger than half the window) and memory go straight to the Source.
+    Result<std::size_t> read_at(std::uint64_t at, std::span<std::byte> dst);
 
     // For libtiff's callbacks.
     std::uint64_t pos = 0;

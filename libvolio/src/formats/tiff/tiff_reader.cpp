@@ -438,7 +438,12 @@ private:
         const std::uint64_t at = TIFFCurrentDirOffset(tif);
         auto load = [&](std::uint64_t off, unsigned n) -> Result<std::uint64_t> {
             std::byte b[8];
-            VOLIO_TRY(src_->read_exact(off, {b, n}, "IFD"));
+            auto got = tiff_->read_at(off, {b, n});
+            if (!got) return got.take_error();
+            if (*got != n)
+                return src_->error(Errc::corrupt, off + *got,
+                                   "file ends inside the IFD (needs " + std::to_string(n) + " bytes at offset " +
+                                       std::to_string(off) + ", has " + std::to_string(*got) + ")");
             std::uint64_t v = 0;
             for (unsigned i = 0; i < n; ++i) v |= std::to_integer<std::uint64_t>(b[be ? n - 1 - i : i]) << (8 * i);
             return v;

@@ -211,8 +211,10 @@ TEST(TiffHostile, UnreadableSampleLayoutsAreUnsupported) {
         t.grow(300);
         return t.bytes;
     };
-    for (auto [bits, format] : {std::pair{12, SAMPLEFORMAT_UINT}, std::pair{16, SAMPLEFORMAT_IEEEFP},
-                                std::pair{32, SAMPLEFORMAT_COMPLEXINT}, std::pair{64, SAMPLEFORMAT_UINT}}) {
+    // (1-15-bit unsigned integers and 16-bit floats are read: tiff_packed_test.cpp.)
+    for (auto [bits, format] : {std::pair{12, SAMPLEFORMAT_INT}, std::pair{24, SAMPLEFORMAT_UINT},
+                                std::pair{8, SAMPLEFORMAT_IEEEFP}, std::pair{32, SAMPLEFORMAT_COMPLEXINT},
+                                std::pair{64, SAMPLEFORMAT_UINT}}) {
         Outcome r = attempt(make(static_cast<std::uint16_t>(bits), static_cast<std::uint16_t>(format)));
         EXPECT_FALSE(r.ok);
         EXPECT_EQ(r.code, Errc::unsupported) << bits << "/" << format << ": " << r.message;

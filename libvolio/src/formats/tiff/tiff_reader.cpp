@@ -15,6 +15,7 @@
 #include "formats/tiff/tiff.h"
 #include "formats/tiff/tiff_client.h"
 #include "formats/tiff/tiff_imagej.h"
+#include "codecs/packed_samples.h"
 
 namespace volio::tiff {
 
@@ -38,6 +39,12 @@ struct Page {
     bool tiled = false;
     std::uint32_t tile_w = 0, tile_h = 0, rows_per_strip = 0;
 };
+
+// Samples stored in fewer bits than volio holds them in (tiff_unpack.h).
+bool half_floats(const Page& p) { return p.sample_format == SAMPLEFORMAT_IEEEFP && p.bits == 16; }
+bool needs_unpacking(const Page& p) { return half_floats(p) || (p.bits < 16 && p.bits % 8 != 0); }
+// Bytes of one sample as volio holds it.
+std::size_t sample_bytes(const Page& p) { return half_floats(p) ? 4 : (p.bits + 7u) / 8u; }
 
 bool same_samples(const Page& a, const Page& b) {
     return a.width == b.width && a.height == b.height && a.spp == b.spp && a.bits == b.bits &&
@@ -106,11 +113,14 @@ public:
         const std::uint16_t page_channels = output_channels(first);
         s.set_channels(page_channels);
         s.reset_ranges();
+        bit_depth_range(first, s);
         bool compressed = first.compression != COMPRESSION_NONE;
         // Expanded palette voxels are up to 3 times the stored indices.
         std::uint64_t available = src.size();
         if (first.photometric == PHOTOMETRIC_PALETTE && expand_palette_ && !checked_mul(available, 3, available))
             available = ~std::uint64_t{0};
+        // Unpacked samples are up to 8 times the stored bits (1-bit to uint8).
+        if (needs_unpacking(first) && !checked_mul(available, 8, available)) available = ~std::uint64_t{0};
         VOLIO_TRY(check_spec(s, limits, {available, compressed, 0}, src.name()));
 
         // At most this many pages can be real: each needs an IFD of its own, and
@@ -225,6 +235,7 @@ public:
             std::vector<Channel> keep = s.channels;
             s.set_channels(static_cast<std::uint32_t>(groups_ * page_channels));
             s.reset_ranges();
+            bit_depth_range(first, s);
             if (!keep.front().name.empty())
                 for (std::uint64_t i = 0; i < s.channels.size(); ++i) s.channels[i].name = keep[i % page_channels].name;
         }
@@ -300,14 +311,15 @@ private:
             return no("YCbCr without JPEG compression is not read (convert it with tiffcp or an image editor)");
         if (p.photometric == PHOTOMETRIC_LOGL || p.photometric == PHOTOMETRIC_LOGLUV)
             return no("LogL/LogLuv images are not read");
-        if (p.photometric == PHOTOMETRIC_PALETTE && (p.spp != 1 || (p.bits != 8 && p.bits != 16)))
-            return no("palette images must have one 8- or 16-bit sample per pixel");
+        if (p.photometric == PHOTOMETRIC_PALETTE && (p.spp != 1 || p.bits > 16 || (p.bits > 8 && p.bits < 16) ||
+                                                     p.sample_format == SAMPLEFORMAT_IEEEFP))
+            return no("palette images must have one sample of 1 to 8 or 16 bits per pixel");
         if (p.tiled) {
             if (p.tile_w == 0 || p.tile_h == 0) return src_->error(Errc::corrupt, 0, page + " has a tile side of 0");
             // A tile may overhang the page, but not absurdly: it is decoded whole.
             const std::uint64_t tile = TIFFTileSize64(tiff_->get());
             std::uint64_t page_bytes = 0;
-            checked_mul(std::uint64_t{p.width} * p.height, std::uint64_t{p.spp} * ((p.bits + 7u) / 8u), page_bytes);
+            checked_mul(std::uint64_t{p.width} * p.height, std::uint64_t{p.spp} * sample_bytes(p), page_bytes);
             if (tile == 0 || tile > std::max(4 * page_bytes, kMinScratchCap))
                 return src_->error(Errc::corrupt, 0,
                                    page + " has tiles of " + std::to_string(p.tile_w) + "x" + std::to_string(p.tile_h) +
@@ -324,9 +336,12 @@ private:
             return no("complex samples are not read");
         if (p.sample_format == SAMPLEFORMAT_VOID) note("void-samples", std::nullopt, "SampleFormat void: read as unsigned");
         if (p.sample_format == SAMPLEFORMAT_IEEEFP) {
-            if (p.bits == 32) s.type = SampleType::f32;
+            if (p.bits == 16 || p.bits == 32) s.type = SampleType::f32;  // halves widened
             else if (p.bits == 64) s.type = SampleType::f64;
-            else return no(std::to_string(p.bits) + "-bit floating-point samples are not read (32 and 64 are)");
+            else return no(std::to_string(p.bits) + "-bit floating-point samples are not read (16, 32 and 64 are)");
+        } else if (needs_unpacking(p)) {
+            if (sign) return no("signed " + std::to_string(p.bits) + "-bit samples are not read (unsigned ones are)");
+            s.type = p.bits < 8 ? SampleType::u8 : SampleType::u16;
         } else if (p.bits == 8) {
             s.type = sign ? SampleType::i8 : SampleType::u8;
         } else if (p.bits == 16) {
@@ -334,10 +349,17 @@ private:
         } else if (p.bits == 32) {
             s.type = sign ? SampleType::i32 : SampleType::u32;
         } else {
-            return no(std::to_string(p.bits) + "-bit integer samples are not read (8, 16 and 32 are)");
+            return no(std::to_string(p.bits) + "-bit integer samples are not read (1 to 16 and 32 are)");
         }
         if (p.photometric == PHOTOMETRIC_PALETTE && expand_palette_) s.type = SampleType::u8;
         return Status::success();
+    }
+
+    // Integers of fewer bits than their type: the bit depth is the value range
+    // (a 12-bit camera's 0..4095, a mask's 0..1), what the data can hold.
+    void bit_depth_range(const Page& p, Spec& s) const {
+        if (!needs_unpacking(p) || half_floats(p) || (p.photometric == PHOTOMETRIC_PALETTE && expand_palette_)) return;
+        for (auto& c : s.channels) c.range = Range{0, static_cast<double>((1u << p.bits) - 1)};
     }
 
     std::uint16_t output_channels(const Page& p) const {
@@ -425,8 +447,8 @@ private:
             if (TIFFGetStrileOffsetWithErr(tif, i, &err) != at) return std::nullopt;
             if (!checked_add(at, TIFFGetStrileByteCountWithErr(tif, i, &err), at)) return std::nullopt;
         }
-        const std::uint64_t page = std::uint64_t{p.width} * p.height * p.spp * ((p.bits + 7u) / 8u);
-        if (err || at - start != page) return std::nullopt;
+        const std::uint64_t page = std::uint64_t{p.width} * p.height * p.spp * sample_bytes(p);
+        if (err || needs_unpacking(p) || at - start != page) return std::nullopt;
         return start;
     }
 
@@ -501,7 +523,7 @@ private:
     Status read_page_samples(std::uint64_t index, std::byte* dst, std::size_t group) {
         const Page& p = pages_[contiguous_ ? 0 : index];
         VOLIO_TRY(go_to(p, contiguous_ ? 0 : index));
-        const std::size_t bps = (p.bits + 7u) / 8u;  // bytes per sample
+        const std::size_t bps = sample_bytes(p);
         const std::size_t out_bpv = spec_.bytes_per_voxel();
         const bool palette = p.photometric == PHOTOMETRIC_PALETTE && expand_palette_;
         if (palette) {
@@ -525,14 +547,15 @@ private:
     // of one pixel contiguous there.
     Status decode(const Page& p, std::uint64_t index, std::byte* dst, std::size_t stride, std::size_t offset) {
         TIFF* tif = tiff_->get();
-        const std::size_t bps = (p.bits + 7u) / 8u;
+        const std::size_t bps = sample_bytes(p);
         const bool separate = p.planar == PLANARCONFIG_SEPARATE && p.spp > 1;
         const std::size_t planes = separate ? p.spp : 1;
         const std::size_t unit = separate ? bps : bps * p.spp;  // bytes per pixel in one plane
         const std::size_t row = unit * p.width;
         const std::string page = "page " + std::to_string(index + 1);
+        const bool pk = needs_unpacking(p);
         // Direct: the page's rows are the output rows.
-        const bool direct = !separate && stride == unit && offset == 0;
+        const bool direct = !pk && !separate && stride == unit && offset == 0;
 
         auto place = [&](const std::byte* src, std::size_t n_px, std::size_t x0, std::size_t y, std::size_t plane) {
             std::byte* d = dst + (y * p.width + x0) * stride + offset + plane * bps;
@@ -541,6 +564,15 @@ private:
                 return;
             }
             for (std::size_t i = 0; i < n_px; ++i) std::memcpy(d + i * stride, src + i * unit, unit);
+        };
+        // One stored row of n_px pixels to its place; packed samples unpacked first.
+        auto emit = [&](const std::byte* src, std::size_t n_px, std::size_t x0, std::size_t y, std::size_t plane) {
+            if (!pk) return place(src, n_px, x0, y, plane);
+            const std::size_t n = n_px * (separate ? 1 : p.spp);
+            unpacked_row_.resize(n * bps);
+            if (half_floats(p)) packed::halves_to_floats(src, n, unpacked_row_.data());
+            else packed::unpack_bits(src, n, p.bits, unpacked_row_.data());
+            place(unpacked_row_.data(), n_px, x0, y, plane);
         };
 
         if (contiguous_) {
@@ -564,6 +596,8 @@ private:
         if (!p.tiled) {
             const std::uint32_t per_plane = TIFFNumberOfStrips(tif) / static_cast<std::uint32_t>(planes);
             const std::uint64_t rps = p.rows_per_strip;
+            // Bytes of a stored row (packed rows end on a byte boundary).
+            const std::uint64_t srow = pk ? TIFFScanlineSize64(tif) : row;
             if (std::uint64_t{per_plane} * rps < p.height)
                 return src_->error(Errc::corrupt, 0, page + " has too few strips for its height");
             for (std::size_t plane = 0; plane < planes; ++plane)
@@ -571,7 +605,7 @@ private:
                     const std::uint64_t y0 = s * rps;
                     if (y0 >= p.height) break;
                     const std::uint64_t rows = std::min<std::uint64_t>(rps, p.height - y0);
-                    const std::uint64_t want = rows * row;
+                    const std::uint64_t want = rows * srow;
                     const std::uint32_t strip = static_cast<std::uint32_t>(plane * per_plane + s);
                     std::byte* into = dst + y0 * row;
                     if (!direct) {
@@ -587,13 +621,13 @@ private:
                                              (got < 0 ? "cannot be decoded" : "decodes to " + std::to_string(got) +
                                                                                   " of " + std::to_string(want) + " bytes"));
                     if (!direct)
-                        for (std::uint64_t r = 0; r < rows; ++r) place(into + r * row, p.width, 0, y0 + r, plane);
+                        for (std::uint64_t r = 0; r < rows; ++r) emit(into + r * srow, p.width, 0, y0 + r, plane);
                 }
             return Status::success();
         }
 
         const std::uint64_t tile_bytes = TIFFTileSize64(tif);
-        const std::uint64_t tile_row = std::uint64_t{p.tile_w} * unit;
+        const std::uint64_t tile_row = pk ? TIFFTileRowSize64(tif) : std::uint64_t{p.tile_w} * unit;
         if (tile_bytes < tile_row * p.tile_h)
             return src_->error(Errc::corrupt, 0, page + ": tile size does not match its layout");
         scratch_.resize(tile_bytes);
@@ -608,7 +642,7 @@ private:
                                              (got < 0 ? "cannot be decoded" : "decodes short"));
                     const std::size_t w = std::min<std::uint32_t>(p.tile_w, p.width - tx);
                     const std::size_t h = std::min<std::uint32_t>(p.tile_h, p.height - ty);
-                    for (std::size_t r = 0; r < h; ++r) place(scratch_.data() + r * tile_row, w, tx, ty + r, plane);
+                    for (std::size_t r = 0; r < h; ++r) emit(scratch_.data() + r * tile_row, w, tx, ty + r, plane);
                 }
         return Status::success();
     }
@@ -624,7 +658,7 @@ private:
     bool expand_palette_ = false;
     std::vector<std::uint8_t> palette_;  // 3 bytes per index
     unsigned palette_bits_ = 8;
-    std::vector<std::byte> scratch_, scratch_page_;
+    std::vector<std::byte> scratch_, scratch_page_, unpacked_row_;
 };
 
 }  // namespace

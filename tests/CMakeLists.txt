@@ -31,6 +31,9 @@ add_executable(volio_tests ${VOLIO_TEST_SOURCES})
 target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
 add_dependencies(volio_tests volio_plugins)  # DICOM, TIFF and image stacks are read through plugins
 target_include_directories(volio_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/oiio)
+# The OME-XML parser is tested on its own too (it is in the TIFF plugin, and
+# needs nothing of libtiff's).
+target_sources(volio_tests PRIVATE ${PROJECT_SOURCE_DIR}/libvolio/src/formats/tiff/tiff_ome.cpp)
 # The DICOM tests write their own series with DCMTK.
 find_package(DCMTK CONFIG REQUIRED)
 target_link_libraries(volio_tests PRIVATE DCMTK::dcmdata)

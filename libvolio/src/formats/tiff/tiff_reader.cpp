@@ -15,6 +15,7 @@
 #include "formats/tiff/tiff.h"
 #include "formats/tiff/tiff_client.h"
 #include "formats/tiff/tiff_imagej.h"
+#include "formats/tiff/tiff_ome.h"
 #include "codecs/packed_samples.h"
 
 namespace volio::tiff {
@@ -133,7 +134,12 @@ public:
         if (checked_mul(limits.max_axis, limits.max_frames, axis_frames)) cap = std::min(cap, axis_frames);
 
         std::string description;
-        if (char* d = nullptr; TIFFGetField(tif, TIFFTAG_IMAGEDESCRIPTION, &d) && d) description = printable(d, 1 << 16);
+        std::optional<OmePixels> ome;
+        if (char* d = nullptr; TIFFGetField(tif, TIFFTAG_IMAGEDESCRIPTION, &d) && d) {
+            description = printable(d, 1 << 16);
+            // OME-XML as written (UTF-8 units), however long: libtiff has it in memory already.
+            ome = parse_ome(d);
+        }
         std::string software;
         if (char* d = nullptr; TIFFGetField(tif, TIFFTAG_SOFTWARE, &d) && d) software = printable(d, 256);
         read_spacing(s);
@@ -218,6 +224,34 @@ public:
             if (ij->finterval) s.frame_duration = *ij->finterval;
             if (!ij->unit.empty()) set_meta(s, "unit", ij->unit);
             s.metadata.emplace_back("imagej", ij->version);
+        } else if (ome) {
+            // SizeC counts the samples of RGB pages: the channel pages are what is left.
+            std::uint64_t groups = ome->size_c, zt = 0, all = 0;
+            if (first.spp > 1 && groups % first.spp == 0) groups /= first.spp;
+            const bool fits = !ome->multi_file && ome->size_x == first.width && ome->size_y == first.height &&
+                              checked_mul(ome->size_z, ome->size_t, zt) && checked_mul(zt, groups, all) && all == n;
+            if (fits) {
+                groups_ = groups;
+                slices = ome->size_z;
+                frames = ome->size_t;
+                ome->size_c = groups;  // the page index counts channel pages
+                ome_ = ome;
+                if (ome->um_x) s.spacing[0] = *ome->um_x;
+                if (ome->um_y) s.spacing[1] = *ome->um_y;
+                if (ome->um_z) s.spacing[2] = *ome->um_z;
+                if (ome->um_x || ome->um_y || ome->um_z) set_meta(s, "unit", "micron");
+                if (ome->seconds_per_t) s.frame_duration = *ome->seconds_per_t;
+                s.metadata.emplace_back("ome.dimension_order", ome->order);
+            } else {
+                note("ome-shape", std::nullopt,
+                     ome->multi_file
+                         ? "the OME-XML spreads the image over several files; reading this file's " +
+                               std::to_string(n) + " pages as slices"
+                         : "the OME-XML's SizeX x SizeY x SizeZ x SizeC x SizeT (" + std::to_string(ome->size_x) +
+                               " x " + std::to_string(ome->size_y) + " x " + std::to_string(ome->size_z) + " x " +
+                               std::to_string(ome->size_c) + " x " + std::to_string(ome->size_t) +
+                               ") does not match the " + std::to_string(n) + " pages; reading them as slices");
+            }
         } else if (!description.empty()) {
             s.metadata.emplace_back("description", description);
         }
@@ -229,7 +263,7 @@ public:
             std::uint64_t all = 0;
             if (!checked_mul(groups_, page_channels, all) || all > limits.max_channels)
                 return src.error(Errc::limit_exceeded, 0,
-                                 "the ImageJ description declares " + std::to_string(groups_) +
+                                 std::string(ome_ ? "the OME-XML" : "the ImageJ description") + " declares " + std::to_string(groups_) +
                                      " channel pages per slice, over the limit of " +
                                      std::to_string(limits.max_channels) + " channels");
             std::vector<Channel> keep = s.channels;
@@ -258,7 +292,8 @@ public:
             return src_->error(Errc::internal, 0, "TIFF: bad frame or slice range");
         for (std::uint64_t z = z0; z < z1; ++z)
             for (std::uint64_t g = 0; g < groups_; ++g) {
-                const std::uint64_t index = g + groups_ * (z + spec_.dims[2] * frame);
+                const std::uint64_t index =
+                    ome_ ? ome_page(*ome_, g, z, frame) : g + groups_ * (z + spec_.dims[2] * frame);
                 VOLIO_TRY(read_page(index, out.data() + (z - z0) * slice, static_cast<std::size_t>(g)));
             }
         return Status::success();
@@ -650,7 +685,8 @@ private:
     const Source* src_ = nullptr;
     std::unique_ptr<SourceTiff> tiff_;
     std::vector<Page> pages_;
-    std::uint64_t groups_ = 1;  // ImageJ channel pages per slice
+    std::uint64_t groups_ = 1;  // ImageJ or OME channel pages per slice
+    std::optional<OmePixels> ome_;  // set: pages in OME's DimensionOrder (else ImageJ's CZT)
     static constexpr unsigned kMaxReadNotes = 16;
     unsigned read_notes_ = 0;
     bool contiguous_ = false;   // ImageJ's one-IFD layout: page k at data_offset_ + k * page bytes

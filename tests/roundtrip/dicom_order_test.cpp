@@ -149,6 +149,24 @@ void expect_order_by_headers(const std::vector<Image>& images, int nz, const std
         EXPECT_EQ(v.spec.orientation, first->orientation);
         EXPECT_EQ(v.spec.metadata, first->metadata);
     }
+    // The series twice in one folder (a copy in a subfolder, other names): each
+    // image is read once, and the repeat is a note.
+    const fs::path twice = tmp.path() / "twice";
+    write_images(twice, images, Naming::shuffled, "1.2.826.0.1.3680043.9.9999.70", "a");
+    write_images(twice / "copy", images, Naming::reversed, "1.2.826.0.1.3680043.9.9999.70", "b");
+    {
+        const volio::Volume v = read_dir(twice);
+        expect_volumes(v, nz, expected);
+        EXPECT_EQ(v.spec.position, first->position);
+        EXPECT_EQ(v.spec.spacing, first->spacing);
+        auto ov = volio::open(twice.string());
+        ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+        bool noted = false;
+        for (const auto& n : ov->reader->notes())
+            noted |= n.code == "duplicate-files" &&
+                     n.message.find(std::to_string(images.size()) + " file(s) repeat") != std::string::npos;
+        EXPECT_TRUE(noted);
+    }
     // Beside another multi-volume series (its images under interleaved names).
     const fs::path both = tmp.path() / "both";
     write_images(both, images, Naming::shuffled, "1.2.826.0.1.3680043.9.9999.70", "s");

@@ -60,8 +60,12 @@ Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& file
     });
     std::vector<SeriesEntry> out;
     std::map<std::string, std::size_t> by_uid;
-    std::size_t bad = 0;
-    std::string first_bad;
+    // An image is one SOP instance wherever its file lies: the same
+    // SOPInstanceUID in a second file (a series copied twice into one folder,
+    // an export beside its source) is that image again, read once.
+    std::map<std::string, std::string> by_instance;  // SOPInstanceUID -> the file read for it
+    std::size_t bad = 0, repeated = 0;
+    std::string first_bad, first_repeat;
     for (std::size_t i = 0; i < files.size(); ++i) {
         if (!headers[i] && strict)
             return make_error(Errc::corrupt, files[i], std::nullopt, "not a DICOM image: " + why[i]);
@@ -70,10 +74,21 @@ Result<std::vector<SeriesEntry>> scan_files(const std::vector<std::string>& file
             if (!bad++) first_bad = files[i] + ": " + why[i];
             continue;
         }
+        if (const std::string& sop = headers[i]->values.keys.uid; !sop.empty()) {
+            auto [at, first] = by_instance.try_emplace(sop, files[i]);
+            if (!first) {
+                if (!repeated++) first_repeat = files[i] + " repeats " + at->second;
+                continue;
+            }
+        }
         auto [it, fresh] = by_uid.try_emplace(headers[i]->series_uid, out.size());
         if (fresh) out.push_back({headers[i]->series_uid, {}});
         out[it->second].slices.push_back(std::move(*headers[i]));
     }
+    if (repeated)
+        skipped.push_back({"duplicate-files", std::to_string(repeated) +
+                                                  " file(s) repeat the SOPInstanceUID of another and are skipped (first: " +
+                                                  first_repeat + ")"});
     if (bad)
         skipped.push_back({"skipped-files", std::to_string(bad) + " file(s) skipped as not readable DICOM images (first: " +
                                                 first_bad + ")"});

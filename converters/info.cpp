@@ -241,6 +241,7 @@ std::string text_block(const std::string& path, const OpenedVolume& ov, bool tfs
     field(s, "spacing", numbers(sp.spacing.data(), 3));
     field(s, "position", numbers(sp.position.data(), 3));
     field(s, "orientation", numbers(sp.orientation.data(), 9));
+    if (sp.frame != Frame::none) field(s, "frame", frame_name(sp.frame));  // what position and orientation are in
     field(s, "frame duration", shortest(sp.frame_duration) + " s");
     for (std::uint32_t c = 0; c < sp.channel_count(); ++c) {
         const Channel& ch = sp.channels[c];
@@ -343,6 +344,7 @@ Json json_object(const std::string& path, const OpenedVolume& ov, bool tfs, cons
     j.set("spacing", Json::array_of(sp.spacing));
     j.set("position", Json::array_of(sp.position));
     j.set("orientation", Json::array_of(sp.orientation));
+    j.set("frame", frame_name(sp.frame));
     j.set("frame_duration", sp.frame_duration);
     j.set("range", pair_json(sp.channels.at(0).range));
     Json ranges = Json::array(), mapped = Json::array(), names = Json::array();
@@ -497,8 +499,10 @@ const Command& info_command() {
         .summary = "print what the header of each FILE says (reads no voxel data)",
         .description =
             "For each FILE: format, dims, frames, channels, sample type, spacing, position,\n"
-            "orientation, frame duration, range and mapping per channel, compression,\n"
-            "transfer functions, icon, file size, metadata and the reader's notes.\n"
+            "orientation, the frame they are in (LPS, RAS, LAS or scanner where the file\n"
+            "states one; --json says \"none\" otherwise), frame duration, range and\n"
+            "mapping per channel, compression, transfer functions, icon, file size,\n"
+            "metadata and the reader's notes.\n"
             "Only the header is parsed (and checked against the limits); voxel data is\n"
             "never read, so this is fast on any file size. The memory limit does not\n"
             "apply: a volume over it is shown, with a line \"memory:\" saying that validate\n"

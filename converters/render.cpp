@@ -177,7 +177,10 @@ int run(const Command& cmd, const Args& args) {
     const std::uint64_t file_frame = opts->frame;
     opts->frame = 0;  // the loaded volume holds that one frame only
     const double load_ms = ms_since(t0);
-    if (!args.has("--view")) {  // a 2-D input flat along x or y: seen along that axis
+    // In a patient frame: from the patient's front (--view turns from there); else
+    // the volume's axes, and a 2-D input flat along x or y seen along that axis.
+    const auto patient = patient_angles(args, vol->spec, 0, 0);
+    if (!patient && !args.has("--view")) {
         const render::Camera v = render::facing_view(vol->spec.dims);
         opts->camera.azimuth_deg = v.azimuth_deg;
         opts->camera.elevation_deg = v.elevation_deg;
@@ -188,23 +191,31 @@ int run(const Command& cmd, const Args& args) {
     const std::uint64_t max_total = read->limits.max_total_bytes;
     opts->memory_budget = max_total > volume_bytes ? max_total - volume_bytes : 1;
     render::Renderer renderer(*vol);
-    const double az0 = opts->camera.azimuth_deg;
+    const double az0 = patient ? patient->azimuth_deg : opts->camera.azimuth_deg;
     Json frames = Json::array();
     std::vector<double> times;
     std::vector<ViewTime> view_times;
     for (std::uint64_t i = 0; i < views; ++i) {
-        opts->camera.azimuth_deg = az0 + kTurntableStepDeg * static_cast<double>(i);
+        // The turntable turns about the patient's superior axis, or the volume's y.
+        const double az = az0 + kTurntableStepDeg * static_cast<double>(i);
+        PatientAngles shown{az, opts->camera.elevation_deg, opts->camera.roll_deg};
+        if (patient) {
+            shown = {az, patient->elevation_deg, patient->roll_deg};
+            aim_at_patient(opts->camera, vol->spec, shown);
+        } else {
+            opts->camera.azimuth_deg = az;
+        }
         const auto t1 = Clock::now();
         auto img = renderer.render(*opts);
         const double ms = ms_since(t1);
         if (!img) return report(cmd.name, img.error());
         times.push_back(ms);
-        view_times.push_back({opts->camera.azimuth_deg, opts->camera.elevation_deg, ms});
+        view_times.push_back({shown.azimuth_deg, shown.elevation_deg, ms});
         Json f = Json::object();
         f.set("index", i);
-        f.set("azimuth", opts->camera.azimuth_deg);
-        f.set("elevation", opts->camera.elevation_deg);
-        f.set("roll", opts->camera.roll_deg);
+        f.set("azimuth", shown.azimuth_deg);
+        f.set("elevation", shown.elevation_deg);
+        f.set("roll", shown.roll_deg);
         f.set("ms", ms);
         if (out_path) {
             std::string p = *out_path;
@@ -221,6 +232,7 @@ int run(const Command& cmd, const Args& args) {
         j.set("path", path);
         j.set("frame", file_frame);
         j.set("mode", std::string(mode_name(opts->mode)));
+        j.set("view_frame", patient ? "patient" : "volume");
         j.set("width", opts->width);
         j.set("height", opts->height);
         j.set("tf", tf->source);

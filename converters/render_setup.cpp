@@ -117,6 +117,10 @@ std::vector<OptionSpec> view_options() {
         {"--persp", "D,F", "perspective: eye at distance D (mm) from the centre,\n"
                            "vertical field of view F degrees (default orthographic)"},
         {"--scale", "S", "orthographic half-height in mm (default half the diagonal)"},
+        {"--view-frame", "F", "patient (default): where the volume lies in a patient\n"
+                              "frame (DICOM, NIfTI, Nrrd ...), the view looks at the\n"
+                              "patient from the front, superior up, and --view turns\n"
+                              "from there; volume: the volume's own axes (spec/render.md)"},
         {"--mode", "M", mode_help},
     };
 }
@@ -188,6 +192,8 @@ Result<render::Options> view_from(const Args& args, render::Mode default_mode, d
     }
     o.camera.azimuth_deg = default_az;
     o.camera.elevation_deg = default_el;
+    if (args.has("--view-frame") && args.arg("--view-frame") != "patient" && args.arg("--view-frame") != "volume")
+        return usage_error(cat("--view-frame wants patient or volume, got '", printable(args.arg("--view-frame")), "'"));
     if (args.has("--view")) {
         const std::string& text = args.arg("--view");
         const auto commas = static_cast<std::size_t>(std::count(text.begin(), text.end(), ','));
@@ -220,6 +226,29 @@ Result<render::Options> view_from(const Args& args, render::Mode default_mode, d
         o.channel = static_cast<unsigned>(*c);
     }
     return o;
+}
+
+std::optional<PatientAngles> patient_angles(const Args& args, const Spec& spec, double default_az,
+                                            double default_el) {
+    if (args.has("--view-frame") && args.arg("--view-frame") == "volume") return std::nullopt;
+    // A 2-D image is shown face-on as it is stored; a degenerate orientation has no patient view.
+    if (render::flat_axis(spec.dims) || !render::patient_view(spec, 0, 0)) return std::nullopt;
+    PatientAngles a{default_az, default_el, 0};
+    if (args.has("--view")) {  // checked by view_from()
+        const std::string& text = args.arg("--view");
+        auto v = parse_list("--view", text, static_cast<std::size_t>(std::count(text.begin(), text.end(), ',')) + 1);
+        if (v) a = {(*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 0.0};
+    }
+    return a;
+}
+
+void aim_at_patient(render::Camera& cam, const Spec& spec, const PatientAngles& a) {
+    const auto v = render::patient_view(spec, a.azimuth_deg, a.elevation_deg, a.roll_deg);
+    if (!v) return;  // patient_angles() found one
+    cam.azimuth_deg = v->azimuth_deg;
+    cam.elevation_deg = v->elevation_deg;
+    cam.roll_deg = v->roll_deg;
+    cam.mirror = v->mirror;
 }
 
 }  // namespace volio::cli

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -57,6 +58,19 @@ void print_tf_note(std::string_view command, std::string_view path, const Chosen
 // view that depends on the volume (thumb's image view, a 2-D input's facing one).
 Result<render::Options> view_from(const Args& args, render::Mode default_mode,
                                   double default_az, double default_el);
+
+// The view in the patient's frame (spec/render.md "Default views"): for a 3-D
+// volume whose geometry is in a patient frame, unless --view-frame volume, the
+// angles of --view AZ,EL[,ROLL] (else `default_az`, `default_el`, 0) turn from
+// the patient's front; nullopt where the volume's own axes hold (the caller's
+// defaults and --view as view_from() set them).
+struct PatientAngles {
+    double azimuth_deg = 0, elevation_deg = 0, roll_deg = 0;
+};
+std::optional<PatientAngles> patient_angles(const Args& args, const Spec& spec, double default_az,
+                                            double default_el);
+// Points `cam` at the patient from `a` (angles and mirror; scale and perspective kept).
+void aim_at_patient(render::Camera& cam, const Spec& spec, const PatientAngles& a);
 
 // The help text listing the presets.
 std::string preset_list();

@@ -63,7 +63,10 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
     print_tf_note("thumb", path, *tf);
     t.tf_source = tf->source;
     opts.tf = std::move(tf->tf);
-    if (!args.has("--view")) {
+    if (const auto patient = patient_angles(args, vol->spec, kTurnDeg, kTiltDeg)) {
+        // In a patient frame: turned and tilted a little from the patient's front.
+        aim_at_patient(opts.camera, vol->spec, *patient);
+    } else if (!args.has("--view")) {
         // As an image viewer shows the data: a volume turned and tilted a little,
         // a 2-D input face-on and filling the thumbnail (spec/render.md "Default views").
         const bool flat = render::flat_axis(vol->spec.dims).has_value();

@@ -7,6 +7,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -77,7 +78,7 @@ volio::Volume geometry_volume(std::uint64_t frames, std::uint32_t channels, Samp
     const double c = 0.8660254037844386, s = 0.5;
     v.spec.orientation = {c, 0, s, 0, 1, 0, -s, 0, c};
     if (frames > 1) v.spec.frame_duration = 0.25;
-    v.spec.metadata = {{"metaimage:AnatomicalOrientation", "RAI"}};
+    v.spec.frame = volio::Frame::lps;  // written as AnatomicalOrientation RAI (rows closest to x, y, z)
     return v;
 }
 
@@ -105,8 +106,11 @@ TEST(MetaImageRoundTrip, EveryTypeMhaMhdRawAndZlib) {
                 if (v.spec.frames > 1) {
                     EXPECT_DOUBLE_EQ(back->spec.frame_duration, 0.25);
                 }
-                ASSERT_FALSE(back->spec.metadata.empty());
-                EXPECT_EQ(back->spec.metadata[0].second, "RAI");
+                EXPECT_EQ(back->spec.frame, volio::Frame::lps);
+                const auto head = volio::test::read_file_bytes(p);
+                const std::string text(reinterpret_cast<const char*>(head.data()), std::min<std::size_t>(head.size(), 600));
+                const char* code = v.spec.frames > 1 ? "\nAnatomicalOrientation = RAI?\n" : "\nAnatomicalOrientation = RAI\n";
+                EXPECT_NE(text.find(code), std::string::npos) << text;
             }
     // A compressed .mhd names its .zraw with the right CompressedDataSize.
     volio::WriteOptions wo;

@@ -243,7 +243,8 @@ TEST(CompareVolumes, HeldFieldsOfEveryWritableFormat) {
     using namespace volio;
     const Spec s = pattern_volume(4, 4, 4, 2, 2, SampleType::u16, 1).spec;
     const unsigned probed =
-        keeps_spacing | keeps_position | keeps_orientation | keeps_frame_duration | keeps_ranges | keeps_rescale;
+        keeps_spacing | keeps_position | keeps_orientation | keeps_frame_duration | keeps_ranges | keeps_rescale |
+        keeps_frame;
     auto held = [&](const char* name, const FormatOptions& o = {}) {
         return held_fields(*find_format(name), s, o) & probed;
     };
@@ -253,7 +254,7 @@ TEST(CompareVolumes, HeldFieldsOfEveryWritableFormat) {
     EXPECT_EQ(held("imagestack"), 0u);
     EXPECT_EQ(held("tiff"), unsigned{keeps_spacing | keeps_frame_duration});
     // Nrrd keeps a duration for one time step only (spec/Nrrd.md); s has two.
-    EXPECT_EQ(held("nrrd"), unsigned{keeps_spacing | keeps_position | keeps_orientation});
+    EXPECT_EQ(held("nrrd"), unsigned{keeps_spacing | keeps_position | keeps_orientation | keeps_frame});
     EXPECT_EQ(held("avf"), unsigned{keeps_spacing | keeps_position | keeps_frame_duration | keeps_ranges});
     EXPECT_EQ(held("xvf"), probed);
     EXPECT_EQ(held("xvf", {{"flavor", "virvo"}}),

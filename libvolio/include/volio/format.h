@@ -143,7 +143,8 @@ enum Keeps : unsigned {
     keeps_rescale = 1u << 8,
     keeps_window = 1u << 9,
     keeps_metadata = 1u << 10,
-    keeps_everything = (1u << 11) - 1,
+    keeps_frame = 1u << 11,        // the anatomical frame (Spec::frame) of position and orientation
+    keeps_everything = (1u << 12) - 1,
 };
 
 // The parts of `spec` that differ from their defaults and that `keeps` does not

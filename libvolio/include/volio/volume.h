@@ -71,6 +71,25 @@ struct Window {
     bool operator==(const Window&) const = default;
 };
 
+// The frame a spec's position and orientation are given in. Readers keep the
+// file's numbers and record its frame; writers convert to what their format states.
+enum class Frame : std::uint8_t {
+    none,     // no stated frame: the volume's geometry relative to nothing in particular
+    lps,      // the patient's: x to the Left, y Posterior, z Superior (DICOM, ITK, MetaImage)
+    ras,      // the patient's: x to the Right, y Anterior, z Superior (NIfTI, Nrrd)
+    las,      // the patient's: x to the Left, y Anterior, z Superior (Nrrd)
+    scanner,  // the scanner's (Nrrd scanner-xyz): a device frame, not the patient's
+};
+
+const char* frame_name(Frame f);                      // "none", "LPS", "RAS", "LAS", "scanner"
+std::optional<Frame> parse_frame(std::string_view s);  // the names above
+bool is_patient(Frame f);                              // LPS, RAS or LAS
+
+struct Spec;
+// Re-expresses position and orientation in patient frame `to` (each patient
+// frame is LPS with some axes negated). Unchanged unless both frames are patient frames.
+void convert_frame(Spec& s, Frame to);
+
 // Everything known about a volume without its voxels.
 struct Spec {
     std::array<std::uint64_t, 3> dims{0, 0, 0};  // x, y, z
@@ -80,6 +99,7 @@ struct Spec {
     std::array<double, 3> spacing{1.0, 1.0, 1.0}; // mm
     std::array<double, 3> position{0.0, 0.0, 0.0};  // centre of the volume, mm
     std::array<double, 9> orientation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major direction cosines
+    Frame frame = Frame::none;                    // what position and orientation are in
     double frame_duration = 1.0;                  // seconds per time step
     std::vector<TransferFunction> transfer_functions;
     Icon icon;

@@ -52,6 +52,7 @@ std::vector<std::string> unkept(const Spec& s, unsigned keeps) {
     lost(keeps_spacing, s.spacing != d.spacing, "spacing");
     lost(keeps_position, s.position != d.position, "position");
     lost(keeps_orientation, s.orientation != d.orientation, "orientation");
+    lost(keeps_frame, s.frame != d.frame, "anatomical frame");
     lost(keeps_frame_duration, s.frame_duration != d.frame_duration, "time-step duration");
     bool ranges = false, names = false;
     Spec typed;

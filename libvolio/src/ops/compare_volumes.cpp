@@ -108,6 +108,7 @@ unsigned held_fields(const FormatInfo& format, const Spec& original, const Forma
     if (probe.spacing == d.spacing) probe.spacing = {0.5, 0.75, 1.25};
     if (probe.position == d.position) probe.position = {1.5, -2.5, 3.5};
     if (probe.orientation == d.orientation) probe.orientation = {0, 1, 0, -1, 0, 0, 0, 0, 1};
+    if (probe.frame == d.frame) probe.frame = Frame::lps;
     if (probe.frame_duration == d.frame_duration) probe.frame_duration = 0.25;
     Spec typed = original;
     typed.reset_ranges();
@@ -119,6 +120,7 @@ unsigned held_fields(const FormatInfo& format, const Spec& original, const Forma
         if (what == "spacing") held &= ~unsigned{keeps_spacing};
         else if (what == "position") held &= ~unsigned{keeps_position};
         else if (what == "orientation") held &= ~unsigned{keeps_orientation};
+        else if (what == "anatomical frame") held &= ~unsigned{keeps_frame};
         else if (what == "time-step duration") held &= ~unsigned{keeps_frame_duration};
         else if (what.starts_with("value ranges") || what.starts_with("per-channel ranges"))
             held &= ~unsigned{keeps_ranges};
@@ -172,19 +174,26 @@ VolumeComparer::VolumeComparer(const Spec& original, const Spec& converted, cons
         for (int i = 0; i < 3; ++i) ok = ok && near_rel(a_.spacing[i], b_.spacing[i], kSpacingRel);
         field("spacing", ok, pair(nums(a_.spacing), nums(b_.spacing)));
     }
+    // Geometry compared in the original's patient frame (a frameless original: LPS,
+    // the frame writers that must state one give it). A frameless original has no frame to keep.
+    Spec bg = b_;
+    if (is_patient(bg.frame)) convert_frame(bg, is_patient(a_.frame) ? a_.frame : Frame::lps);
+    if (a_.frame != Frame::none && held(keeps_frame, "frame"))
+        field("frame", a_.frame == b_.frame || (is_patient(a_.frame) && is_patient(b_.frame)),
+              pair(frame_name(a_.frame), frame_name(b_.frame)));
     if (held(keeps_position, "position")) {
         double extent = 0.0;
         for (int i = 0; i < 3; ++i)
             extent = std::max(extent, static_cast<double>(a_.dims[i]) * std::fabs(a_.spacing[i]));
         const double tol = std::max(kPositionMm, kPositionRel * extent);
         bool ok = true;
-        for (int i = 0; i < 3; ++i) ok = ok && near(a_.position[i], b_.position[i], tol);
-        field("position", ok, pair(nums(a_.position), nums(b_.position)));
+        for (int i = 0; i < 3; ++i) ok = ok && near(a_.position[i], bg.position[i], tol);
+        field("position", ok, pair(nums(a_.position), nums(bg.position)));
     }
     if (held(keeps_orientation, "orientation")) {
         bool ok = true;
-        for (int i = 0; i < 9; ++i) ok = ok && near(a_.orientation[i], b_.orientation[i], kDirection);
-        field("orientation", ok, pair(nums(a_.orientation), nums(b_.orientation)));
+        for (int i = 0; i < 9; ++i) ok = ok && near(a_.orientation[i], bg.orientation[i], kDirection);
+        field("orientation", ok, pair(nums(a_.orientation), nums(bg.orientation)));
     }
     if (a_.frames > 1 && held(keeps_frame_duration, "frame_duration"))
         field("frame_duration", near_rel(a_.frame_duration, b_.frame_duration, kDurationRel),

@@ -37,6 +37,9 @@ struct Camera {
     // Perspective when set: eye distance from the origin (mm) and vertical field of view.
     std::optional<double> distance;
     double fov_deg = 30;
+    // The finished image flipped left to right: how a volume whose axes are
+    // left-handed in patient space is seen unmirrored (patient_view sets it).
+    bool mirror = false;
 };
 
 // The camera's axes in world coordinates (spec/render.md §1).
@@ -64,6 +67,13 @@ Camera facing_view(const std::array<std::uint64_t, 3>& dims);
 // vertical and tilted `el_deg` towards its top. Seen face-on (az = el = 0), a
 // 2-D volume's scale fits it to a `width` x `height` image; else scale 0.
 Camera image_view(const Spec& spec, double az_deg, double el_deg, int width, int height);
+// The patient's (spec/render.md "Default views"), for a volume whose position and
+// orientation are in a patient frame: the eye anterior of the patient, superior
+// up, the patient's left on the image's right; turned `az_deg` about the
+// superior axis (90: seen from the patient's left), tilted `el_deg` towards it,
+// rolled `roll_deg` (as Camera::roll_deg). Nullopt without a patient frame or
+// with a degenerate orientation.
+std::optional<Camera> patient_view(const Spec& spec, double az_deg, double el_deg, double roll_deg = 0);
 
 struct ClipPlane {
     std::array<double, 3> normal{0, 0, 1};  // world units; the side the normal points to is cut

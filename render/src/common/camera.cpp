@@ -93,4 +93,43 @@ Camera image_view(const Spec& spec, double az_deg, double el_deg, int width, int
     return cam;
 }
 
+std::optional<Camera> patient_view(const Spec& spec, double az_deg, double el_deg, double roll_deg) {
+    if (!is_patient(spec.frame)) return std::nullopt;
+    Spec s = spec;
+    convert_frame(s, Frame::lps);
+    // The view in LPS: from the front (anterior, -y), superior (+z) up, the patient's left (+x) right.
+    const V r0{1, 0, 0}, u0{0, 0, 1}, d0{0, -1, 0};
+    const double az = radians(az_deg), el = radians(el_deg), ro = radians(roll_deg);
+    const V d = mix(std::sin(az) * std::cos(el), r0, std::sin(el), u0, std::cos(az) * std::cos(el), d0);
+    const V r1 = mix(std::cos(az), r0, -std::sin(az), d0);
+    const V u1 = cross(d, r1);
+    const V r = mix(std::cos(ro), r1, std::sin(ro), u1);
+    // World directions to the renderer's (the volume's axes): the inverse of the
+    // matrix whose columns are the axes' directions, row i = (a[i+1] x a[i+2]) / det.
+    const V a[3] = {{s.orientation[0], s.orientation[1], s.orientation[2]},
+                    {s.orientation[3], s.orientation[4], s.orientation[5]},
+                    {s.orientation[6], s.orientation[7], s.orientation[8]}};
+    const double det = dot3(a[0], cross(a[1], a[2]));
+    if (!std::isfinite(det) || std::fabs(det) < 1e-6) return std::nullopt;
+    auto to_volume = [&](const V& w) {
+        V v{};
+        for (int i = 0; i < 3; ++i) v[i] = dot3(cross(a[(i + 1) % 3], a[(i + 2) % 3]), w) / det;
+        return v;
+    };
+    auto unit = [](const V& v) {
+        const double n = std::sqrt(dot3(v, v));
+        return V{v[0] / n, v[1] / n, v[2] / n};
+    };
+    const V dv = unit(to_volume(d));
+    const V rw = to_volume(r);
+    V rv = unit(mix(1, rw, -dot3(rw, dv), dv));  // square to d where the axes are sheared (gantry tilt)
+    // Left-handed axes: the renderer's right-handed camera sees the mirror image;
+    // its right is turned round and the finished image flipped back.
+    const bool mirror = det < 0;
+    if (mirror) rv = {-rv[0], -rv[1], -rv[2]};
+    Camera cam = camera_with_axes(dv, rv);
+    cam.mirror = mirror;
+    return cam;
+}
+
 }  // namespace volio::render

@@ -166,6 +166,7 @@ struct Geometry {
     std::array<double, 3> centre{0, 0, 0};
     std::array<double, 3> first_position{0, 0, 0};
     std::array<double, 9> orientation{1, 0, 0, 0, 1, 0, 0, 0, 1};
+    bool patient = false;  // the images give an ImageOrientation or ImagePosition (Patient): frame LPS
     std::vector<Finding> findings;
     std::vector<std::pair<std::string, std::string>> metadata;
     bool irregular = false;

@@ -205,6 +205,8 @@ Result<Geometry> assemble(GeometryInput in, const std::string& name) {
     const double sx = in.pixel_spacing[0], sy = in.pixel_spacing[1];
 
     auto& places = in.places;
+    g.patient = in.has_orientation ||
+                std::any_of(places.begin(), places.end(), [](const Place& p) { return p.position.has_value(); });
     const bool all_placed =
         !places.empty() && std::all_of(places.begin(), places.end(), [](const Place& p) { return p.position.has_value(); });
     auto finish = [&](const Vec& first, const Vec& step_dir, double sz, std::uint64_t depth) {

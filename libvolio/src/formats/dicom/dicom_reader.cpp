@@ -367,6 +367,7 @@ private:
         sp.spacing = geometry_.spacing;
         sp.position = geometry_.centre;
         sp.orientation = geometry_.orientation;
+        sp.frame = geometry_.patient ? Frame::lps : Frame::none;
         if (v0.rescale && !rescale_) sp.rescale = Rescale{v0.rescale->first, v0.rescale->second};
         if (v0.window) sp.window = Window{v0.window->first, v0.window->second};
         sp.compression = compression_of(first);

@@ -47,6 +47,13 @@ Result<Spec> to_spec(const Header& h, const std::string& file);
 std::optional<SampleType> sample_type_of(const std::string& element_type);
 const char* element_type_name(SampleType t);
 
+// AnatomicalOrientation: ITK's "from" letters (RAI: x runs from Right to Left,
+// y from Anterior to Posterior, z from Inferior to Superior: LPS's own axes).
+// Whether `code` names an orientation for its first `axes` letters (then the frame is LPS).
+bool is_anatomical_code(const std::string& code, unsigned axes);
+// The code of the closest axis-aligned orientation to an LPS orientation.
+std::string anatomical_code(const std::array<double, 9>& orientation);
+
 std::unique_ptr<Reader> make_reader();
 std::unique_ptr<Writer> make_writer();
 

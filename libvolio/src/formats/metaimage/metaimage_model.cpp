@@ -1,8 +1,10 @@
-// MetaImage header <-> volume model. ITK keeps LPS, as the model does:
+// MetaImage header <-> volume model. ITK keeps LPS (frame LPS where the header
+// names an AnatomicalOrientation, none otherwise):
 // TransformMatrix row i is the direction of axis i (ITK's SetDirection(i, ...)),
 // Offset the centre of the first voxel; the model keeps the volume's centre.
 // A 2-D image gets z = (0, 0, 1); a 4-D one puts its 4th axis in the time steps.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "formats/metaimage/metaimage.h"
@@ -33,6 +35,38 @@ const char* element_type_name(SampleType t) {
     for (const auto& k : kTypes)
         if (k.type == t) return k.name;
     return "MET_UCHAR";
+}
+
+bool is_anatomical_code(const std::string& code, unsigned axes) {
+    if (axes > 3 || code.size() < axes) return false;
+    bool used[3] = {false, false, false};  // R/L, A/P, I/S
+    for (unsigned i = 0; i < axes; ++i) {
+        const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(code[i])));
+        const int pair = c == 'R' || c == 'L' ? 0 : c == 'A' || c == 'P' ? 1 : c == 'I' || c == 'S' ? 2 : -1;
+        if (pair < 0 || used[pair]) return false;
+        used[pair] = true;
+    }
+    return true;
+}
+
+std::string anatomical_code(const std::array<double, 9>& o) {
+    // The permutation of world axes that the rows follow most closely (all six tried:
+    // a row at 45 degrees must not take the axis another row needs).
+    static constexpr int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    int best = 0;
+    double best_sum = -1;
+    for (int p = 0; p < 6; ++p) {
+        double sum = 0;
+        for (int i = 0; i < 3; ++i) sum += std::fabs(o[3 * i + perms[p][i]]);
+        if (sum > best_sum + 1e-12) best = p, best_sum = sum;
+    }
+    static constexpr char from_plus[3] = {'R', 'A', 'I'}, from_minus[3] = {'L', 'P', 'S'};
+    std::string code;
+    for (int i = 0; i < 3; ++i) {
+        const int j = perms[best][i];
+        code += o[3 * i + j] >= 0 ? from_plus[j] : from_minus[j];
+    }
+    return code;
 }
 
 Result<Spec> to_spec(const Header& h, const std::string& file) {
@@ -81,7 +115,9 @@ Result<Spec> to_spec(const Header& h, const std::string& file) {
             s.position[j] += s.orientation[3 * i + j] * s.spacing[i] * (static_cast<double>(s.dims[i]) - 1) / 2;
     }
     s.compression = h.compressed ? "zlib" : "none";
-    if (!h.anatomical_orientation.empty())
+    // A code the writer can give back from the orientation makes the frame; others ("??") stay metadata.
+    if (is_anatomical_code(h.anatomical_orientation, std::min(n, 3u))) s.frame = Frame::lps;
+    else if (!h.anatomical_orientation.empty())
         s.metadata.emplace_back("metaimage:AnatomicalOrientation", h.anatomical_orientation);
     for (const auto& [k, v] : h.other_fields) s.metadata.emplace_back("metaimage:" + k, v);
     return s;

@@ -80,6 +80,7 @@ public:
 
     std::vector<std::string> drops(const Spec& s) const override {
         unsigned keeps = keeps_spacing | keeps_position | keeps_orientation | keeps_frame_duration;
+        if (s.frame != Frame::scanner) keeps |= keeps_frame;  // MetaImage states patient frames only (in LPS)
         bool only_ours = true;
         for (const auto& kv : s.metadata) only_ours &= kv.first.rfind("metaimage:", 0) == 0;
         if (only_ours) keeps |= keeps_metadata;
@@ -123,7 +124,9 @@ public:
 
 private:
     // Appended piecewise: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string.
-    std::string header(const Spec& s, const std::string& data_file, bool size_field) const {
+    std::string header(const Spec& spec, const std::string& data_file, bool size_field) const {
+        Spec s = spec;
+        convert_frame(s, Frame::lps);
         const bool four = s.frames > 1;
         const unsigned n = four ? 4 : 3;
         std::string h;
@@ -162,8 +165,12 @@ private:
             line("Offset", {num(origin[0]), num(origin[1]), num(origin[2])});
             line("CenterOfRotation", {"0", "0", "0"});
         }
-        for (const auto& [k, v] : s.metadata)
-            if (k == "metaimage:AnatomicalOrientation") line("AnatomicalOrientation", {one_line(v)});
+        if (is_patient(s.frame)) {
+            line("AnatomicalOrientation", {four ? anatomical_code(s.orientation) + "?" : anatomical_code(s.orientation)});
+        } else {
+            for (const auto& [k, v] : s.metadata)
+                if (k == "metaimage:AnatomicalOrientation") line("AnatomicalOrientation", {one_line(v)});
+        }
         if (four) {
             line("ElementSpacing", {num(s.spacing[0]), num(s.spacing[1]), num(s.spacing[2]), num(s.frame_duration)});
             line("DimSize", {std::to_string(s.dims[0]), std::to_string(s.dims[1]), std::to_string(s.dims[2]),

@@ -1,6 +1,7 @@
 // NIfTI header <-> volume model. The geometry: NIfTI maps voxel indices to
 // RAS+ millimetres (x to the Right, y Anterior, z Superior) through the sform
-// or the qform; the model (like DICOM) keeps LPS+, so x and y change sign.
+// or the qform; the reader gives LPS+ (frame LPS, as ITK reads NIfTI), so x and
+// y change sign. The writer converts any patient frame; a frameless volume is taken as LPS.
 // Choice on reading, as nibabel and ITK make it: the sform when sform_code > 0,
 // else the qform when qform_code > 0, else pixdim alone (spacing, no position
 // or orientation). Writing puts the same affine in both.
@@ -224,6 +225,7 @@ Result<std::pair<Spec, Layout>> to_spec(const Header& h, const std::string& file
                                  " has a zero or non-finite axis: pixdim alone taken (no position or orientation)"});
         } else {
             const double flip[3] = {-1, -1, 1};  // RAS -> LPS
+            s.frame = Frame::lps;
             std::array<double, 3> origin{};
             for (int i = 0; i < 3; ++i) {
                 s.spacing[i] = len[i] * sf;
@@ -255,7 +257,9 @@ Result<std::pair<Spec, Layout>> to_spec(const Header& h, const std::string& file
     return std::pair<Spec, Layout>{std::move(s), L};
 }
 
-Result<Header> from_spec(const Spec& s, int version, bool big_endian, bool pair, const std::string& file) {
+Result<Header> from_spec(const Spec& spec, int version, bool big_endian, bool pair, const std::string& file) {
+    Spec s = spec;
+    convert_frame(s, Frame::lps);
     Header h;
     h.big_endian = big_endian;
     h.pair = pair;

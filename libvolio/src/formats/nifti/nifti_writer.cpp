@@ -62,6 +62,7 @@ public:
 
     std::vector<std::string> drops(const Spec& s) const override {
         unsigned keeps = keeps_spacing | keeps_position | keeps_orientation | keeps_frame_duration | keeps_rescale;
+        if (s.frame != Frame::scanner) keeps |= keeps_frame;  // NIfTI states patient frames only
         if (!s.window || s.window->width > 0) keeps |= keeps_window;
         if (std::all_of(s.metadata.begin(), s.metadata.end(), [](const auto& kv) {
                 return kv.first == "nifti:descrip" || kv.first == "nifti:intent_name" || kv.first == "nifti:intent_code" ||

@@ -74,6 +74,11 @@ struct Layout {
     bool planar_channels() const { return channel_axis > 0; }
 };
 
+// The model's frame of a 3-D Nrrd space (none for 3D-right-handed, 3D-left-handed
+// and a 2-D space), and the space the writer names for a frame (nullptr: none).
+Frame frame_of_space(const std::string& space);
+const char* space_of_frame(Frame f);
+
 // Header -> Spec (type, axes, geometry, metadata); the gate is not called here.
 Result<std::pair<Spec, Layout>> to_spec(const Header& h, const std::string& file);
 

@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "formats/nrrd/nrrd.h"
+#include "io/text_header.h"
 
 namespace volio::nrrd {
 
@@ -62,6 +63,26 @@ bool is_channel_kind(const std::string& k) { return !is_spatial_kind(k) && k != 
 double norm(const std::array<double, 3>& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 }  // namespace
+
+Frame frame_of_space(const std::string& space) {
+    const std::string n = lower(space);
+    if (n == "left-posterior-superior" || n == "lps") return Frame::lps;
+    if (n == "right-anterior-superior" || n == "ras") return Frame::ras;
+    if (n == "left-anterior-superior" || n == "las") return Frame::las;
+    if (n == "scanner-xyz") return Frame::scanner;
+    return Frame::none;
+}
+
+const char* space_of_frame(Frame f) {
+    switch (f) {
+        case Frame::lps: return "left-posterior-superior";
+        case Frame::ras: return "right-anterior-superior";
+        case Frame::las: return "left-anterior-superior";
+        case Frame::scanner: return "scanner-xyz";
+        case Frame::none: break;
+    }
+    return nullptr;
+}
 
 Result<std::pair<Spec, Layout>> to_spec(const Header& h, const std::string& file) {
     auto fail = [&](Errc c, std::string msg) -> Error { return make_error(c, file, 0, std::move(msg)); };
@@ -175,7 +196,9 @@ Result<std::pair<Spec, Layout>> to_spec(const Header& h, const std::string& file
         s.frame_duration = h.spacings[L.frame_axis];
 
     s.compression = h.encoding == Encoding::raw ? "none" : h.encoding == Encoding::ascii ? "text" : encoding_name(h.encoding);
-    if (!h.space.empty()) s.metadata.emplace_back("nrrd:space", h.space);
+    // A space naming a frame becomes the frame; the others (3D-right-handed ...) stay metadata.
+    s.frame = frame_of_space(h.space);
+    if (!h.space.empty() && s.frame == Frame::none) s.metadata.emplace_back("nrrd:space", h.space);
     if (L.channel_axis != Layout::none && !kind(L.channel_axis).empty())
         s.metadata.emplace_back("nrrd:channel kind", h.kinds[L.channel_axis]);
     if (!h.data_file_text.empty()) s.metadata.emplace_back("nrrd:data file", h.data_file_text);

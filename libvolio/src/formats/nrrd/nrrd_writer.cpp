@@ -120,7 +120,7 @@ public:
     Status accepts(const Spec&) const override { return Status::success(); }
 
     std::vector<std::string> drops(const Spec& s) const override {
-        unsigned keeps = keeps_spacing | keeps_position | keeps_orientation | keeps_metadata;
+        unsigned keeps = keeps_spacing | keeps_position | keeps_orientation | keeps_frame | keeps_metadata;
         if (s.frames <= 1) keeps |= keeps_frame_duration;
         return unkept(s, keeps);
     }
@@ -181,8 +181,10 @@ private:
         if (const auto* c = meta("nrrd:content")) h += "content: " + one_line(*c) + "\n";
         h += std::string("type: ") + type_name(s.type) + "\n";
         h += "dimension: " + std::to_string(3 + channels + frames) + "\n";
+        // The frame's space; without one a 3-D space kept as metadata, else none named.
         const std::string* space = meta("nrrd:space");
-        if (space && is_3d_space(*space)) h += "space: " + one_line(*space) + "\n";
+        if (const char* named = space_of_frame(s.frame)) h += std::string("space: ") + named + "\n";
+        else if (space && is_3d_space(*space)) h += "space: " + one_line(*space) + "\n";
         else h += "space dimension: 3\n";
         h += "sizes:";
         auto add_size = [&h](std::uint64_t n) {

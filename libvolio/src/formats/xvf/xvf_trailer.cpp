@@ -257,6 +257,11 @@ std::optional<EntryError> build_spec(const Header& h, const std::vector<std::str
                 if (auto e = nums(i, 1, &s.frame_duration)) return e;
             } else if (k == "orientation") {
                 if (auto e = nums(i, 9, s.orientation.data())) return e;
+            } else if (k == "frame") {
+                auto f = parse_frame(v);
+                if (!f || *f == Frame::none)
+                    return bad(i, "'frame' is '" + v.substr(0, 80) + "', not one of LPS, RAS, LAS, scanner");
+                s.frame = *f;
             } else if (k == "rescale") {
                 double d[2];
                 if (auto e = nums(i, 2, d)) return e;
@@ -341,6 +346,7 @@ Entries trailer_entries(const Spec& spec, const Header& h, const std::vector<std
         e.emplace_back("frame-duration", number_text(spec.frame_duration));
     if (!same(spec.orientation, base.orientation))
         e.emplace_back("orientation", numbers(spec.orientation.begin(), spec.orientation.end()));
+    if (spec.frame != Frame::none) e.emplace_back("frame", frame_name(spec.frame));
     if (spec.rescale)
         e.emplace_back("rescale", number_text(spec.rescale->slope) + " " + number_text(spec.rescale->intercept));
     if (spec.window)

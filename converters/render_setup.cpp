@@ -112,8 +112,9 @@ std::vector<OptionSpec> tf_options() {
 std::vector<OptionSpec> view_options() {
     static const std::string mode_help = wrapped(render::mode_list(), 58);  // the mode table's list
     return {
-        {"--view", "AZ,EL[,ROLL]", "azimuth about +y and elevation towards +y, degrees;\n"
-                                   "ROLL turns the picture clockwise (spec/render.md)"},
+        {"--view", "AZ,EL[,ROLL]", "azimuth about +y and elevation towards +y, degrees\n"
+                                   "(in a patient frame: about and towards superior, from\n"
+                                   "the front); ROLL turns the picture clockwise (spec/render.md)"},
         {"--persp", "D,F", "perspective: eye at distance D (mm) from the centre,\n"
                            "vertical field of view F degrees (default orthographic)"},
         {"--scale", "S", "orthographic half-height in mm (default half the diagonal)"},

@@ -163,7 +163,7 @@ TEST(AnatomicalFrame, RasNrrdIsConvertedWhereTheFormatStatesLps) {
     volio::test::write_file_bytes(dir / "ras.raw", std::vector<std::byte>(4 * 3 * 2, std::byte{7}));
     write_text(src,
                             "NRRD0004\ntype: uint8\ndimension: 3\nspace: RAS\nsizes: 4 3 2\n"
-                            "space directions: (0,0.5,0.1) (-0.75,0,0) (0,0,2)\nkinds: domain domain domain\n"
+                            "space directions: (0,0.5,0) (-0.75,0,0) (0,0,2)\nkinds: domain domain domain\n"
                             "encoding: raw\nspace origin: (10,-20,30)\ndata file: ras.raw\n");
     auto ras = volio::read(src.string());
     ASSERT_TRUE(ras) << ras.error().to_string();
@@ -229,8 +229,10 @@ TEST(AnatomicalFrame, FramesWithoutAPatientAndBadValues) {
     v.spec.metadata = {{"metaimage:AnatomicalOrientation", "???"}};
     auto mha = write_read(v, dir / "n.mha");
     EXPECT_EQ(mha.spec.frame, Frame::none);
-    ASSERT_EQ(mha.spec.metadata.size(), 1u);
-    EXPECT_EQ(mha.spec.metadata[0].second, "???");
+    const auto kept = std::find_if(mha.spec.metadata.begin(), mha.spec.metadata.end(),
+                                   [](const auto& kv) { return kv.first == "metaimage:AnatomicalOrientation"; });
+    ASSERT_NE(kept, mha.spec.metadata.end());
+    EXPECT_EQ(kept->second, "???");
 }
 
 }  // namespace

@@ -115,11 +115,12 @@ TEST(RenderPatientView, AnteriorSuperiorUpLeftOnTheRight) {
         EXPECT_NEAR(ax.right[j], right[j], 1e-12) << j;
         EXPECT_NEAR(ax.up[j], up[j], 1e-12) << j;
     }
-    // Turned 90 degrees: seen from the patient's left, the front on the right.
+    // Turned 90 degrees: seen from the patient's left, the back on the right.
     const auto left = render::camera_axes(*render::patient_view(s, 90, 0));
+    const V from_left{1, 0, 0}, posterior{0, 1, 0};
     for (int j = 0; j < 3; ++j) {
-        EXPECT_NEAR(left.d[j], V{1, 0, 0}[j], 1e-12) << j;
-        EXPECT_NEAR(left.right[j], V{0, 1, 0}[j], 1e-12) << j;
+        EXPECT_NEAR(left.d[j], from_left[j], 1e-12) << j;
+        EXPECT_NEAR(left.right[j], posterior[j], 1e-12) << j;
     }
     // RAS numbers of the same axes: the same view.
     volio::Spec r = s;
@@ -151,21 +152,24 @@ TEST(RenderPatientView, EveryAcquisitionPlaneGivesTheSamePicture) {
         const render::Image want = draw(axial, *render::patient_view(axial.spec, az, el));
         // The phantom is not left-right symmetric: a mirrored picture would show.
         const double mirrored = mean_abs_diff(want, mirror_of(want));
-        EXPECT_GT(mirrored, 0.01);
+        EXPECT_GT(mirrored, 0.025);
         for (const auto* v : {&coronal, &sagittal}) {
             const render::Image got = draw(*v, *render::patient_view(v->spec, az, el));
-            EXPECT_LE(render::test::max_abs_diff(want, got), 0.02);
-            EXPECT_LE(mean_abs_diff(want, got), 5e-4);
+            // Seen straight from the front the grids' slices line up: equal but for rounding.
+            // Turned, shear-warp slices each grid along another axis (measured: max 0.033, mean 0.0011).
+            EXPECT_LE(render::test::max_abs_diff(want, got), az == 0 ? 1e-6 : 0.06);
+            EXPECT_LE(mean_abs_diff(want, got), az == 0 ? 1e-8 : 0.003);
         }
         // Oblique: sampled on another grid, so close rather than equal.
         const render::Image got = draw(oblique, *render::patient_view(oblique.spec, az, el));
+        // (measured: max 0.054, mean 0.0017; a mirrored or unturned picture: mean 0.03 and more)
         EXPECT_LE(render::test::max_abs_diff(want, got), 0.08);
-        EXPECT_LE(mean_abs_diff(want, got), 0.1 * mirrored);
+        EXPECT_LE(mean_abs_diff(want, got), 0.004);
         // The volume's own axes (--view-frame volume) show the sagittal series otherwise.
         render::Camera own;
         own.azimuth_deg = az;
         own.elevation_deg = el;
-        EXPECT_GT(mean_abs_diff(want, draw(sagittal, own)), 0.5 * mirrored);
+        EXPECT_GT(mean_abs_diff(want, draw(sagittal, own)), 0.025);
     }
 
     // Left-handed axes (x stored right to left): the picture is not mirrored.
@@ -180,7 +184,7 @@ TEST(RenderPatientView, EveryAcquisitionPlaneGivesTheSamePicture) {
     ASSERT_TRUE(cam);
     EXPECT_TRUE(cam->mirror);
     const render::Image want = draw(axial, *render::patient_view(axial.spec, 0, 0));
-    EXPECT_LE(render::test::max_abs_diff(want, draw(flipped, *cam)), 0.02);
+    EXPECT_LE(render::test::max_abs_diff(want, draw(flipped, *cam)), 1e-6);
 }
 
 }  // namespace

@@ -2,9 +2,11 @@
 // parameters on volumes whose histograms are known.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -29,10 +31,12 @@ Ramp only_ramp(const TransferFunction& tf) {
 }
 
 TEST(TfAuto, BackgroundSkippedMedianTo99thPercentile) {
-    // 16^3: half zeros (background), a quarter 100, a quarter 200.
+    // 16^3: half zeros (background), a quarter 100, a quarter 200 but for
+    // 65 voxels of 136 .. 200 (more distinct values than a label volume has).
     std::vector<std::uint8_t> vals(4096, 0);
     for (std::size_t i = 2048; i < 3072; ++i) vals[i] = 100;
     for (std::size_t i = 3072; i < 4096; ++i) vals[i] = 200;
+    for (std::size_t i = 0; i < 65; ++i) vals[3072 + i] = static_cast<std::uint8_t>(136 + i);
     const TransferFunction tf = default_transfer_function(u8_cube(16, vals));
     EXPECT_EQ(tf.name, "auto");
     EXPECT_TRUE(tf.colors.empty());  // white
@@ -101,7 +105,8 @@ TEST(TfAuto, HistogramSpansTheDataNotTheType) {
     s.reset_ranges();
     Volume v = Volume::allocate(s);
     auto p = v.samples<std::uint32_t>(0);
-    for (std::size_t i = 0; i < p.size(); ++i) p[i] = i < 2048 ? 795000u : i < 3072 ? 1024500u : 1254000u;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        p[i] = i < 2048 ? 795000u : i < 3072 ? 1024500u + static_cast<std::uint32_t>(i % 100) : 1254000u;
     const double lo = 795000.0 / 4294967295.0, hi = 1254000.0 / 4294967295.0;
     ASSERT_TRUE(tf_data_range(v).has_value());
     EXPECT_EQ(*tf_data_range(v), (Range{lo, hi}));
@@ -213,6 +218,202 @@ TEST(TfAuto, Presets) {
     EXPECT_EQ(top.b, 1.0f);
     EXPECT_EQ(top.a, 0.2f);
     EXPECT_FALSE(tf_preset("nonesuch", {0.0, 1.0}));
+}
+
+// --- Label and mask volumes (spec/TF.md §5.1) ---
+
+template <class T>
+Volume cube_of(std::uint64_t n, SampleType type, const std::vector<T>& values) {
+    Spec s;
+    s.dims = {n, n, n};
+    s.type = type;
+    s.reset_ranges();
+    Volume v = Volume::allocate(s);
+    std::memcpy(v.frames[0].data(), values.data(), values.size() * sizeof(T));
+    return v;
+}
+
+// A 6^3 volume of `fill` with the centre voxels (1..4 on each axis) set to `inner`.
+template <class T>
+std::vector<T> box_in_box(T fill, T inner) {
+    std::vector<T> v(216, fill);
+    for (std::size_t z = 1; z < 5; ++z)
+        for (std::size_t y = 1; y < 5; ++y)
+            for (std::size_t x = 1; x < 5; ++x) v[(z * 6 + y) * 6 + x] = inner;
+    return v;
+}
+
+TEST(TfLabels, MasksAndLabelMapsAreRecognised) {
+    // A 0/255 mask in uint8; the inner box (64 of 216 voxels) is the object.
+    auto m = label_set(cube_of<std::uint8_t>(6, SampleType::u8, box_in_box<std::uint8_t>(0, 255)));
+    ASSERT_TRUE(m);
+    EXPECT_EQ(m->values, (std::vector<double>{0, 255}));
+    EXPECT_EQ(m->background, 0.0);
+    // A 0/1 mask in int16 whose object is most of the box (8^3 of 10^3): the
+    // faces say 0 is background.
+    std::vector<std::int16_t> big(1000, 0);
+    for (std::size_t z = 1; z < 9; ++z)
+        for (std::size_t y = 1; y < 9; ++y)
+            for (std::size_t x = 1; x < 9; ++x) big[(z * 10 + y) * 10 + x] = 1;
+    auto b = label_set(cube_of<std::int16_t>(10, SampleType::i16, big));
+    ASSERT_TRUE(b);
+    EXPECT_EQ(b->values, (std::vector<double>{0, 1}));
+    EXPECT_EQ(b->background, 0.0);
+    // Labels that are not 0..N, without a 0: the faces' value (-1) is background.
+    std::vector<std::int32_t> l = box_in_box<std::int32_t>(-1, 2);
+    l[(2 * 6 + 2) * 6 + 2] = 41;
+    l[(3 * 6 + 3) * 6 + 3] = 1000;
+    auto ls = label_set(cube_of<std::int32_t>(6, SampleType::i32, l));
+    ASSERT_TRUE(ls);
+    EXPECT_EQ(ls->values, (std::vector<double>{-1, 2, 41, 1000}));
+    EXPECT_EQ(ls->background, -1.0);
+    // Float 0/1 with NaN: NaN is not a value.
+    std::vector<float> f = box_in_box<float>(0.0f, 1.0f);
+    f[0] = f[5] = std::numeric_limits<float>::quiet_NaN();
+    auto fl = label_set(cube_of<float>(6, SampleType::f32, f));
+    ASSERT_TRUE(fl);
+    EXPECT_EQ(fl->values, (std::vector<double>{0, 1}));
+}
+
+TEST(TfLabels, ContinuousDataIsNotALabelVolume) {
+    // 64 distinct integers are still labels, 65 are not.
+    std::vector<std::uint16_t> d(216, 0);
+    for (std::size_t i = 0; i < 216; ++i) d[i] = static_cast<std::uint16_t>(3 * (i % 64));
+    EXPECT_TRUE(label_set(cube_of<std::uint16_t>(6, SampleType::u16, d)));
+    d[215] = 1;
+    EXPECT_FALSE(label_set(cube_of<std::uint16_t>(6, SampleType::u16, d)));
+    // Two float values, one not an integer: not labels.
+    EXPECT_FALSE(label_set(cube_of<float>(6, SampleType::f32, box_in_box<float>(0.0f, 0.5f))));
+    // One value: nothing to tell apart.
+    EXPECT_FALSE(label_set(cube_of<std::uint8_t>(6, SampleType::u8, std::vector<std::uint8_t>(216, 9))));
+}
+
+TEST(TfLabels, EachLabelAnOpaquePeakOfItsColour) {
+    std::vector<std::int16_t> l = box_in_box<std::int16_t>(0, 2);
+    l[(2 * 6 + 2) * 6 + 2] = 41;
+    l[(3 * 6 + 3) * 6 + 3] = 1000;
+    const Volume v = cube_of<std::int16_t>(6, SampleType::i16, l);
+    const TransferFunction tf = default_transfer_function(v);
+    EXPECT_EQ(tf.name, "auto-labels");
+    ASSERT_EQ(tf.widgets.size(), 3u);  // 2, 41, 1000; not the background 0
+    // int16 maps -32768 .. 32767 onto 0 .. 1.
+    const auto mapped = [](double raw) { return (raw + 32768) / 65535; };
+    const double edges[4] = {mapped(1), mapped(21.5), mapped(520.5), mapped(1479.5)};
+    const double labels[3] = {2, 41, 1000};
+    for (int i = 0; i < 3; ++i) {
+        const NamedWidget& w = tf.widgets[static_cast<std::size_t>(i)];
+        EXPECT_EQ(w.name, "label " + std::to_string(static_cast<int>(labels[i])));
+        const Peak p = std::get<Peak>(w.widget);
+        EXPECT_EQ(p.pos, static_cast<float>((edges[i] + edges[i + 1]) / 2));
+        EXPECT_EQ(p.top, static_cast<float>(edges[i + 1] - edges[i]));
+        EXPECT_EQ(p.bottom, p.top);
+        EXPECT_EQ(p.opacity, 1.0f);
+        EXPECT_EQ(p.color, label_color(labels[i]));
+        const Rgba at = evaluate(tf, mapped(labels[i]));
+        EXPECT_EQ(at.a, 1.0f);
+        EXPECT_EQ((Rgb{at.r, at.g, at.b}), label_color(labels[i]));
+    }
+    EXPECT_EQ(evaluate(tf, mapped(0)).a, 0.0f);  // the background
+}
+
+TEST(TfLabels, ColoursDependOnTheValueAndDifferFromNeighbours) {
+    // Value 1: hue 0.618 turn (sector 3), tone 1 (saturation 0.65).
+    const Rgb one = label_color(1);
+    EXPECT_NEAR(one.r, 0.35, 1e-6);
+    EXPECT_NEAR(one.g, 1 - 0.65 * (6 * 0.6180339887498949 - 3), 1e-6);
+    EXPECT_NEAR(one.b, 1.0, 1e-6);
+    // The same value gives the same colour whatever else the volume holds.
+    const Volume a = cube_of<std::uint8_t>(6, SampleType::u8, box_in_box<std::uint8_t>(0, 7));
+    std::vector<std::uint8_t> other = box_in_box<std::uint8_t>(0, 7);
+    other[0] = 200;
+    other[1] = 3;
+    const Volume b = cube_of<std::uint8_t>(6, SampleType::u8, other);
+    const auto colour_of_7 = [](const TransferFunction& tf) {
+        for (const NamedWidget& w : tf.widgets)
+            if (w.name == "label 7") return *std::get<Peak>(w.widget).color;
+        return Rgb{-1, -1, -1};
+    };
+    EXPECT_EQ(colour_of_7(default_transfer_function(a)), label_color(7));
+    EXPECT_EQ(colour_of_7(default_transfer_function(b)), label_color(7));
+    // Labels up to 20 apart differ: a hue 45 degrees apart or another tone;
+    // every colour is at least kLabelLuminance bright; neighbours (d = 1) are
+    // at least 0.5 apart in RGB.
+    const auto hue = [](Rgb c) {
+        const float mx = std::max({c.r, c.g, c.b}), mn = std::min({c.r, c.g, c.b});
+        float h = mx == c.r ? (c.g - c.b) / (mx - mn) : mx == c.g ? 2 + (c.b - c.r) / (mx - mn) : 4 + (c.r - c.g) / (mx - mn);
+        return h < 0 ? h / 6 + 1 : h / 6;
+    };
+    const auto rgb_distance = [](Rgb p, Rgb q) {
+        return std::sqrt((p.r - q.r) * (p.r - q.r) + (p.g - q.g) * (p.g - q.g) + (p.b - q.b) * (p.b - q.b));
+    };
+    for (int value = -1100; value <= 1100; ++value) {
+        const Rgb c = label_color(value);
+        EXPECT_GE(0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b, kLabelLuminance - 1e-6f) << value;
+        EXPECT_GT(rgb_distance(c, label_color(value + 1)), 0.5f) << value;
+        for (int d = 1; d <= 20; ++d) {
+            if (d % 3 != 0) continue;  // another tone
+            float dh = std::abs(hue(c) - hue(label_color(value + d)));
+            dh = std::min(dh, 1 - dh);
+            EXPECT_GE(dh * 360, 45.0f - 0.5f) << value << " and " << value + d;
+        }
+    }
+}
+
+// --- Data dominated by one value (spec/TF.md §5) ---
+
+// A CT's histogram: padding at -3024 (30 %, bin 0), air clamped to -1024
+// (30 %), tissue 0 .. 399 (40 %). Both dominant values are background.
+TEST(TfAuto, DominantValuesAreBackground) {
+    std::vector<std::int16_t> d(4096);
+    for (std::size_t i = 0; i < d.size(); ++i)
+        d[i] = static_cast<std::int16_t>(i < 1229 ? -3024 : i < 2458 ? -1024 : static_cast<int>(i % 400));
+    Spec s;
+    s.dims = {16, 16, 16};
+    s.type = SampleType::i16;
+    s.reset_ranges();
+    Volume v = Volume::allocate(s);
+    std::memcpy(v.frames[0].data(), d.data(), d.size() * 2);
+    const auto mapped = [](double raw) { return (raw + 32768) / 65535; };
+    const double lo = mapped(-3024), width = mapped(399) - lo;
+    // The 1638 tissue samples: the 819th in sorted order and the ceil(0.99 n) =
+    // 1622nd, found by counting.
+    std::vector<int> tissue;
+    for (std::size_t i = 2458; i < d.size(); ++i) tissue.push_back(d[i]);
+    std::sort(tissue.begin(), tissue.end());
+    const auto bin = [&](int raw) { return std::floor((mapped(raw) - lo) / width * 256); };
+    const double b_lo = bin(tissue[818]), b_hi = bin(tissue[1621]) + 1;
+    const Ramp r = only_ramp(default_transfer_function(v));
+    EXPECT_EQ(r.pos, (static_cast<float>(lo + width * b_lo / 256) + static_cast<float>(lo + width * b_hi / 256)) / 2);
+    EXPECT_EQ(r.width, static_cast<float>(lo + width * b_hi / 256) - static_cast<float>(lo + width * b_lo / 256));
+    EXPECT_GT(b_lo, bin(-1024) + 50);  // well above the air
+}
+
+// A dominant value inside the ramp is cut out: velocity data with 20 % zeros
+// between 45 % negative and 35 % positive values.
+TEST(TfAuto, DominantValueInsideTheRampIsBlanked) {
+    Spec s;
+    s.dims = {10, 10, 10};
+    s.type = SampleType::f32;
+    s.channels[0].range = {-1.0, 1.0};
+    Volume v = Volume::allocate(s);
+    auto f = v.samples<float>(0);
+    for (std::size_t i = 0; i < f.size(); ++i)
+        f[i] = i < 450 ? -1.0f + static_cast<float>(i) / 450 : i < 650 ? 0.0f : static_cast<float>(i - 649) / 350;
+    const TransferFunction tf = default_transfer_function(v);
+    ASSERT_EQ(tf.widgets.size(), 2u);
+    const Ramp r = std::get<Ramp>(tf.widgets[0].widget);
+    EXPECT_LT(r.pos - r.width / 2, 0.0f);  // the kept median is negative
+    const Blank b = std::get<Blank>(tf.widgets[1].widget);
+    EXPECT_EQ(tf.widgets[1].name, "background");
+    EXPECT_EQ(b.pos, 0.0f);
+    EXPECT_EQ(b.width, static_cast<float>(2 * 2.0 / 4095));  // two steps of the table over -1 .. 1
+    EXPECT_EQ(evaluate(tf, 0.0, -1, 1).a, 0.0f);
+    EXPECT_GT(evaluate(tf, 0.01, -1, 1).a, 0.0f);
+    // A dominant value above the median is data (saturation), not background.
+    for (std::size_t i = 0; i < f.size(); ++i) f[i] = i < 800 ? static_cast<float>(i) / 1000 : 1.0f;
+    const TransferFunction sat = default_transfer_function(v);
+    ASSERT_EQ(sat.widgets.size(), 1u);
+    EXPECT_GT(evaluate(sat, 1.0, -1, 1).a, 0.0f);
 }
 
 }  // namespace

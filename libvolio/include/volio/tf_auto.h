@@ -7,6 +7,7 @@
 #include <optional>
 #include <span>
 #include <string_view>
+#include <vector>
 
 #include "volio/tf.h"
 #include "volio/volume.h"
@@ -36,12 +37,39 @@ Range preset_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t chann
 // reaches about 98 %. The presets scale with it.
 float auto_opacity(const Spec& spec);
 
+// Label and mask volumes (spec/TF.md §5.1): a frame's channel whose finite
+// stored samples take 2 .. kMaxLabelValues distinct values, all integers.
+inline constexpr std::size_t kMaxLabelValues = 64;
+struct LabelSet {
+    std::vector<double> values;  // the distinct finite stored values, ascending
+    double background = 0;       // drawn transparent: the value the box's faces hold most
+};
+std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame = 0, std::uint32_t channel = 0);
+
+// The colour of the label with stored value `value` (an integer): a function of
+// the value alone, so a label looks the same in every file. Hues of successive
+// integers are 137.5 degrees apart (the golden angle), the saturation cycles
+// with value mod 3 through 0.9, 0.65 and 0.4 (value 1), and colours darker
+// than kLabelLuminance are mixed towards white to reach it.
+inline constexpr float kLabelLuminance = 0.35f;
+Rgb label_color(double value);
+
+// One opaque (opacity 1 per d0) peak of label_color() per label but the
+// background, its plateau reaching half way to the neighbouring values (the
+// outermost as far beyond), named "label N"; the TF is named "auto-labels".
+TransferFunction label_transfer_function(const Volume& v, const LabelSet& labels, std::uint32_t channel = 0);
+
+// The steps of the renderer's classification table (render/src/common/tf_table.h).
+inline constexpr int kClassificationSteps = 4096;
+
 // The transfer function "auto" for frame `frame`, channel `channel` of `v`
-// (spec/TF.md §5 gives the rule): a white ascending ramp from the median to the
-// 99th percentile of the non-background samples (256 bins over tf_range(), the
-// data's own range; bin 0 is background when it holds at least 10 % of the
-// finite samples), with the opacity auto_opacity(). No finite sample: a ramp
-// over the whole domain.
+// (spec/TF.md §5 gives the rule): label_transfer_function() for a label volume,
+// else a white ascending ramp from the median to the 99th percentile of the
+// non-background samples (256 bins over tf_range(), the data's own range;
+// background: bin 0 when it holds at least 10 % of the finite samples, and
+// every value that does, cut out of the ramp by a blank where it reaches
+// them), with the opacity auto_opacity(). No finite sample: a ramp over the
+// whole domain.
 TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame = 0,
                                            std::uint32_t channel = 0);
 

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -54,14 +55,14 @@ ToMapped to_mapped(const Spec& s, std::uint32_t channel) {
     return {nat_lo, nat_hi - nat_lo, c.mapped.min, c.mapped.max - c.mapped.min, is_float(s.type)};
 }
 
-// Calls fn(x, n) for the finite samples of the frame's channel, in mapped
-// units: n samples of value x. One-byte types are counted first (256 calls,
-// not one per voxel: a 1 GiB CT's histogram was seconds of double conversions).
+// Calls fn(raw, n) for the finite stored samples of the frame's channel: n
+// samples of value raw, until fn returns false. One-byte types are counted
+// first (256 calls, not one per voxel: a 1 GiB CT's histogram was seconds of
+// double conversions).
 template <class Fn>
-void for_each_mapped(const Volume& v, std::uint64_t frame, std::uint32_t channel, Fn&& fn) {
+void for_each_raw(const Volume& v, std::uint64_t frame, std::uint32_t channel, Fn&& fn) {
     const Spec& s = v.spec;
     if (frame >= v.frames.size() || channel >= s.channels.size()) return;
-    const ToMapped m = to_mapped(s, channel);
     visit_sample_type(s.type, [&](auto tag) {
         using T = decltype(tag);
         const auto samples = v.samples<T>(frame);
@@ -71,13 +72,24 @@ void for_each_mapped(const Volume& v, std::uint64_t frame, std::uint32_t channel
             for (std::size_t i = channel; i < samples.size(); i += nch)
                 ++count[static_cast<std::uint8_t>(samples[i])];
             for (int b = 0; b < 256; ++b)
-                if (count[b]) fn(m(static_cast<double>(static_cast<T>(b))), count[b]);
+                if (count[b] && !fn(static_cast<double>(static_cast<T>(b)), count[b])) return;
         } else {
             for (std::size_t i = channel; i < samples.size(); i += nch) {
                 const double raw = static_cast<double>(samples[i]);
-                if (std::isfinite(raw)) fn(m(raw), std::uint64_t{1});
+                if (std::isfinite(raw) && !fn(raw, std::uint64_t{1})) return;
             }
         }
+    });
+}
+
+// The same in mapped units: fn(x, n), all samples.
+template <class Fn>
+void for_each_mapped(const Volume& v, std::uint64_t frame, std::uint32_t channel, Fn&& fn) {
+    if (channel >= v.spec.channels.size()) return;
+    const ToMapped m = to_mapped(v.spec, channel);
+    for_each_raw(v, frame, channel, [&](double raw, std::uint64_t n) {
+        fn(m(raw), n);
+        return true;
     });
 }
 
@@ -131,36 +143,222 @@ float auto_opacity(const Spec& s) {
     return static_cast<float>(std::min(1.0, std::max(0.02, 4.0 / shortest_side_in_d0(s))));
 }
 
+std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    const Spec& s = v.spec;
+    if (frame >= v.frames.size() || channel >= s.channels.size()) return std::nullopt;
+    // The distinct values, given up at the first that is not an integer or one too many.
+    std::vector<double> values;
+    bool labels = true;
+    double last = std::numeric_limits<double>::quiet_NaN();
+    for_each_raw(v, frame, channel, [&](double x, std::uint64_t) {
+        if (x == last) return true;  // label data comes in runs
+        last = x;
+        if (std::find(values.begin(), values.end(), x) != values.end()) return true;
+        labels = values.size() < kMaxLabelValues && x == std::floor(x);
+        values.push_back(x);
+        return labels;
+    });
+    if (!labels || values.size() < 2) return std::nullopt;
+    std::sort(values.begin(), values.end());
+
+    // The background: the value the box's six faces hold most (ties: the
+    // smaller); the whole frame's when no face sample is finite.
+    std::vector<std::uint64_t> on_faces(values.size(), 0);
+    const auto count = [&](double x) {
+        const auto it = std::lower_bound(values.begin(), values.end(), x);
+        if (it != values.end() && *it == x) ++on_faces[static_cast<std::size_t>(it - values.begin())];
+    };
+    visit_sample_type(s.type, [&](auto tag) {
+        using T = decltype(tag);
+        const auto samples = v.samples<T>(frame);
+        const std::size_t nch = s.channels.size();
+        const std::size_t nx = s.dims[0], ny = s.dims[1], nz = s.dims[2];
+        for (std::size_t z = 0; z < nz; ++z)
+            for (std::size_t y = 0; y < ny; ++y) {
+                const bool face = z == 0 || z + 1 == nz || y == 0 || y + 1 == ny;
+                const std::size_t row = (z * ny + y) * nx;
+                for (std::size_t x = 0; x < nx; x += face || x + 1 == nx ? 1 : nx - 1)
+                    count(static_cast<double>(samples[(row + x) * nch + channel]));
+            }
+    });
+    if (std::all_of(on_faces.begin(), on_faces.end(), [](std::uint64_t n) { return n == 0; }))
+        for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
+            for (std::uint64_t i = 0; i < n; ++i) count(x);
+            return true;
+        });
+    const auto most = std::max_element(on_faces.begin(), on_faces.end());  // the first of equals
+    LabelSet out;
+    out.background = values[static_cast<std::size_t>(most - on_faces.begin())];
+    out.values = std::move(values);
+    return out;
+}
+
+Rgb label_color(double value) {
+    // Hue steps by the golden ratio's fractional part (137.5 degrees) from one
+    // integer to the next; the saturation cycles through three tones with the
+    // value modulo 3, so that labels whose hues come close again (21 apart: 7.7
+    // degrees) often differ in tone.
+    constexpr double golden = 0.6180339887498949;
+    constexpr float saturation[3] = {0.9f, 0.65f, 0.4f};
+    const double h = value * golden - std::floor(value * golden);
+    const double tone = value - 3 * std::floor(value / 3);
+    const float sat = saturation[std::clamp(static_cast<int>(tone), 0, 2)];
+    const double h6 = h * 6;
+    const int sector = std::clamp(static_cast<int>(h6), 0, 5);
+    const float f = static_cast<float>(h6 - sector);
+    const float p = 1 - sat, q = 1 - sat * f, t = 1 - sat * (1 - f);
+    Rgb c;
+    switch (sector) {
+        case 0: c = {1, t, p}; break;
+        case 1: c = {q, 1, p}; break;
+        case 2: c = {p, 1, t}; break;
+        case 3: c = {p, q, 1}; break;
+        case 4: c = {t, p, 1}; break;
+        default: c = {1, p, q}; break;
+    }
+    // At least kLabelLuminance on black: mixed towards white (deep blues).
+    const float y = 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b;
+    if (y < kLabelLuminance) {
+        const float w = (kLabelLuminance - y) / (1 - y);
+        c = {c.r + w * (1 - c.r), c.g + w * (1 - c.g), c.b + w * (1 - c.b)};
+    }
+    return c;
+}
+
+TransferFunction label_transfer_function(const Volume& v, const LabelSet& labels, std::uint32_t channel) {
+    TransferFunction tf;
+    tf.name = "auto-labels";
+    if (channel >= v.spec.channels.size() || labels.values.size() < 2) return tf;
+    const ToMapped m = to_mapped(v.spec, channel);
+    // In mapped order (a file's mapping may run downwards); each label's
+    // plateau reaches half way to its neighbours, the outer ones as far out.
+    std::vector<std::pair<double, double>> at;  // (mapped, stored)
+    for (double raw : labels.values) at.emplace_back(m(raw), raw);
+    std::sort(at.begin(), at.end());
+    const std::size_t n = at.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (at[i].second == labels.background) continue;
+        const double lo = i > 0 ? (at[i - 1].first + at[i].first) / 2 : at[0].first - (at[1].first - at[0].first) / 2;
+        const double hi = i + 1 < n ? (at[i].first + at[i + 1].first) / 2
+                                    : at[n - 1].first + (at[n - 1].first - at[n - 2].first) / 2;
+        const auto width = static_cast<float>(hi - lo);
+        char name[40];
+        std::snprintf(name, sizeof name, "label %.0f", at[i].second);
+        tf.widgets.push_back({name, Peak{.pos = static_cast<float>((lo + hi) / 2), .top = width, .bottom = width,
+                                         .opacity = 1.0f, .color = label_color(at[i].second)}});
+    }
+    return tf;
+}
+
+namespace {
+
+// The finite values (mapped units) that each hold at least a tenth of the
+// frame's finite samples: at most ten. Misra and Gries' frequent-items pass
+// (ten counters keep every value above a share of 1/11) finds the candidates;
+// `count` then counts them exactly.
+std::vector<double> frequent_candidates(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    constexpr std::size_t slots = 10;
+    std::vector<std::pair<double, std::uint64_t>> c;
+    for_each_mapped(v, frame, channel, [&](double x, std::uint64_t n) {
+        for (auto& [value, k] : c)
+            if (value == x) {
+                k += n;
+                return;
+            }
+        if (c.size() < slots) {
+            c.emplace_back(x, n);
+            return;
+        }
+        std::uint64_t least = n;
+        for (const auto& e : c) least = std::min(least, e.second);
+        for (auto& e : c) e.second -= least;
+        std::erase_if(c, [](const auto& e) { return e.second == 0; });
+        if (n > least) c.emplace_back(x, n - least);
+    });
+    std::vector<double> out;
+    for (const auto& e : c) out.push_back(e.first);
+    return out;
+}
+
+// The width (mapped units) of the renderer's classification table: floats and
+// one-byte integers over the channel's domain, wider integers over their data
+// (spec/render.md §1).
+double classified_span(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    const Range dom = tf_domain(v.spec, channel);
+    if (!is_float(v.spec.type) && sample_size(v.spec.type) > 1)
+        if (const auto r = tf_data_range(v, frame, channel); r && r->max > r->min) return r->max - r->min;
+    return std::abs(dom.max - dom.min);
+}
+
+}  // namespace
+
 TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
+    if (const auto labels = label_set(v, frame, channel)) return label_transfer_function(v, *labels, channel);
     const Spec& s = v.spec;
     // The histogram spans the data, not the type: 12-bit CT in uint16 or a dose
     // grid in uint32 would otherwise land in a few bins.
     const Range dom = tf_range(v, frame, channel);
     const double lo = dom.min, width = dom.max > dom.min ? dom.max - dom.min : 1.0;
+    const auto bin_of_value = [&](double x) {
+        return static_cast<std::size_t>(std::clamp((x - lo) / width * kBins, 0.0, double(kBins - 1)));
+    };
 
-    // Histogram of the channel in mapped units over the range (clamped).
+    // Histogram of the channel in mapped units over the range (clamped), and
+    // the exact counts of the values that may dominate it.
+    std::vector<double> frequent = frequent_candidates(v, frame, channel);
+    std::vector<std::uint64_t> frequent_n(frequent.size(), 0);
     std::array<std::uint64_t, kBins> hist{};
     std::uint64_t total = 0;
     for_each_mapped(v, frame, channel, [&](double x, std::uint64_t n) {
-        const double u = (x - lo) / width * kBins;
-        hist[static_cast<std::size_t>(std::clamp(u, 0.0, double(kBins - 1)))] += n;
+        hist[bin_of_value(x)] += n;
         total += n;
+        for (std::size_t i = 0; i < frequent.size(); ++i)
+            if (frequent[i] == x) frequent_n[i] += n;
     });
+
+    // Background: bin 0 when it holds at least 10 % of the samples (zeros and
+    // the noise about them), and each value that does (air, padding) in or
+    // below the median's bin (above it: a saturated top is data), the lowest
+    // first, while at least 10 % of the samples remain (two halves of 0 and
+    // 200: the 200 is the data).
+    std::size_t median_bin = 0;
+    for (std::uint64_t seen = 0; median_bin + 1 < kBins; ++median_bin)
+        if ((seen += hist[median_bin]) * 2 >= total) break;
+    std::array<std::uint64_t, kBins> kept_hist = hist;
+    if (total > 0 && hist[0] * 10 >= total) kept_hist[0] = 0;
+    std::uint64_t kept = 0;
+    for (std::uint64_t n : kept_hist) kept += n;
+    std::vector<std::pair<double, std::uint64_t>> frequent_counted;
+    for (std::size_t i = 0; i < frequent.size(); ++i)
+        if (frequent_n[i] * 10 >= total) frequent_counted.emplace_back(frequent[i], frequent_n[i]);
+    std::sort(frequent_counted.begin(), frequent_counted.end());
+    std::vector<double> dominant;
+    for (const auto& [x, n] : frequent_counted) {
+        const std::size_t b = bin_of_value(x);
+        if (b > median_bin) break;
+        const std::uint64_t take = std::min(kept_hist[b], n);  // 0 in an excluded bin 0
+        if ((kept - take) * 10 < total) break;
+        kept_hist[b] -= take;
+        kept -= take;
+        dominant.push_back(x);
+    }
+    if (kept == 0) {  // nothing but background: draw it after all
+        kept_hist = hist;
+        kept = total;
+        dominant.clear();
+    }
 
     TransferFunction tf;
     tf.name = "auto";
     const float opacity = auto_opacity(s);
-    const std::size_t first = total > 0 && hist[0] * 10 >= total ? 1 : 0;  // skip the background
-    std::uint64_t kept = 0;
-    for (std::size_t b = first; b < kBins; ++b) kept += hist[b];
     std::size_t b_lo = 0, b_hi = kBins;  // ramp over [b_lo, b_hi) bins
     if (kept > 0) {
         // The bins holding the median and the 99th percentile of the kept samples.
         auto bin_of = [&](double fraction) {
             const auto need = static_cast<std::uint64_t>(std::ceil(fraction * static_cast<double>(kept)));
             std::uint64_t seen = 0;
-            for (std::size_t b = first; b < kBins; ++b) {
-                seen += hist[b];
+            for (std::size_t b = 0; b < kBins; ++b) {
+                seen += kept_hist[b];
                 if (seen >= std::max<std::uint64_t>(need, 1)) return b;
             }
             return kBins - 1;
@@ -170,6 +368,12 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
     }
     const auto at = [&](std::size_t b) { return static_cast<float>(lo + width * double(b) / kBins); };
     tf.widgets.push_back({"ramp", ramp(at(b_lo), at(b_hi), opacity)});
+    // A dominant value the ramp reaches is cut out, two steps of the
+    // renderer's classification table wide (it interpolates between steps).
+    const double blank = 2 * classified_span(v, frame, channel) / (kClassificationSteps - 1);
+    for (double x : dominant)
+        if (evaluate(tf, x, lo, lo + width).a > 0)
+            tf.widgets.push_back({"background", Blank{.pos = static_cast<float>(x), .width = static_cast<float>(blank)}});
     return tf;
 }
 

@@ -361,12 +361,13 @@ TEST(TfLabels, ColoursDependOnTheValueAndDifferFromNeighbours) {
 
 // --- Data dominated by one value (spec/TF.md §5) ---
 
-// A CT's histogram: padding at -3024 (30 %, bin 0), air clamped to -1024
-// (30 %), tissue 0 .. 399 (40 %). Both dominant values are background.
+// A CT's histogram: padding at -3024 (20 %, bin 0), air clamped to -1024
+// (50 %), tissue 0 .. 399 (30 %). Padding is left out of the percentiles; air
+// stays in them (the ramp starts in its bin) and is blanked.
 TEST(TfAuto, DominantValuesAreBackground) {
     std::vector<std::int16_t> d(4096);
     for (std::size_t i = 0; i < d.size(); ++i)
-        d[i] = static_cast<std::int16_t>(i < 1229 ? -3024 : i < 2458 ? -1024 : static_cast<int>(i % 400));
+        d[i] = static_cast<std::int16_t>(i < 819 ? -3024 : i < 2867 ? -1024 : static_cast<int>(i % 400));
     Spec s;
     s.dims = {16, 16, 16};
     s.type = SampleType::i16;
@@ -375,21 +376,30 @@ TEST(TfAuto, DominantValuesAreBackground) {
     std::memcpy(v.frames[0].data(), d.data(), d.size() * 2);
     const auto mapped = [](double raw) { return (raw + 32768) / 65535; };
     const double lo = mapped(-3024), width = mapped(399) - lo;
-    // The 1638 tissue samples: the 819th in sorted order and the ceil(0.99 n) =
-    // 1622nd, found by counting.
-    std::vector<int> tissue;
-    for (std::size_t i = 2458; i < d.size(); ++i) tissue.push_back(d[i]);
+    // The 3277 kept samples, 2048 of air then the tissue sorted: the median
+    // (the 1639th) is air, the 99th percentile the 3245th.
+    std::vector<int> tissue(d.begin() + 2867, d.end());
     std::sort(tissue.begin(), tissue.end());
-    const auto bin = [&](int raw) { return std::floor((mapped(raw) - lo) / width * 256); };
-    const double b_lo = bin(tissue[818]), b_hi = bin(tissue[1621]) + 1;
-    const Ramp r = only_ramp(default_transfer_function(v));
-    EXPECT_EQ(r.pos, (static_cast<float>(lo + width * b_lo / 256) + static_cast<float>(lo + width * b_hi / 256)) / 2);
-    EXPECT_EQ(r.width, static_cast<float>(lo + width * b_hi / 256) - static_cast<float>(lo + width * b_lo / 256));
-    EXPECT_GT(b_lo, bin(-1024) + 50);  // well above the air
+    const auto bin = [&](double raw) { return std::floor((mapped(raw) - lo) / width * 256); };
+    const double b_lo = bin(-1024), b_hi = bin(tissue[3245 - 2048 - 1]) + 1;
+    const TransferFunction tf = default_transfer_function(v);
+    ASSERT_EQ(tf.widgets.size(), 2u);
+    const Ramp r = std::get<Ramp>(tf.widgets[0].widget);
+    const float r_lo = static_cast<float>(lo + width * b_lo / 256), r_hi = static_cast<float>(lo + width * b_hi / 256);
+    EXPECT_EQ(r.pos, (r_lo + r_hi) / 2);
+    EXPECT_EQ(r.width, r_hi - r_lo);
+    const Blank air = std::get<Blank>(tf.widgets[1].widget);
+    EXPECT_EQ(air.pos, static_cast<float>(mapped(-1024)));
+    // Two steps of the classification table over the data (int16: t spans it).
+    EXPECT_EQ(air.width, static_cast<float>(2 * width / 4095));
+    EXPECT_EQ(evaluate(tf, mapped(-1024)).a, 0.0f);
+    EXPECT_GT(evaluate(tf, mapped(-1010)).a, 0.0f);
+    EXPECT_EQ(evaluate(tf, mapped(-3024)).a, 0.0f);
 }
 
 // A dominant value inside the ramp is cut out: velocity data with 20 % zeros
-// between 45 % negative and 35 % positive values.
+// between 45 % negative values (-1 .. 0) and 35 % positive ones (0 .. 0.9).
+// The median is 0, inside bin 134 of 256 over -1 .. 0.9, where the ramp starts.
 TEST(TfAuto, DominantValueInsideTheRampIsBlanked) {
     Spec s;
     s.dims = {10, 10, 10};
@@ -398,11 +408,11 @@ TEST(TfAuto, DominantValueInsideTheRampIsBlanked) {
     Volume v = Volume::allocate(s);
     auto f = v.samples<float>(0);
     for (std::size_t i = 0; i < f.size(); ++i)
-        f[i] = i < 450 ? -1.0f + static_cast<float>(i) / 450 : i < 650 ? 0.0f : static_cast<float>(i - 649) / 350;
+        f[i] = i < 450 ? -1.0f + static_cast<float>(i) / 450 : i < 650 ? 0.0f : 0.9f * static_cast<float>(i - 649) / 350;
     const TransferFunction tf = default_transfer_function(v);
     ASSERT_EQ(tf.widgets.size(), 2u);
     const Ramp r = std::get<Ramp>(tf.widgets[0].widget);
-    EXPECT_LT(r.pos - r.width / 2, 0.0f);  // the kept median is negative
+    EXPECT_NEAR(r.pos - r.width / 2, -1 + (1 + double{0.9f}) * 134 / 256, 1e-6);  // below 0
     const Blank b = std::get<Blank>(tf.widgets[1].widget);
     EXPECT_EQ(tf.widgets[1].name, "background");
     EXPECT_EQ(b.pos, 0.0f);

@@ -317,10 +317,12 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
     });
 
     // Background: bin 0 when it holds at least 10 % of the samples (zeros and
-    // the noise about them), and each value that does (air, padding) in or
-    // below the median's bin (above it: a saturated top is data), the lowest
-    // first, while at least 10 % of the samples remain (two halves of 0 and
-    // 200: the 200 is the data).
+    // the noise about them), left out of the percentiles; and each value that
+    // does (air, padding) in or below the median's bin (above it: a saturated
+    // top is data), the lowest first, while the samples of neither hold at
+    // least 10 % (two halves of 0 and 200: the 200 is the data). Those values
+    // stay in the percentiles (the ramp then spans air to bone, showing soft
+    // tissue) and are blanked below.
     std::size_t median_bin = 0;
     for (std::uint64_t seen = 0; median_bin + 1 < kBins; ++median_bin)
         if ((seen += hist[median_bin]) * 2 >= total) break;
@@ -333,19 +335,20 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
         if (frequent_n[i] * 10 >= total) frequent_counted.emplace_back(frequent[i], frequent_n[i]);
     std::sort(frequent_counted.begin(), frequent_counted.end());
     std::vector<double> dominant;
+    std::array<std::uint64_t, kBins> object_hist = kept_hist;
+    std::uint64_t object = kept;
     for (const auto& [x, n] : frequent_counted) {
         const std::size_t b = bin_of_value(x);
         if (b > median_bin) break;
-        const std::uint64_t take = std::min(kept_hist[b], n);  // 0 in an excluded bin 0
-        if ((kept - take) * 10 < total) break;
-        kept_hist[b] -= take;
-        kept -= take;
+        const std::uint64_t take = std::min(object_hist[b], n);  // 0 in an excluded bin 0
+        if ((object - take) * 10 < total) break;
+        object_hist[b] -= take;
+        object -= take;
         dominant.push_back(x);
     }
     if (kept == 0) {  // nothing but background: draw it after all
         kept_hist = hist;
         kept = total;
-        dominant.clear();
     }
 
     TransferFunction tf;

@@ -185,7 +185,9 @@ TEST(AutoTfContrast, CtLike) {
         ASSERT_FALSE(label_set(v));
         const Contrast c = contrast(v, object);
         EXPECT_GE(c.value(), kMinContrast) << "padding " << padding << ", air noise " << air_noise << ": " << describe(c);
-        if (air_noise == 0) EXPECT_EQ(c.outside, 0.0) << "air, all -1024, is blanked";
+        if (air_noise == 0) {
+            EXPECT_EQ(c.outside, 0.0) << "air, all -1024, is blanked";
+        }
     }
 }
 

@@ -490,7 +490,10 @@ TEST(CompareCli, KnownVoxelDifferences) {
     pb[100] = 10;               // 0 -> 10
     pb[8 * 256 + 8 * 16 + 8] = 180;  // the centre, 200 -> 180
     const std::string fa = write_volume(dir, "a.rvf", a), fb = write_volume(dir, "b.rvf", b);
-    auto r = run_cli({"compare", fa, fb, "--json", "--images"});
+    // A is a 0/200 mask, which the automatic TF draws as an opaque label
+    // (spec/TF.md §5.1): the changed centre is hidden, 5 and 10 are no label.
+    // The grey preset shows them.
+    auto r = run_cli({"compare", fa, fb, "--json", "--images", "--preset", "grey"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     VOLIO_PARSE_JSON(j, r.out);
     EXPECT_EQ(j["schema"].str, "volio-compare/1");

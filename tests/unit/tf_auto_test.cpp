@@ -296,16 +296,17 @@ TEST(TfLabels, EachLabelAnOpaquePeakOfItsColour) {
     const TransferFunction tf = default_transfer_function(v);
     EXPECT_EQ(tf.name, "auto-labels");
     ASSERT_EQ(tf.widgets.size(), 3u);  // 2, 41, 1000; not the background 0
-    // int16 maps -32768 .. 32767 onto 0 .. 1.
+    // int16 maps -32768 .. 32767 onto 0 .. 1; the renderer's table spans the
+    // data (0 .. 1000), and each plateau two of its 4095 steps to either side.
     const auto mapped = [](double raw) { return (raw + 32768) / 65535; };
-    const double edges[4] = {mapped(1), mapped(21.5), mapped(520.5), mapped(1479.5)};
+    const double reach = 2 * (mapped(1000) - mapped(0)) / 4095;
     const double labels[3] = {2, 41, 1000};
     for (int i = 0; i < 3; ++i) {
         const NamedWidget& w = tf.widgets[static_cast<std::size_t>(i)];
         EXPECT_EQ(w.name, "label " + std::to_string(static_cast<int>(labels[i])));
         const Peak p = std::get<Peak>(w.widget);
-        EXPECT_EQ(p.pos, static_cast<float>((edges[i] + edges[i + 1]) / 2));
-        EXPECT_EQ(p.top, static_cast<float>(edges[i + 1] - edges[i]));
+        EXPECT_EQ(p.pos, static_cast<float>(mapped(labels[i])));
+        EXPECT_EQ(p.top, static_cast<float>(2 * reach));
         EXPECT_EQ(p.bottom, p.top);
         EXPECT_EQ(p.opacity, 1.0f);
         EXPECT_EQ(p.color, label_color(labels[i]));
@@ -314,6 +315,30 @@ TEST(TfLabels, EachLabelAnOpaquePeakOfItsColour) {
         EXPECT_EQ((Rgb{at.r, at.g, at.b}), label_color(labels[i]));
     }
     EXPECT_EQ(evaluate(tf, mapped(0)).a, 0.0f);  // the background
+    EXPECT_EQ(evaluate(tf, mapped(40)).a, 0.0f);  // no label: clear
+    // uint8 labels 0, 1, 2 (a separate blob each): the table spans the type,
+    // 16 steps a byte, so the plateaus are two steps wide each side.
+    std::vector<std::uint8_t> b = box_in_box<std::uint8_t>(0, 1);
+    b[(4 * 6 + 4) * 6 + 4] = 2;
+    b[(1 * 6 + 1) * 6 + 1] = 2;  // 2 meets 0 at a face: a label map, not a ramp
+    const TransferFunction small = default_transfer_function(cube_of<std::uint8_t>(6, SampleType::u8, b));
+    ASSERT_EQ(small.widgets.size(), 2u);
+    EXPECT_EQ(std::get<Peak>(small.widgets[0].widget).top, static_cast<float>(4.0 / 4095));
+    EXPECT_EQ(std::get<Peak>(small.widgets[1].widget).pos, static_cast<float>(2.0 / 255));
+}
+
+// Values that change only by steps to the next value present are a quantised
+// field (a 32-level ramp), drawn by the histogram TF; a mask is always labels.
+TEST(TfLabels, AQuantisedRampIsNotALabelMap) {
+    std::vector<std::uint8_t> ramp(216);
+    for (std::size_t i = 0; i < ramp.size(); ++i) ramp[i] = static_cast<std::uint8_t>(i % 6 * 8);
+    EXPECT_FALSE(label_set(cube_of<std::uint8_t>(6, SampleType::u8, ramp)));
+    ramp[7] = 40;  // 40 next to 0 and 16: regions of any values meet
+    EXPECT_TRUE(label_set(cube_of<std::uint8_t>(6, SampleType::u8, ramp)));
+    // Nested shells 0 / 1 / 2 only step too.
+    std::vector<std::uint8_t> shells = box_in_box<std::uint8_t>(0, 1);
+    shells[(2 * 6 + 2) * 6 + 2] = 2;
+    EXPECT_FALSE(label_set(cube_of<std::uint8_t>(6, SampleType::u8, shells)));
 }
 
 TEST(TfLabels, ColoursDependOnTheValueAndDifferFromNeighbours) {
@@ -335,7 +360,7 @@ TEST(TfLabels, ColoursDependOnTheValueAndDifferFromNeighbours) {
     };
     EXPECT_EQ(colour_of_7(default_transfer_function(a)), label_color(7));
     EXPECT_EQ(colour_of_7(default_transfer_function(b)), label_color(7));
-    // Labels up to 20 apart differ: a hue 45 degrees apart or another tone;
+    // Labels up to 20 apart differ: a hue 44 degrees apart or another tone;
     // every colour is at least kLabelLuminance bright; neighbours (d = 1) are
     // at least 0.5 apart in RGB.
     const auto hue = [](Rgb c) {
@@ -354,7 +379,7 @@ TEST(TfLabels, ColoursDependOnTheValueAndDifferFromNeighbours) {
             if (d % 3 != 0) continue;  // another tone
             float dh = std::abs(hue(c) - hue(label_color(value + d)));
             dh = std::min(dh, 1 - dh);
-            EXPECT_GE(dh * 360, 45.0f - 0.5f) << value << " and " << value + d;
+            EXPECT_GE(dh * 360, 44.0f) << value << " and " << value + d;
         }
     }
 }

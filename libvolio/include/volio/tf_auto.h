@@ -48,9 +48,9 @@ std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame = 0, std:
 
 // The colour of the label with stored value `value` (an integer): a function of
 // the value alone, so a label looks the same in every file. Hues of successive
-// integers are 137.5 degrees apart (the golden angle), the saturation cycles
-// with value mod 3 through 0.9, 0.65 and 0.4 (value 1), and colours darker
-// than kLabelLuminance are mixed towards white to reach it.
+// integers are 137.5 degrees apart (the golden angle), the saturation is 0.9,
+// 0.65 or 0.4 for value mod 3 = 0, 1, 2, and colours of a luminance below
+// kLabelLuminance are mixed towards white to reach it.
 inline constexpr float kLabelLuminance = 0.35f;
 Rgb label_color(double value);
 
@@ -65,11 +65,11 @@ inline constexpr int kClassificationSteps = 4096;
 // The transfer function "auto" for frame `frame`, channel `channel` of `v`
 // (spec/TF.md §5 gives the rule): label_transfer_function() for a label volume,
 // else a white ascending ramp from the median to the 99th percentile of the
-// non-background samples (256 bins over tf_range(), the data's own range;
-// background: bin 0 when it holds at least 10 % of the finite samples, and
-// every value that does, cut out of the ramp by a blank where it reaches
-// them), with the opacity auto_opacity(). No finite sample: a ramp over the
-// whole domain.
+// samples outside bin 0 when it holds at least 10 % of the finite samples
+// (256 bins over tf_range(), the data's own range), with the opacity
+// auto_opacity(); values that alone hold 10 % (air, padding) at or below the
+// median are background, blanked where the ramp reaches them. No finite
+// sample: a ramp over the whole domain.
 TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame = 0,
                                            std::uint32_t channel = 0);
 

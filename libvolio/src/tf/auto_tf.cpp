@@ -143,6 +143,43 @@ float auto_opacity(const Spec& s) {
     return static_cast<float>(std::min(1.0, std::max(0.02, 4.0 / shortest_side_in_d0(s))));
 }
 
+namespace {
+
+// True when wherever two face-adjacent voxels differ, their values are next to
+// each other in `values` (sorted): a quantised smooth field (a ramp of 32
+// grey levels), not labels, where regions of any two values meet.
+bool only_steps(const Volume& v, std::uint64_t frame, std::uint32_t channel, const std::vector<double>& values) {
+    const Spec& s = v.spec;
+    bool steps = true;
+    visit_sample_type(s.type, [&](auto tag) {
+        using T = decltype(tag);
+        const auto samples = v.samples<T>(frame);
+        const std::size_t nch = s.channels.size();
+        const std::size_t nx = s.dims[0], ny = s.dims[1], nz = s.dims[2];
+        const auto rank = [&](std::size_t i) -> long {
+            const double x = static_cast<double>(samples[i * nch + channel]);
+            if (!std::isfinite(x)) return -2;  // no value: no step to judge
+            return static_cast<long>(std::lower_bound(values.begin(), values.end(), x) - values.begin());
+        };
+        std::vector<long> below(nx * ny, -2), row(nx, -2);  // ranks of the slice and row before
+        for (std::size_t z = 0; z < nz && steps; ++z)
+            for (std::size_t y = 0; y < ny && steps; ++y)
+                for (std::size_t x = 0; x < nx; ++x) {
+                    const long r = rank((z * ny + y) * nx + x);
+                    const auto jump = [r](long q) { return r >= 0 && q >= 0 && (r > q + 1 || q > r + 1); };
+                    if ((x > 0 && jump(row[x - 1])) || (y > 0 && jump(row[x])) || (z > 0 && jump(below[y * nx + x]))) {
+                        steps = false;
+                        break;
+                    }
+                    row[x] = r;  // row[x] held (x, y - 1) until now
+                    below[y * nx + x] = r;
+                }
+    });
+    return steps;
+}
+
+}  // namespace
+
 std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
     const Spec& s = v.spec;
     if (frame >= v.frames.size() || channel >= s.channels.size()) return std::nullopt;
@@ -160,6 +197,7 @@ std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame, std::uin
     });
     if (!labels || values.size() < 2) return std::nullopt;
     std::sort(values.begin(), values.end());
+    if (values.size() > 2 && only_steps(v, frame, channel, values)) return std::nullopt;
 
     // The background: the value the box's six faces hold most (ties: the
     // smaller); the whole frame's when no face sample is finite.
@@ -231,20 +269,31 @@ TransferFunction label_transfer_function(const Volume& v, const LabelSet& labels
     if (channel >= v.spec.channels.size() || labels.values.size() < 2) return tf;
     const ToMapped m = to_mapped(v.spec, channel);
     // In mapped order (a file's mapping may run downwards); each label's
-    // plateau reaches half way to its neighbours, the outer ones as far out.
+    // plateau reaches two steps of the renderer's classification table to
+    // either side (it interpolates between steps), at most half way to its
+    // neighbours: values between labels (another file's, in compare) stay clear.
     std::vector<std::pair<double, double>> at;  // (mapped, stored)
     for (double raw : labels.values) at.emplace_back(m(raw), raw);
     std::sort(at.begin(), at.end());
     const std::size_t n = at.size();
+    const Range dom = tf_domain(v.spec, channel);
+    const bool over_data = !is_float(v.spec.type) && sample_size(v.spec.type) > 1;  // spec/render.md §1
+    const double span = over_data ? at[n - 1].first - at[0].first : std::abs(dom.max - dom.min);
+    const double reach = 2 * span / (kClassificationSteps - 1);
     for (std::size_t i = 0; i < n; ++i) {
         if (at[i].second == labels.background) continue;
-        const double lo = i > 0 ? (at[i - 1].first + at[i].first) / 2 : at[0].first - (at[1].first - at[0].first) / 2;
-        const double hi = i + 1 < n ? (at[i].first + at[i + 1].first) / 2
-                                    : at[n - 1].first + (at[n - 1].first - at[n - 2].first) / 2;
-        const auto width = static_cast<float>(hi - lo);
+        const double left = i > 0 ? at[i].first - at[i - 1].first : at[1].first - at[0].first;
+        const double right = i + 1 < n ? at[i + 1].first - at[i].first : at[n - 1].first - at[n - 2].first;
+        // At least 8 float32 steps about the (float32) position: int16's 0
+        // and 1 map to 0.500008 and 0.500023, where two table steps over that
+        // data (7e-9) are below float32's resolution (6e-8).
+        const auto pos = static_cast<float>(at[i].first);
+        const double ulp = std::nextafter(pos, std::numeric_limits<float>::infinity()) - pos;
+        const double half = std::min({std::max(reach, 8 * ulp), left / 2, right / 2});
+        const auto width = static_cast<float>(2 * half);
         char name[40];
         std::snprintf(name, sizeof name, "label %.0f", at[i].second);
-        tf.widgets.push_back({name, Peak{.pos = static_cast<float>((lo + hi) / 2), .top = width, .bottom = width,
+        tf.widgets.push_back({name, Peak{.pos = pos, .top = width, .bottom = width,
                                          .opacity = 1.0f, .color = label_color(at[i].second)}});
     }
     return tf;
@@ -253,31 +302,71 @@ TransferFunction label_transfer_function(const Volume& v, const LabelSet& labels
 namespace {
 
 // The finite values (mapped units) that each hold at least a tenth of the
-// frame's finite samples: at most ten. Misra and Gries' frequent-items pass
-// (ten counters keep every value above a share of 1/11) finds the candidates;
-// `count` then counts them exactly.
-std::vector<double> frequent_candidates(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
-    constexpr std::size_t slots = 10;
-    std::vector<std::pair<double, std::uint64_t>> c;
-    for_each_mapped(v, frame, channel, [&](double x, std::uint64_t n) {
-        for (auto& [value, k] : c)
-            if (value == x) {
-                k += n;
-                return;
+// frame's finite samples, with their counts, ascending: at most ten. One- and
+// two-byte types are counted exactly; wider ones by Misra and Gries'
+// frequent-items pass (ten counters keep every value above a share of 1/11),
+// whose candidates a second pass counts.
+std::vector<std::pair<double, std::uint64_t>> frequent_values(const Volume& v, std::uint64_t frame,
+                                                              std::uint32_t channel) {
+    std::vector<std::pair<double, std::uint64_t>> c;  // raw value, count
+    std::uint64_t total = 0;
+    const Spec& s = v.spec;
+    if (frame >= v.frames.size() || channel >= s.channels.size()) return c;
+    if (sample_size(s.type) == 2) {
+        std::vector<std::uint64_t> count(65536, 0);
+        visit_sample_type(s.type, [&](auto tag) {
+            using T = decltype(tag);
+            if constexpr (sizeof(T) == 2) {
+                const auto samples = v.samples<T>(frame);
+                const std::size_t nch = s.channels.size();
+                for (std::size_t i = channel; i < samples.size(); i += nch)
+                    ++count[static_cast<std::uint16_t>(samples[i])];
+                for (std::size_t b = 0; b < count.size(); ++b)
+                    if (count[b]) c.emplace_back(static_cast<double>(static_cast<T>(static_cast<std::uint16_t>(b))), count[b]);
             }
-        if (c.size() < slots) {
-            c.emplace_back(x, n);
-            return;
+        });
+        for (const auto& e : c) total += e.second;
+    } else {
+        constexpr std::size_t slots = 10;
+        for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
+            total += n;
+            for (auto& [value, k] : c)
+                if (value == x) {
+                    k += n;
+                    return true;
+                }
+            if (c.size() < slots) {
+                c.emplace_back(x, n);
+                return true;
+            }
+            std::uint64_t least = n;
+            for (const auto& e : c) least = std::min(least, e.second);
+            for (auto& e : c) e.second -= least;
+            std::erase_if(c, [](const auto& e) { return e.second == 0; });
+            if (n > least) c.emplace_back(x, n - least);
+            return true;
+        });
+        if (sample_size(s.type) > 1) {  // one-byte counts were exact
+            for (auto& e : c) e.second = 0;
+            double last = std::numeric_limits<double>::quiet_NaN();
+            std::size_t hit = 0;
+            for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
+                if (x != last) {
+                    last = x;
+                    hit = c.size();
+                    for (std::size_t i = 0; i < c.size(); ++i)
+                        if (c[i].first == x) hit = i;
+                }
+                if (hit < c.size()) c[hit].second += n;
+                return true;
+            });
         }
-        std::uint64_t least = n;
-        for (const auto& e : c) least = std::min(least, e.second);
-        for (auto& e : c) e.second -= least;
-        std::erase_if(c, [](const auto& e) { return e.second == 0; });
-        if (n > least) c.emplace_back(x, n - least);
-    });
-    std::vector<double> out;
-    for (const auto& e : c) out.push_back(e.first);
-    return out;
+    }
+    std::erase_if(c, [&](const auto& e) { return e.second * 10 < total; });
+    const ToMapped m = to_mapped(s, channel);
+    for (auto& e : c) e.first = m(e.first);
+    std::sort(c.begin(), c.end());
+    return c;
 }
 
 // The width (mapped units) of the renderer's classification table: floats and
@@ -303,17 +392,12 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
         return static_cast<std::size_t>(std::clamp((x - lo) / width * kBins, 0.0, double(kBins - 1)));
     };
 
-    // Histogram of the channel in mapped units over the range (clamped), and
-    // the exact counts of the values that may dominate it.
-    std::vector<double> frequent = frequent_candidates(v, frame, channel);
-    std::vector<std::uint64_t> frequent_n(frequent.size(), 0);
+    // Histogram of the channel in mapped units over the range (clamped).
     std::array<std::uint64_t, kBins> hist{};
     std::uint64_t total = 0;
     for_each_mapped(v, frame, channel, [&](double x, std::uint64_t n) {
         hist[bin_of_value(x)] += n;
         total += n;
-        for (std::size_t i = 0; i < frequent.size(); ++i)
-            if (frequent[i] == x) frequent_n[i] += n;
     });
 
     // Background: bin 0 when it holds at least 10 % of the samples (zeros and
@@ -330,10 +414,7 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
     if (total > 0 && hist[0] * 10 >= total) kept_hist[0] = 0;
     std::uint64_t kept = 0;
     for (std::uint64_t n : kept_hist) kept += n;
-    std::vector<std::pair<double, std::uint64_t>> frequent_counted;
-    for (std::size_t i = 0; i < frequent.size(); ++i)
-        if (frequent_n[i] * 10 >= total) frequent_counted.emplace_back(frequent[i], frequent_n[i]);
-    std::sort(frequent_counted.begin(), frequent_counted.end());
+    const auto frequent_counted = frequent_values(v, frame, channel);
     std::vector<double> dominant;
     std::array<std::uint64_t, kBins> object_hist = kept_hist;
     std::uint64_t object = kept;

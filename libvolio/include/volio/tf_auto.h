@@ -38,7 +38,9 @@ Range preset_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t chann
 float auto_opacity(const Spec& spec);
 
 // Label and mask volumes (spec/TF.md §5.1): a frame's channel whose finite
-// stored samples take 2 .. kMaxLabelValues distinct values, all integers.
+// stored samples take 2 .. kMaxLabelValues distinct values, all integers, and
+// (three or more) somewhere two face-adjacent voxels hold values that are not
+// next to each other in sorted order (else: a quantised field, a ramp).
 inline constexpr std::size_t kMaxLabelValues = 64;
 struct LabelSet {
     std::vector<double> values;  // the distinct finite stored values, ascending
@@ -55,8 +57,9 @@ inline constexpr float kLabelLuminance = 0.35f;
 Rgb label_color(double value);
 
 // One opaque (opacity 1 per d0) peak of label_color() per label but the
-// background, its plateau reaching half way to the neighbouring values (the
-// outermost as far beyond), named "label N"; the TF is named "auto-labels".
+// background, centred on it, its plateau two classification steps to either
+// side (at least 8 float32 steps, at most half way to a neighbouring value),
+// named "label N"; the TF is named "auto-labels".
 TransferFunction label_transfer_function(const Volume& v, const LabelSet& labels, std::uint32_t channel = 0);
 
 // The steps of the renderer's classification table (render/src/common/tf_table.h).

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "model/dispatch.h"
@@ -56,9 +57,9 @@ ToMapped to_mapped(const Spec& s, std::uint32_t channel) {
 }
 
 // Calls fn(raw, n) for the finite stored samples of the frame's channel: n
-// samples of value raw, until fn returns false. One-byte types are counted
-// first (256 calls, not one per voxel: a 1 GiB CT's histogram was seconds of
-// double conversions).
+// samples of value raw, until fn returns false. One- and two-byte types are
+// counted first (at most 65536 calls, not one per voxel: a CT's histogram was
+// seconds of double conversions), in the order of their bit patterns.
 template <class Fn>
 void for_each_raw(const Volume& v, std::uint64_t frame, std::uint32_t channel, Fn&& fn) {
     const Spec& s = v.spec;
@@ -67,12 +68,12 @@ void for_each_raw(const Volume& v, std::uint64_t frame, std::uint32_t channel, F
         using T = decltype(tag);
         const auto samples = v.samples<T>(frame);
         const std::size_t nch = s.channels.size();
-        if constexpr (sizeof(T) == 1) {
-            std::array<std::uint64_t, 256> count{};
-            for (std::size_t i = channel; i < samples.size(); i += nch)
-                ++count[static_cast<std::uint8_t>(samples[i])];
-            for (int b = 0; b < 256; ++b)
-                if (count[b] && !fn(static_cast<double>(static_cast<T>(b)), count[b])) return;
+        if constexpr (sizeof(T) <= 2 && std::is_integral_v<T>) {
+            using U = std::make_unsigned_t<T>;
+            std::vector<std::uint64_t> count(std::size_t{1} << (8 * sizeof(T)), 0);
+            for (std::size_t i = channel; i < samples.size(); i += nch) ++count[static_cast<U>(samples[i])];
+            for (std::size_t b = 0; b < count.size(); ++b)
+                if (count[b] && !fn(static_cast<double>(static_cast<T>(static_cast<U>(b))), count[b])) return;
         } else {
             for (std::size_t i = channel; i < samples.size(); i += nch) {
                 const double raw = static_cast<double>(samples[i]);
@@ -303,7 +304,7 @@ namespace {
 
 // The finite values (mapped units) that each hold at least a tenth of the
 // frame's finite samples, with their counts, ascending: at most ten. One- and
-// two-byte types are counted exactly; wider ones by Misra and Gries'
+// two-byte integers are counted exactly; other types by Misra and Gries'
 // frequent-items pass (ten counters keep every value above a share of 1/11),
 // whose candidates a second pass counts.
 std::vector<std::pair<double, std::uint64_t>> frequent_values(const Volume& v, std::uint64_t frame,
@@ -312,20 +313,12 @@ std::vector<std::pair<double, std::uint64_t>> frequent_values(const Volume& v, s
     std::uint64_t total = 0;
     const Spec& s = v.spec;
     if (frame >= v.frames.size() || channel >= s.channels.size()) return c;
-    if (sample_size(s.type) == 2) {
-        std::vector<std::uint64_t> count(65536, 0);
-        visit_sample_type(s.type, [&](auto tag) {
-            using T = decltype(tag);
-            if constexpr (sizeof(T) == 2) {
-                const auto samples = v.samples<T>(frame);
-                const std::size_t nch = s.channels.size();
-                for (std::size_t i = channel; i < samples.size(); i += nch)
-                    ++count[static_cast<std::uint16_t>(samples[i])];
-                for (std::size_t b = 0; b < count.size(); ++b)
-                    if (count[b]) c.emplace_back(static_cast<double>(static_cast<T>(static_cast<std::uint16_t>(b))), count[b]);
-            }
+    if (sample_size(s.type) <= 2 && !is_float(s.type)) {  // counted exactly by for_each_raw
+        for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
+            total += n;
+            c.emplace_back(x, n);
+            return true;
         });
-        for (const auto& e : c) total += e.second;
     } else {
         constexpr std::size_t slots = 10;
         for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
@@ -346,21 +339,19 @@ std::vector<std::pair<double, std::uint64_t>> frequent_values(const Volume& v, s
             if (n > least) c.emplace_back(x, n - least);
             return true;
         });
-        if (sample_size(s.type) > 1) {  // one-byte counts were exact
-            for (auto& e : c) e.second = 0;
-            double last = std::numeric_limits<double>::quiet_NaN();
-            std::size_t hit = 0;
-            for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
-                if (x != last) {
-                    last = x;
-                    hit = c.size();
-                    for (std::size_t i = 0; i < c.size(); ++i)
-                        if (c[i].first == x) hit = i;
-                }
-                if (hit < c.size()) c[hit].second += n;
-                return true;
-            });
-        }
+        for (auto& e : c) e.second = 0;
+        double last = std::numeric_limits<double>::quiet_NaN();
+        std::size_t hit = 0;
+        for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
+            if (x != last) {
+                last = x;
+                hit = c.size();
+                for (std::size_t i = 0; i < c.size(); ++i)
+                    if (c[i].first == x) hit = i;
+            }
+            if (hit < c.size()) c[hit].second += n;
+            return true;
+        });
     }
     std::erase_if(c, [&](const auto& e) { return e.second * 10 < total; });
     const ToMapped m = to_mapped(s, channel);
@@ -371,11 +362,10 @@ std::vector<std::pair<double, std::uint64_t>> frequent_values(const Volume& v, s
 
 // The width (mapped units) of the renderer's classification table: floats and
 // one-byte integers over the channel's domain, wider integers over their data
-// (spec/render.md §1).
-double classified_span(const Volume& v, std::uint64_t frame, std::uint32_t channel) {
-    const Range dom = tf_domain(v.spec, channel);
-    if (!is_float(v.spec.type) && sample_size(v.spec.type) > 1)
-        if (const auto r = tf_data_range(v, frame, channel); r && r->max > r->min) return r->max - r->min;
+// (`range`, tf_range(); spec/render.md §1).
+double classified_span(const Spec& s, std::uint32_t channel, Range range) {
+    const Range dom = tf_domain(s, channel);
+    if (!is_float(s.type) && sample_size(s.type) > 1) return range.max - range.min;
     return std::abs(dom.max - dom.min);
 }
 
@@ -454,7 +444,7 @@ TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame,
     tf.widgets.push_back({"ramp", ramp(at(b_lo), at(b_hi), opacity)});
     // A dominant value the ramp reaches is cut out, two steps of the
     // renderer's classification table wide (it interpolates between steps).
-    const double blank = 2 * classified_span(v, frame, channel) / (kClassificationSteps - 1);
+    const double blank = 2 * classified_span(s, channel, dom) / (kClassificationSteps - 1);
     for (double x : dominant)
         if (evaluate(tf, x, lo, lo + width).a > 0)
             tf.widgets.push_back({"background", Blank{.pos = static_cast<float>(x), .width = static_cast<float>(blank)}});

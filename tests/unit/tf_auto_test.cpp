@@ -273,6 +273,13 @@ TEST(TfLabels, MasksAndLabelMapsAreRecognised) {
     auto fl = label_set(cube_of<float>(6, SampleType::f32, f));
     ASSERT_TRUE(fl);
     EXPECT_EQ(fl->values, (std::vector<double>{0, 1}));
+    // No value on the faces (all NaN): the frame's most common value, 7 of 64.
+    std::vector<float> inner = box_in_box<float>(std::numeric_limits<float>::quiet_NaN(), 7.0f);
+    inner[(2 * 6 + 2) * 6 + 2] = inner[(2 * 6 + 2) * 6 + 3] = 3.0f;
+    auto nf = label_set(cube_of<float>(6, SampleType::f32, inner));
+    ASSERT_TRUE(nf);
+    EXPECT_EQ(nf->values, (std::vector<double>{3, 7}));
+    EXPECT_EQ(nf->background, 7.0);
 }
 
 TEST(TfLabels, ContinuousDataIsNotALabelVolume) {

@@ -189,7 +189,7 @@ std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame, std::uin
     bool labels = true;
     double last = std::numeric_limits<double>::quiet_NaN();
     for_each_raw(v, frame, channel, [&](double x, std::uint64_t) {
-        if (x == last) return true;  // label data comes in runs
+        if (x == last) return true;  // wider types: label data comes in runs
         last = x;
         if (std::find(values.begin(), values.end(), x) != values.end()) return true;
         labels = values.size() < kMaxLabelValues && x == std::floor(x);
@@ -203,9 +203,9 @@ std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame, std::uin
     // The background: the value the box's six faces hold most (ties: the
     // smaller); the whole frame's when no face sample is finite.
     std::vector<std::uint64_t> on_faces(values.size(), 0);
-    const auto count = [&](double x) {
+    const auto count = [&](double x, std::uint64_t n) {
         const auto it = std::lower_bound(values.begin(), values.end(), x);
-        if (it != values.end() && *it == x) ++on_faces[static_cast<std::size_t>(it - values.begin())];
+        if (it != values.end() && *it == x) on_faces[static_cast<std::size_t>(it - values.begin())] += n;
     };
     visit_sample_type(s.type, [&](auto tag) {
         using T = decltype(tag);
@@ -217,12 +217,12 @@ std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame, std::uin
                 const bool face = z == 0 || z + 1 == nz || y == 0 || y + 1 == ny;
                 const std::size_t row = (z * ny + y) * nx;
                 for (std::size_t x = 0; x < nx; x += face || x + 1 == nx ? 1 : nx - 1)
-                    count(static_cast<double>(samples[(row + x) * nch + channel]));
+                    count(static_cast<double>(samples[(row + x) * nch + channel]), 1);
             }
     });
     if (std::all_of(on_faces.begin(), on_faces.end(), [](std::uint64_t n) { return n == 0; }))
         for_each_raw(v, frame, channel, [&](double x, std::uint64_t n) {
-            for (std::uint64_t i = 0; i < n; ++i) count(x);
+            count(x, n);
             return true;
         });
     const auto most = std::max_element(on_faces.begin(), on_faces.end());  // the first of equals

@@ -7,6 +7,7 @@
 #include <optional>
 #include <span>
 #include <string_view>
+#include <vector>
 
 #include "volio/tf.h"
 #include "volio/volume.h"
@@ -36,12 +37,42 @@ Range preset_range(const Volume& v, std::uint64_t frame = 0, std::uint32_t chann
 // reaches about 98 %. The presets scale with it.
 float auto_opacity(const Spec& spec);
 
+// Label and mask volumes (spec/TF.md §5.1): a frame's channel whose finite
+// stored samples take 2 .. kMaxLabelValues distinct values, all integers, and
+// (three or more) somewhere two face-adjacent voxels hold values that are not
+// next to each other in sorted order (else: a quantised field, a ramp).
+inline constexpr std::size_t kMaxLabelValues = 64;
+struct LabelSet {
+    std::vector<double> values;  // the distinct finite stored values, ascending
+    double background = 0;       // drawn transparent: the value the box's faces hold most
+};
+std::optional<LabelSet> label_set(const Volume& v, std::uint64_t frame = 0, std::uint32_t channel = 0);
+
+// The colour of the label with stored value `value` (an integer): a function of
+// the value alone, so a label looks the same in every file. Hues of successive
+// integers are 137.5 degrees apart (the golden angle), the saturation is 0.9,
+// 0.65 or 0.4 for value mod 3 = 0, 1, 2, and colours of a luminance below
+// kLabelLuminance are mixed towards white to reach it.
+inline constexpr float kLabelLuminance = 0.35f;
+Rgb label_color(double value);
+
+// One opaque (opacity 1 per d0) peak of label_color() per label but the
+// background, centred on it, its plateau two classification steps to either
+// side (at least 8 float32 steps, at most half way to a neighbouring value),
+// named "label N"; the TF is named "auto-labels".
+TransferFunction label_transfer_function(const Volume& v, const LabelSet& labels, std::uint32_t channel = 0);
+
+// The steps of the renderer's classification table (render/src/common/tf_table.h).
+inline constexpr int kClassificationSteps = 4096;
+
 // The transfer function "auto" for frame `frame`, channel `channel` of `v`
-// (spec/TF.md §5 gives the rule): a white ascending ramp from the median to the
-// 99th percentile of the non-background samples (256 bins over tf_range(), the
-// data's own range; bin 0 is background when it holds at least 10 % of the
-// finite samples), with the opacity auto_opacity(). No finite sample: a ramp
-// over the whole domain.
+// (spec/TF.md §5 gives the rule): label_transfer_function() for a label volume,
+// else a white ascending ramp from the median to the 99th percentile of the
+// samples outside bin 0 when it holds at least 10 % of the finite samples
+// (256 bins over tf_range(), the data's own range), with the opacity
+// auto_opacity(); values that alone hold 10 % (air, padding) at or below the
+// median are background, blanked where the ramp reaches them. No finite
+// sample: a ramp over the whole domain.
 TransferFunction default_transfer_function(const Volume& v, std::uint64_t frame = 0,
                                            std::uint32_t channel = 0);
 

@@ -38,6 +38,7 @@ add_subdirectory(libvolio)
 add_subdirectory(plugins)
 add_subdirectory(render)
 add_subdirectory(converters)
+add_subdirectory(server)
 
 if(VOLIO_BUILD_TESTS)
   enable_testing()

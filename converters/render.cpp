@@ -12,6 +12,7 @@
 #include "json.h"
 #include "options.h"
 #include "render_setup.h"
+#include "volio/remote.h"
 
 namespace volio::cli {
 
@@ -115,6 +116,42 @@ Status apply_render_flags(const Args& args, render::Options& o) {
     return {};
 }
 
+// --remote HOST:PORT [--token-file F] [--remote-timeout S]: connected and authenticated.
+Result<std::unique_ptr<render::RemoteRenderer>> connect_remote(const Args& args, std::uint64_t max_memory) {
+    render::RemoteOptions ro;
+    ro.endpoint = args.arg("--remote");
+    ro.max_memory = max_memory;
+    if (args.has("--token-file")) {
+        auto t = render::read_token_file(args.arg("--token-file"));
+        if (!t) return t.take_error();
+        ro.token = std::move(*t);
+    }
+    if (args.has("--remote-timeout")) {
+        auto t = parse_finite("--remote-timeout", args.arg("--remote-timeout"));
+        if (!t) return t.take_error();
+        if (*t <= 0 || *t > 86400) return usage_error("--remote-timeout wants seconds in (0, 86400]");
+        ro.timeout_s = *t;
+    }
+    return render::RemoteRenderer::connect(ro);
+}
+
+// A remote frame's stages (spec/cli-json.md "remote").
+Json remote_json(const render::RemoteTimes& t) {
+    Json j = Json::object();
+    j.set("composite_ms", t.composite_ms);
+    j.set("gather_ms", t.gather_ms);
+    j.set("encode_ms", t.encode_ms);
+    j.set("transfer_ms", t.transfer_ms);
+    j.set("decode_ms", t.decode_ms);
+    j.set("warp_ms", t.warp_ms);
+    j.set("frame_ms", t.frame_ms);
+    j.set("encoding", t.encoding);
+    j.set("encoded_bytes", t.encoded_bytes);
+    j.set("raw_bytes", t.raw_bytes);
+    j.set("ranks", t.ranks);
+    return j;
+}
+
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -188,14 +225,40 @@ int run(const Command& cmd, const Args& args) {
     const std::uint64_t max_total = read->limits.max_total_bytes;
     opts->memory_budget = max_total > volume_bytes ? max_total - volume_bytes : 1;
     render::Renderer renderer(*vol);
+    // --remote: a volio-render-server composites, this process warps (spec/remote.md).
+    std::unique_ptr<render::RemoteRenderer> remote;
+    if (args.has("--remote")) {
+        auto r = connect_remote(args, max_total);
+        if (!r) return report(cmd.name, r.error());
+        remote = std::move(*r);
+        if (Status st = remote->upload(*vol); !st) return report(cmd.name, st.error());
+    } else if (args.has("--token-file") || args.has("--pipeline") || args.has("--remote-timeout")) {
+        return report(cmd.name, usage_error("--token-file, --remote-timeout and --pipeline need --remote"));
+    }
+    const bool pipeline = remote && args.has("--pipeline");
     const double az0 = opts->camera.azimuth_deg;
+    auto view_options = [&](std::uint64_t i) {
+        render::Options o = *opts;
+        o.camera.azimuth_deg = az0 + kTurntableStepDeg * static_cast<double>(i);
+        return o;
+    };
+    if (pipeline)
+        if (Status st = remote->send(view_options(0)); !st) return report(cmd.name, st.error());
     Json frames = Json::array();
     std::vector<double> times;
     std::vector<ViewTime> view_times;
     for (std::uint64_t i = 0; i < views; ++i) {
         opts->camera.azimuth_deg = az0 + kTurntableStepDeg * static_cast<double>(i);
         const auto t1 = Clock::now();
-        auto img = renderer.render(*opts);
+        render::RemoteTimes rt;
+        Result<render::Image> img = make_error(Errc::internal, "", std::nullopt, "no frame");
+        if (pipeline) {  // the next view goes out before this one's image arrives
+            if (i + 1 < views)
+                if (Status st = remote->send(view_options(i + 1)); !st) return report(cmd.name, st.error());
+            img = remote->receive(&rt);
+        } else {
+            img = remote ? remote->render(*opts, &rt) : renderer.render(*opts);
+        }
         const double ms = ms_since(t1);
         if (!img) return report(cmd.name, img.error());
         times.push_back(ms);
@@ -206,6 +269,7 @@ int run(const Command& cmd, const Args& args) {
         f.set("elevation", opts->camera.elevation_deg);
         f.set("roll", opts->camera.roll_deg);
         f.set("ms", ms);
+        if (remote) f.set("remote", remote_json(rt));
         if (out_path) {
             std::string p = *out_path;
             if (turntable) p = *frame_path(*out_path, i);
@@ -258,6 +322,15 @@ const Command& render_command() {
             {"--threads", "N", "threads (default 0: all cores)"},
             {"--no-clobber", "", "refuse to replace an existing output (exit 9)"},
             {"--format", "F", "read with format F instead of detecting it"},
+            {"--remote", "HOST:PORT", "composite on a volio-render-server (spec/remote.md) and\n"
+                                      "warp here: the same image, bit for bit (shearwarp,\n"
+                                      "preint, mip; not --clip-opaque); --json adds each\n"
+                                      "frame's stages"},
+            {"--token-file", "F", "with --remote: the server's token (HMAC over its nonce)"},
+            {"--remote-timeout", "S", "with --remote: give up after S seconds without a reply\n"
+                                      "(default 60)"},
+            {"--pipeline", "", "with --remote and --turntable: send the next view before\n"
+                               "the last image arrives"},
             {"--max-memory", "SIZE", "refuse volumes larger than SIZE bytes (suffix K, M, G,\n"
                                      "T: base 1024; default min(32G, half the RAM)); the slice\n"
                                      "stacks kept between views fit in SIZE less the volume"},

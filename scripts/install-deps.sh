@@ -15,6 +15,8 @@ RUN_PACKAGES=(
   libdcmtk-dev libopenjp2-7-dev         # DICOM (DCMTK, JPEG 2000 through OpenJPEG)
   libtiff-dev libdeflate-dev            # TIFF (libdeflate: the writer's Deflate strips)
   libopenimageio-dev                    # 2-D image stacks, PNG/TIFF/EXR images of the renderer
+  libssl-dev                            # libcrypto: HMAC of the remote renderer (tests: SHA-256 of voxels)
+  libopenmpi-dev openmpi-bin            # volio-render-server (MPI) and its mpirun
 )
 # Not here on purpose: openimageio-tools (oiiotool, iv: no test or script uses
 # them; iv brought Qt and a font cache). The MySQL/MariaDB configuration files a
@@ -22,7 +24,6 @@ RUN_PACKAGES=(
 # -> GDAL -> libmariadb3): a dependency of Debian's OpenImageIO, not ours to drop.
 TEST_PACKAGES=(
   libgtest-dev libbenchmark-dev         # tests and benchmarks
-  libssl-dev                            # tests only: SHA-256 of decoded voxels
   clang libclang-rt-14-dev              # libFuzzer targets and their corpus replay
   dcmtk                                 # tests: dump2dcm, dcmcrle, dcmcjpls make DICOM test data
   libvolpack1-dev                       # benchmarks: VolPack, the shear-warp peer, and its brain data

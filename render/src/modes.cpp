@@ -17,6 +17,11 @@ Result<Image> draw_shearwarp(const Volume& v, const Options& o, SliceStacks& st)
     return render_shearwarp_orthographic(o, st);
 }
 
+Result<WarpSetup> composite_shearwarp(const Volume& v, const Options& o, SliceStacks& st, const SectionOf& section) {
+    if (o.camera.distance) return composite_shearwarp_perspective(v, o, st, section);
+    return composite_shearwarp_orthographic(o, st, section);
+}
+
 Result<Image> draw_reference(const Volume&, const Options& o, SliceStacks& st) {
     return render_reference(st.values(), st.fine_table(), o, st.pool(), false, st.take_image(0));
 }
@@ -31,22 +36,25 @@ const ModeEntry kModes[] = {
       .name = "shearwarp",
       .needs = {.classified_stacks = true},
       .exact = Mode::reference,
-      .options = {.quality = true, .ert = true, .skipping = true, .memory_budget = true}},
-     draw_shearwarp},
+      .options = {.quality = true, .ert = true, .skipping = true, .memory_budget = true},
+      .remote = true},
+     draw_shearwarp, composite_shearwarp},
     {{.mode = Mode::preintegrated,
       .name = "preint",
       .alias = "preintegrated",
       .note = "pre-integrated",
       .needs = {.scalar_stacks = true, .preint_table = true},
       .exact = Mode::reference,
-      .options = {.quality = true, .ert = true, .preint = true, .memory_budget = true}},
-     draw_shearwarp},
+      .options = {.quality = true, .ert = true, .preint = true, .memory_budget = true},
+      .remote = true},
+     draw_shearwarp, composite_shearwarp},
     {{.mode = Mode::mip,
       .name = "mip",
       .needs = {.scalar_stacks = true, .classify_table = true},
       .exact = Mode::reference_mip,
-      .options = {.quality = true, .memory_budget = true}},
-     draw_shearwarp},
+      .options = {.quality = true, .memory_budget = true},
+      .remote = true},
+     draw_shearwarp, composite_shearwarp},
     {{.mode = Mode::reference,
       .name = "reference",
       .note = "exact, slow",

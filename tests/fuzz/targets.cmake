@@ -20,6 +20,7 @@ set(VOLIO_FUZZ_TABLE
   rle         fuzz_rle.cpp      -
   inflate     fuzz_inflate.cpp  -
   vtf         fuzz_vtf.cpp      -
+  remote      fuzz_remote.cpp   -
   readers     fuzz_readers.cpp  -)
 
 # The table as three lists, for `foreach(row IN ZIP_LISTS VOLIO_FUZZ_NAMES
@@ -43,10 +44,15 @@ endforeach()
 # volio_fuzz_target(NAME SOURCE FORMAT EXE [SOURCES...]): the executable EXE
 # of one row, its sources and definitions, without the libraries it links
 # (those differ between the two builds; each links harness.cpp built once).
+# A row's sources outside tests/fuzz (built into its executable): VOLIO_FUZZ_EXTRA_<NAME>.
+set(VOLIO_FUZZ_EXTRA_remote ${PROJECT_SOURCE_DIR}/render/src/remote/protocol.cpp
+                            ${PROJECT_SOURCE_DIR}/render/src/remote/image_codec.cpp)
+
 function(volio_fuzz_target name source format exe)
   set(dir ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
-  add_executable(${exe} ${dir}/${source} ${ARGN})
-  target_include_directories(${exe} PRIVATE ${dir} ${PROJECT_SOURCE_DIR}/libvolio/src)
+  add_executable(${exe} ${dir}/${source} ${VOLIO_FUZZ_EXTRA_${name}} ${ARGN})
+  target_include_directories(${exe} PRIVATE ${dir} ${PROJECT_SOURCE_DIR}/libvolio/src
+                             ${PROJECT_SOURCE_DIR}/render/src ${PROJECT_SOURCE_DIR}/render/include)
   if(NOT format STREQUAL "-")
     target_compile_definitions(${exe} PRIVATE VOLIO_FUZZ_FORMAT="${format}")
   endif()

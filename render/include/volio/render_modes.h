@@ -46,6 +46,9 @@ struct ModeInfo {
     bool orthographic = true, perspective = true;  // the projections it draws
     std::optional<Mode> exact{};  // the exact mode whose images it approximates (none: it is exact)
     ModeOptions options{};
+    // Drawn by volio-render-server (spec/remote.md): the mode composites an
+    // intermediate image that a client warps.
+    bool remote = false;
 };
 
 // Every mode, in the order the CLI lists them.

@@ -5,6 +5,9 @@
 
 #include <array>
 #include <cstddef>
+#include <functional>
+#include <limits>
+#include <optional>
 #include <vector>
 
 #include "thread_pool.h"
@@ -28,6 +31,27 @@ struct Footprint {
     bool inside(double x, double y) const;  // the ray crosses the box for a positive length
     // The pixels x of row y whose rays cross the box: [xlo, xhi] (empty when xlo > xhi).
     void row_span(int y, int& xlo, int& xhi) const;
+};
+
+// Rows [first, end) of an intermediate image: the scanline section one MPI rank
+// composites (spec/remote.md §4). Rows depend on nothing but the view, the
+// options and the volume, so sections composited apart are the image
+// composited whole, bit for bit.
+struct RowSection {
+    int first = 0, end = std::numeric_limits<int>::max();
+};
+// The section to composite of an intermediate image `height` rows high (known
+// only once the view is factorised); empty: every row.
+using SectionOf = std::function<RowSection(int height)>;
+
+// What a shear-warp's compositing half hands its warp: the matrix and the
+// footprint (when the warp uses one), or that the image is black (no ray
+// crosses the box, or nothing was composited).
+struct WarpSetup {
+    bool blank = true;
+    std::array<double, 9> m{};
+    std::optional<Footprint> footprint;
+    RowSection rows;  // the rows composited, within [0, height)
 };
 
 // out(c, r) = bilinear sample of `im` at (x, y) = (m0 c + m1 r + m2, m3 c + m4 r + m5) / (m6 c + m7 r + m8);

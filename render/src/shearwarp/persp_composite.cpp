@@ -291,7 +291,7 @@ void composite_slices(const StackView& stack, const Factorization& f, const Slic
     const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
     StandardOp op{stack, f, g, slices, s, out, weights.segment, weights.cell, clip, correct, s.ert_threshold,
                   static_cast<std::size_t>(stack.na), eye_sample, eye_rgba, eye_end, eye_segment};
-    composite_rows(op, weights, slices, g, clip, pool);
+    composite_rows(op, weights, slices, g, clip, pool, s.rows);
 }
 
 void draw_cut_face(const FieldView& field, const TfTable& lut, const Factorization& f,

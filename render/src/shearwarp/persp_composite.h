@@ -43,6 +43,7 @@ struct CompositeSettings {
     double near_depth = 0.0;     // index units along the principal axis
     float ert_threshold = 2.0f;  // early ray termination; above 1: off
     std::optional<ClipIndex> clip;  // the clip plane, when there is one
+    RowSection rows;                // the intermediate rows composited (the rest stay zero)
 };
 
 // The clip plane along one intermediate row: per pixel the depths it keeps.

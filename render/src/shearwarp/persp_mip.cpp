@@ -114,7 +114,7 @@ void composite_mip(const ScalarView& stack, const TfTable& lut, const Factorizat
     const ClipIndex* clip = s.clip ? &*s.clip : nullptr;
     const std::vector<double> depth = slice_depths(f, slices);
     const MipOp op{stack, lut, f, g, slices, s, out, clip, depth, static_cast<std::size_t>(stack.na)};
-    composite_rows(op, weights, slices, g, clip, pool);
+    composite_rows(op, weights, slices, g, clip, pool, s.rows);
 }
 
 }  // namespace volio::render::persp

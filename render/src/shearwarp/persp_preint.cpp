@@ -251,7 +251,7 @@ void composite_preintegrated(const ScalarView& stack, const PreintTable& table, 
     const std::vector<double> depth = slice_depths(f, slices);
     const PreintOp op{stack, table, bilinear, f, g, slices, out, weights, clip, depth, lead, eye_scalar,
                       s.ert_threshold, static_cast<std::size_t>(stack.na)};
-    composite_rows(op, weights, slices, g, clip, pool);
+    composite_rows(op, weights, slices, g, clip, pool, s.rows);
 }
 
 }  // namespace volio::render::persp

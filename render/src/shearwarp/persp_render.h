@@ -42,6 +42,13 @@ inline constexpr double near_plane_depth = 0.0;
 // With `preint` set, the pre-integrated or MIP mode (its stacks and tables); else `stacks`.
 // `face` draws the clip plane's opaque cut face (not in MIP, as the reference).
 // `pixels` is the memory the image takes (the caller's, reused between frames).
+// The compositing half of render_perspective: the rows `section` picks (all
+// when empty) of `intermediate`, the rest zero, and the warp it applies (the
+// opaque cut face is drawn per output pixel afterwards, not here).
+Result<WarpSetup> composite_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
+                                        ThreadPool& pool, Intermediate& intermediate, const PreintSource* preint,
+                                        const SectionOf& section);
+
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
                                  ThreadPool& pool, Intermediate& intermediate, std::vector<float> pixels,
                                  const PreintSource* preint = nullptr,

@@ -24,20 +24,23 @@ namespace volio::render::persp {
 //                                        drawn slice n: its taps along a, row v's along b
 //                                        (no taps when a is empty)
 //   void end_row(int v, Scratch&)        row v is done
+// Only the rows of `rows` are composited (an MPI rank's section).
 template <class Op>
 void composite_rows(const Op& op, const SliceWeights& w, const SliceRange& slices, const IntermediateGrid& g,
-                    const ClipIndex* clip, ThreadPool& pool) {
+                    const ClipIndex* clip, ThreadPool& pool, RowSection rows = {}) {
     std::vector<typename Op::Scratch> scratch(static_cast<std::size_t>(pool.size()));
     constexpr int rows_per_task = 4;
-    const int tasks = (g.height + rows_per_task - 1) / rows_per_task;
+    const int v_first = std::clamp(rows.first, 0, std::max(g.height, 0));
+    const int v_last = std::clamp(rows.end, v_first, std::max(g.height, 0));
+    const int tasks = (v_last - v_first + rows_per_task - 1) / rows_per_task;
     pool.run(tasks, [&](int task, int worker) {
         // A copy per task (a few pointers and values): the compiler keeps its
         // fields in registers, as it would the locals of a loop written out.
         const std::remove_const_t<Op> op_here = op;
         typename Op::Scratch& sc = scratch[static_cast<std::size_t>(worker)];
         op_here.start(sc);
-        const int v_end = std::min(g.height, (task + 1) * rows_per_task);
-        for (int v = task * rows_per_task; v < v_end; ++v) {
+        const int v0 = v_first + task * rows_per_task, v_end = std::min(v_last, v0 + rows_per_task);
+        for (int v = v0; v < v_end; ++v) {
             if (clip) sc.clip.compute(*clip, g, v);
             op_here.begin_row(v, sc);
             for (int n = 0; n < slices.count && op_here.open(sc); ++n) {

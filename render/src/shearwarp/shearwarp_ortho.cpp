@@ -753,22 +753,25 @@ void frame_stats(const Job& j, const std::vector<Scratch>& scratch, double reach
 
 }  // namespace
 
-Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stacks) {
+WarpSetup composite_shearwarp_orthographic(const Options& o, SliceStacks& stacks, const SectionOf& section) {
     const Field& f = stacks.field();
     const View view = make_view(o.camera, o.width, o.height, f);
     // Quality 0 is the mode's default: 1.5 for pre-integration (with its 2 sub-slabs
     // per slab 41 dB on Marschner-Lobb 41^3 at 256^2, bench/RESULTS.md), else 1.
     const double quality = o.quality > 0 ? o.quality : o.mode == Mode::preintegrated ? 1.5 : 1.0;
     const Factor fc = factor(f, view, quality);
-    Image img;
-    img.width = o.width;
-    img.height = o.height;
-    // The warp (affine here) writes every output pixel.
-    const bool flat = fc.nc < 2 && o.mode != Mode::mip;  // a flat box holds no segment of any ray
-    img.rgba = stacks.take_image(static_cast<std::size_t>(o.width) * o.height * 4, flat);
-    if (flat) return img;
+    WarpSetup setup;
     Intermediate& im = stacks.intermediate();
+    if (fc.nc < 2 && o.mode != Mode::mip) {  // a flat box holds no segment of any ray
+        im.reset(0, 0);
+        setup.rows = {0, 0};
+        return setup;
+    }
     im.reset(fc.W, fc.H);
+    setup.rows = section ? section(fc.H) : RowSection{};
+    setup.rows.first = std::clamp(setup.rows.first, 0, fc.H);
+    setup.rows.end = std::clamp(setup.rows.end, setup.rows.first, fc.H);
+    const int y_first = setup.rows.first, y_end = setup.rows.end;
     const Limits lim(f, fc, o);
     const float ert = o.ert_threshold >= 1 || !(o.ert_threshold > 0) ? 2.0f : static_cast<float>(o.ert_threshold);
     // Pre-integration: quality q also cuts each slab into round(q) sub-slabs.
@@ -777,12 +780,12 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     ThreadPool& pool = stacks.pool();
     std::vector<Scratch> scratch(pool.size());
     constexpr int rows_per_task = 4;
-    const int tasks = (fc.H + rows_per_task - 1) / rows_per_task;
-    // Every row through the operator's row driver, then the frame's RenderStats.
+    const int tasks = (y_end - y_first + rows_per_task - 1) / rows_per_task;
+    // Every row of the section through the operator's row driver, then the frame's RenderStats.
     auto rows = [&](const auto& op) {
         pool.run(tasks, [&](int t, int worker) {
-            for (int y = t * rows_per_task; y < std::min(fc.H, (t + 1) * rows_per_task); ++y)
-                composite_row(job, op, y, scratch[worker]);
+            const int y0 = y_first + t * rows_per_task;
+            for (int y = y0; y < std::min(y_end, y0 + rows_per_task); ++y) composite_row(job, op, y, scratch[worker]);
         });
         if (o.stats) frame_stats(job, scratch, std::decay_t<decltype(op)>::reach, *o.stats);
     };
@@ -817,7 +820,23 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     fp.na = fc.na;
     fp.nb = fc.nb;
     fp.nc = fc.nc;
-    warp(im, fc.warp, img, pool, o.probe || o.mode == Mode::mip ? nullptr : &fp);
+    setup.blank = false;
+    setup.m = fc.warp;
+    if (!o.probe && o.mode != Mode::mip) setup.footprint = fp;
+    return setup;
+}
+
+Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stacks) {
+    const WarpSetup setup = composite_shearwarp_orthographic(o, stacks, {});
+    Image img;
+    img.width = o.width;
+    img.height = o.height;
+    // The warp (affine here) writes every output pixel.
+    img.rgba = stacks.take_image(static_cast<std::size_t>(o.width) * o.height * 4, setup.blank);
+    if (setup.blank) return img;
+    ThreadPool& pool = stacks.pool();
+    warp(stacks.intermediate(), setup.m, img, pool, setup.footprint ? &*setup.footprint : nullptr);
+    const View view = make_view(o.camera, o.width, o.height, stacks.field());
     // The opaque cut face per output pixel, as the reference draws it: its edge
     // is a discontinuity that pre-classified slices and the warp would blur.
     if (o.clip && o.clip->opaque && o.mode != Mode::mip)

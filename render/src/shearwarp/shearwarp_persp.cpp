@@ -4,7 +4,12 @@
 
 namespace volio::render {
 
-Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks) {
+namespace {
+
+// The renderer's cached stacks and tables as the perspective pipeline takes
+// them; `draw(sources, preint or null, face)` runs it.
+template <class Draw>
+auto with_sources(const Options& o, SliceStacks& stacks, Draw&& draw) {
     const double d0 = stacks.field().d0;
     const auto source = [&](int principal) {
         const ClassifiedStack& s = stacks.classified(principal);
@@ -48,11 +53,27 @@ Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, Sl
         if (!pre.mip) pre.table = &stacks.preint(o.preint_table_size);
         pre.lut = &stacks.classify_table();
         pre.bilinear = o.preint_bilinear;
-        return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), stacks.take_image(0), &pre,
-                                         &face);
+        return draw(persp::StackSource(source), &pre, &face);
     }
-    return persp::render_perspective(v.spec, o, source, stacks.pool(), stacks.intermediate(), stacks.take_image(0),
-                                     nullptr, &face);
+    return draw(persp::StackSource(source), nullptr, &face);
+}
+
+}  // namespace
+
+Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks) {
+    return with_sources(o, stacks, [&](const persp::StackSource& src, const persp::PreintSource* pre,
+                                       const persp::FaceSource* face) {
+        return persp::render_perspective(v.spec, o, src, stacks.pool(), stacks.intermediate(), stacks.take_image(0),
+                                         pre, face);
+    });
+}
+
+Result<WarpSetup> composite_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks,
+                                                  const SectionOf& section) {
+    return with_sources(o, stacks, [&](const persp::StackSource& src, const persp::PreintSource* pre,
+                                       const persp::FaceSource*) {
+        return persp::composite_perspective(v.spec, o, src, stacks.pool(), stacks.intermediate(), pre, section);
+    });
 }
 
 }  // namespace volio::render

@@ -7,5 +7,9 @@
 namespace volio::render {
 
 Result<Image> render_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks);
+// Its compositing half (persp::composite_perspective): the rows `section` picks
+// of stacks.intermediate(), and the warp.
+Result<WarpSetup> composite_shearwarp_perspective(const Volume& v, const Options& o, SliceStacks& stacks,
+                                                  const SectionOf& section);
 
 }  // namespace volio::render

@@ -28,7 +28,14 @@ if(NOT VOLIO_BUILD_RENDER_TESTS)
   list(FILTER VOLIO_TEST_SOURCES EXCLUDE REGEX "/unit/render_[^/]*\\.cpp$")
 endif()
 add_executable(volio_tests ${VOLIO_TEST_SOURCES})
-target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
+target_link_libraries(volio_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal
+                      volio_render_server)
+# The MPI server's tests (remote_mpi_test.cpp) run it under mpiexec.
+if(TARGET volio-render-server)
+  add_dependencies(volio_tests volio-render-server)
+  target_compile_definitions(volio_tests PRIVATE VOLIO_RENDER_SERVER="$<TARGET_FILE:volio-render-server>"
+                             VOLIO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 add_dependencies(volio_tests volio_plugins)  # DICOM, TIFF and image stacks are read through plugins
 target_include_directories(volio_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/oiio)
 # The DICOM tests write their own series with DCMTK.

@@ -131,14 +131,21 @@ TEST(RemoteProtocol, TransferFunctionsRoundTripExactly) {
 TEST(RemoteProtocol, EveryTruncationAndExtraByteIsRefused) {
     FrameRequest f;
     f.camera.distance = 300;
-    const std::vector<std::vector<std::byte>> good = {encode(Hello{}), encode_options(sample_options()), encode(f),
-                                                      encode(VolumePath{"a/b.nrrd", 1})};
-    for (const auto& g : good) {
+    using Check = bool (*)(const std::vector<std::byte>&);
+    const std::vector<std::pair<std::vector<std::byte>, Check>> good = {
+        {encode(Hello{}), [](const std::vector<std::byte>& b) { return static_cast<bool>(decode_hello(b)); }},
+        {encode_options(sample_options()), [](const std::vector<std::byte>& b) { return static_cast<bool>(decode_options(b)); }},
+        {encode(f), [](const std::vector<std::byte>& b) { return static_cast<bool>(decode_frame(b)); }},
+        {encode(VolumePath{"a/b.nrrd", 1}), [](const std::vector<std::byte>& b) { return static_cast<bool>(decode_volume_path(b)); }},
+        {encode_spec(marschner_lobb(4).spec), [](const std::vector<std::byte>& b) { return static_cast<bool>(decode_spec(b, 1u << 20)); }},
+        {encode(ErrorMessage{Code::auth, "no"}), [](const std::vector<std::byte>& b) { return static_cast<bool>(decode_error(b)); }},
+    };
+    for (const auto& [g, decodes] : good) {
+        ASSERT_TRUE(decodes(g));
         for (std::size_t n = 0; n <= g.size(); ++n) {
             std::vector<std::byte> cut(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(n));
             if (n == g.size()) cut.push_back(std::byte{0});  // one byte too many
-            const bool ok = decode_hello(cut) || decode_options(cut) || decode_frame(cut) || decode_volume_path(cut);
-            EXPECT_FALSE(ok) << "length " << n << " of " << g.size();
+            EXPECT_FALSE(decodes(cut)) << "length " << n << " of " << g.size();
         }
     }
     // A flag of 2, a mode of 3, a non-finite number: refused with the offset.

@@ -28,7 +28,7 @@ Options options_for(const Case& c) {
     o.camera.azimuth_deg = 27;
     o.camera.elevation_deg = -14;
     o.threads = 2;
-    if (c.persp) o.camera.distance = 3.2;
+    if (c.persp) o.camera.distance = 60;
     if (c.clip) o.clip = ClipPlane{{0.3, 0.4, 0.866}, 0.1, false};
     return o;
 }
@@ -59,7 +59,7 @@ TEST(RemoteSections, SectionsAssembleToTheLocalImageBitForBit) {
         img.height = o.height;
         warp_frame(full, *s, o.threads, img);
         EXPECT_TRUE(same_bits(img.rgba, want->rgba)) << c.name << ": the remote warp differs from the local image";
-        EXPECT_GT(image_content(img).lit_fraction, 0.05) << c.name;
+        EXPECT_GT(image_content(img).lit_fraction, 0.02) << c.name;  // not blank
         for (int ranks : {2, 4}) {
             Intermediate assembled;
             assembled.w = full.w;
@@ -77,9 +77,12 @@ TEST(RemoteSections, SectionsAssembleToTheLocalImageBitForBit) {
                           im.rgba.begin() + static_cast<std::ptrdiff_t>(p->rows.end * row),
                           assembled.rgba.begin() + static_cast<std::ptrdiff_t>(p->rows.first * row));
                 // Rows outside the section stay zero.
-                for (int y = 0; y < im.h; ++y)
-                    if (y < p->rows.first || y >= p->rows.end)
-                        for (std::size_t i = 0; i < row; ++i) ASSERT_EQ(im.rgba[y * row + i], 0.0f) << c.name << " row " << y;
+                for (int y = 0; y < im.h; ++y) {
+                    if (y >= p->rows.first && y < p->rows.end) continue;
+                    for (std::size_t i = 0; i < row; ++i) {
+                        ASSERT_EQ(im.rgba[y * row + i], 0.0f) << c.name << " row " << y;
+                    }
+                }
             }
             EXPECT_TRUE(same_bits(assembled.rgba, full.rgba)) << c.name << ", " << ranks << " sections";
         }

@@ -114,8 +114,9 @@ void Writer::str(std::string_view s) {
     bytes(std::as_bytes(std::span(s.data(), s.size())));
 }
 
-void Reader::fail(const std::string& why) {
-    if (!error_) error_ = make_error(Errc::corrupt, "", pos_, what_ + ": " + why);
+void Reader::fail(const std::string& why) { fail_at(pos_, why); }
+void Reader::fail_at(std::size_t offset, const std::string& why) {
+    if (!error_) error_ = make_error(Errc::corrupt, "", offset, what_ + ": " + why);
 }
 
 bool Reader::need(std::size_t n) {
@@ -423,7 +424,7 @@ std::vector<std::byte> encode_options(const Options& o) {
 Result<Options> decode_options(std::span<const std::byte> p, Options o) {
     Reader r(p, "OPTIONS");
     const std::uint8_t mode = r.u8();
-    if (r.ok() && mode > 2) r.fail("render mode " + std::to_string(mode) + " (0 shearwarp, 1 preint, 2 mip)");
+    if (r.ok() && mode > 2) r.fail_at(0, "render mode " + std::to_string(mode) + " (0 shearwarp, 1 preint, 2 mip)");
     o.mode = mode == 1 ? Mode::preintegrated : mode == 2 ? Mode::mip : Mode::shearwarp;
     o.width = r.i32();
     o.height = r.i32();

@@ -112,7 +112,8 @@ public:
     std::string str(std::uint32_t max);
     std::span<const std::byte> bytes(std::size_t n);
     std::span<const std::byte> rest();
-    void fail(const std::string& why);  // the first failure wins
+    void fail(const std::string& why);  // the first failure wins (at the current offset)
+    void fail_at(std::size_t offset, const std::string& why);
     bool ok() const { return !error_; }
     std::size_t offset() const { return pos_; }
     // Success when every byte was read and nothing failed.

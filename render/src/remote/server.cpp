@@ -302,20 +302,24 @@ void Server::session(Socket client, Cluster& cluster, const std::atomic<bool>& s
     Session s(config_, client, cluster, next_id);
     auto idle_until = deadline_in(config_.idle_s);
     while (!stop) {
-        // Another client while this one is served: told so, and closed.
-        if (readable(listener_, 0)) {
-            Socket other = accept_from(listener_);
-            if (other.open()) {
-                log("a second client: busy");
-                (void)send_message(other, Msg::error, encode(ErrorMessage{Code::busy, "the server is serving another client"}),
-                                   deadline_in(1));
+        // The client's messages (and its end) first: a client that left is
+        // gone before one that connects after it is told the server is busy.
+        if (!readable(client, 0)) {
+            if (readable(listener_, 0)) {
+                Socket other = accept_from(listener_);
+                if (other.open()) {
+                    log("a second client: busy");
+                    (void)send_message(other, Msg::error,
+                                       encode(ErrorMessage{Code::busy, "the server is serving another client"}), deadline_in(1));
+                }
+                continue;
             }
+            if (Clock::now() >= idle_until) {
+                s.error(Code::timeout, "no message for " + std::to_string(config_.idle_s) + " s (--idle-timeout)");
+                return;
+            }
+            if (!readable(client, 50)) continue;
         }
-        if (Clock::now() >= idle_until) {
-            s.error(Code::timeout, "no message for " + std::to_string(config_.idle_s) + " s (--idle-timeout)");
-            return;
-        }
-        if (!readable(client, 100)) continue;
         // Until authenticated, no message may be large (VOLUME_DATA is refused).
         const bool ready = s.authenticated();
         auto m = recv_message(client, deadline_in(config_.message_s), config_.message_s, [&](Msg t) -> std::uint64_t {

@@ -5,6 +5,7 @@
 #include "json.h"
 #include "options.h"
 #include "volio/format.h"
+#include "volio/render_modes.h"
 
 namespace volio::cli {
 
@@ -65,6 +66,11 @@ int run(const Command&, const Args& args) {
             list.push(std::move(o));
         }
         j.set("formats", std::move(list));
+        const render::GlAvailability gl = render::gl_availability();
+        Json g = Json::object();
+        g.set("available", gl.available);
+        g.set("description", gl.description);
+        j.set("gl_rendering", std::move(g));
         out(j.dump() + "\n");
         return 0;
     }
@@ -82,6 +88,10 @@ int run(const Command&, const Args& args) {
         s += options_text("--option", f->write_options, wname);
         s += options_text("--read-option", f->read_options, wname);
     }
+    // Not a format, but what `render` can draw with: the texture modes and --warp gl need OpenGL.
+    const render::GlAvailability gl = render::gl_availability();
+    s += std::string("\nGL rendering (render --mode texture, texture-preint, texture-mip; --warp gl): ") +
+         (gl.available ? "available, " : "unavailable: ") + gl.description + "\n";
     out(s);
     return 0;
 }
@@ -99,10 +109,12 @@ const Command& formats_command() {
             "description, then the options its writer takes (volio convert --option KEY=VALUE)\n"
             "and its reader takes (--read-option KEY=VALUE, in every command that reads;\n"
             "the flag in parentheses sets the same). VALUES lists the values taken, a|b,\n"
-            "or the form of one. Reading picks a format by content first, then by extension.",
+            "or the form of one. Reading picks a format by content first, then by extension.\n"
+            "The last line says whether OpenGL rendering (the GL plugin, libvolio-gl.so:\n"
+            "OSMesa) can be used here (JSON: \"gl_rendering\": {\"available\", \"description\"}).",
         .options =
             {
-                {"--json", "", "print {\"schema\": \"volio-formats/1\", \"formats\": [...]}"},
+                {"--json", "", "print {\"schema\": \"volio-formats/1\", \"formats\": [...], \"gl_rendering\": {...}}"},
             },
         .min_positional = 0,
         .max_positional = 0,

@@ -8,6 +8,7 @@
 
 #include "io/atomic_file.h"
 #include "options.h"
+#include "volio/render_modes.h"
 
 #ifndef VOLIO_VERSION
 #define VOLIO_VERSION "unknown"
@@ -76,7 +77,10 @@ int dispatch(int argc, char** argv) {
         return 0;
     }
     if (first == "--version" || first == "-V") {
-        out("volio " VOLIO_VERSION "\n");
+        // The GL plugin is opened to say whether the texture modes can draw here.
+        const volio::render::GlAvailability gl = volio::render::gl_availability();
+        out(std::string("volio " VOLIO_VERSION "\n") + "GL rendering: " + (gl.available ? "available (" : "unavailable (") +
+            gl.description + ")\n");
         return 0;
     }
     if (first == "help") {

@@ -106,6 +106,17 @@ Status apply_render_flags(const Args& args, render::Options& o) {
         o.quality = *q;
     }
     o.preint_bilinear = !args.has("--preint-nearest");
+    if (args.has("--brick")) {
+        auto b = parse_uint("--brick", args.arg("--brick"));
+        if (!b) return b.take_error();
+        if (*b < 2 || *b > 16384) return usage_error("--brick wants 2 .. 16384 voxels a side");
+        o.texture_brick = static_cast<int>(*b);
+    }
+    if (args.has("--warp")) {
+        const std::string w = args.arg("--warp");
+        if (w != "gl" && w != "cpu") return usage_error(cat("--warp wants gl or cpu, got '", printable(w), "'"));
+        o.gl_warp = w == "gl";
+    }
     if (args.has("--threads")) {
         auto t = parse_uint("--threads", args.arg("--threads"));
         if (!t) return t.take_error();
@@ -253,8 +264,13 @@ const Command& render_command() {
                                      "is cut away"},
             {"--clip-opaque", "", "draw the cut face opaque instead of removing it"},
             {"--probe", "X0,Y0,Z0,X1,Y1,Z1", "draw only this axis-aligned box (world mm)"},
-            {"--quality", "Q", "intermediate-image and slice-count factor (default 1.5 for preint, else 1)"},
+            {"--quality", "Q", "intermediate-image and slice-count factor (default 1.5 for preint,\n"
+                               "else 1); texture modes: slices d0 / Q apart (d0 the smallest spacing)"},
             {"--preint-nearest", "", "pre-integration table lookup: nearest (default bilinear)"},
+            {"--brick", "N", "texture modes: bricks of at most N voxels a side (default\n"
+                             "GL_MAX_3D_TEXTURE_SIZE; more bricks past the 1 GiB texture budget)"},
+            {"--warp", "gl|cpu", "shearwarp, preint, mip: the 2-D warp by OpenGL\n"
+                                 "(one textured quad) or on the CPU (default)"},
             {"--threads", "N", "threads (default 0: all cores)"},
             {"--no-clobber", "", "refuse to replace an existing output (exit 9)"},
             {"--format", "F", "read with format F instead of detecting it"},
@@ -280,6 +296,9 @@ const Command& render_command() {
             "A 2-D input (one axis of one voxel) is drawn as the image it is in every\n"
             "mode: its colour the transfer function's at the opacity relative to the\n"
             "most opaque value.\n"
+            "The texture modes and --warp gl draw through OpenGL (the GL plugin\n"
+            "libvolio-gl.so, OSMesa's llvmpipe on the CPU, no display needed); where\n"
+            "it cannot be used they fail with exit 7 (volio formats says why).\n"
             "Times are of the render call alone (the first frame builds what the mode\n"
             "caches: slice stacks, tables). Without -o nothing is written: render prints\n"
             "what it drew and the time of each view and their median (with --json, as\n"

@@ -4,6 +4,9 @@ find_package(Threads REQUIRED)
 # shearwarp/, reference/, and beside them the mode table (modes.cpp) and the
 # Renderer; a new mode is a folder of its own (spec/render.md "Adding a mode").
 file(GLOB_RECURSE VOLIO_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# src/texture/gl/ is the GL plugin (below), never part of the library.
+file(GLOB VOLIO_GL_PLUGIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/texture/gl/*.cpp)
+list(REMOVE_ITEM VOLIO_RENDER_SOURCES ${VOLIO_GL_PLUGIN_SOURCES})
 add_library(volio_render ${VOLIO_RENDER_SOURCES})
 add_library(volio::render ALIAS volio_render)
 set_target_properties(volio_render PROPERTIES EXPORT_NAME render POSITION_INDEPENDENT_CODE ON)
@@ -12,6 +15,11 @@ target_include_directories(volio_render
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(volio_render PUBLIC volio Threads::Threads PRIVATE $<BUILD_INTERFACE:volio_warnings>)
+# The texture modes: GLM for the camera's matrices (header-only); the plugin
+# loader of libvolio (io/plugin.h) opens libvolio-gl.so.
+find_package(glm CONFIG REQUIRED)
+target_link_libraries(volio_render PRIVATE $<BUILD_INTERFACE:glm::glm>)
+target_include_directories(volio_render PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/libvolio/src>)
 target_compile_features(volio_render PUBLIC cxx_std_20)
 # The renderer never reads errno or the floating-point exception flags: without
 # them the compiler may inline sqrt and turn float selects into vector code
@@ -28,3 +36,25 @@ install(DIRECTORY include/volio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 add_library(volio_render_internal INTERFACE)
 target_include_directories(volio_render_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(volio_render_internal INTERFACE volio_render)
+
+# libvolio-gl.so, the GL plugin (src/texture/gl_plugin.h): OSMesa alone (never
+# libGL beside it; shared/reference/toolchain.md), loaded by the texture modes
+# on first use and built where the other plugins are. Without OSMesa (or in
+# the libFuzzer build) it is not built: the texture modes then report GL
+# rendering unavailable.
+option(VOLIO_BUILD_GL_PLUGIN "Build the GL plugin (OSMesa) for the texture modes" ON)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+if(VOLIO_BUILD_GL_PLUGIN AND OSMESA_FOUND AND NOT VOLIO_BUILD_FUZZ)
+  add_library(volio-gl MODULE ${VOLIO_GL_PLUGIN_SOURCES})
+  set_target_properties(volio-gl PROPERTIES PREFIX "lib" OUTPUT_NAME volio-gl
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/volio
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_libraries(volio-gl PRIVATE PkgConfig::OSMESA volio_warnings)
+  target_link_options(volio-gl PRIVATE -Wl,--no-undefined)
+  install(TARGETS volio-gl LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/volio)
+  add_dependencies(volio_plugins volio-gl)
+  set(VOLIO_HAVE_GL_PLUGIN ON CACHE INTERNAL "")
+else()
+  set(VOLIO_HAVE_GL_PLUGIN OFF CACHE INTERNAL "")
+endif()

@@ -36,6 +36,17 @@ find_package(DCMTK CONFIG REQUIRED)
 target_link_libraries(volio_tests PRIVATE DCMTK::dcmdata)
 gtest_discover_tests(volio_tests DISCOVERY_MODE PRE_TEST)
 
+# The texture modes and the GL warp (tests/gl): their own binary, small enough
+# for the sanitizer pass too. Without the GL plugin its tests skip.
+file(GLOB VOLIO_GL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gl/*.cpp)
+add_executable(volio_gl_tests ${VOLIO_GL_TEST_SOURCES})
+target_link_libraries(volio_gl_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings volio_render_internal)
+add_dependencies(volio_gl_tests volio_plugins)
+if(VOLIO_HAVE_GL_PLUGIN)
+  target_compile_definitions(volio_gl_tests PRIVATE VOLIO_HAVE_GL_PLUGIN=1)
+endif()
+gtest_discover_tests(volio_gl_tests DISCOVERY_MODE PRE_TEST)
+
 # Command-line tests: run the built `volio` binary and check output and exit codes.
 file(GLOB VOLIO_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 option(VOLIO_BUILD_CLI_TESTS "Build the command-line tests (tests/cli)" ON)
@@ -49,6 +60,9 @@ if(VOLIO_CLI_TEST_SOURCES AND VOLIO_BUILD_CLI_TESTS)
   target_compile_definitions(volio_cli_tests PRIVATE VOLIO_OIIO_PLUGIN_PATH="$<TARGET_FILE:volio-oiio>"
     VOLIO_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:volio-tiff>" VOLIO_PLUGIN_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
     VOLIO_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/volio")
+  if(VOLIO_HAVE_GL_PLUGIN)
+    target_compile_definitions(volio_cli_tests PRIVATE VOLIO_HAVE_GL_PLUGIN=1)
+  endif()
   gtest_discover_tests(volio_cli_tests DISCOVERY_MODE PRE_TEST)
 endif()
 

@@ -7,6 +7,7 @@
 #include "reference/reference.h"
 #include "shearwarp/shearwarp_ortho.h"
 #include "shearwarp/shearwarp_persp.h"
+#include "texture/texture_mode.h"
 
 namespace volio::render {
 
@@ -31,7 +32,7 @@ const ModeEntry kModes[] = {
       .name = "shearwarp",
       .needs = {.classified_stacks = true},
       .exact = Mode::reference,
-      .options = {.quality = true, .ert = true, .skipping = true, .memory_budget = true}},
+      .options = {.quality = true, .ert = true, .skipping = true, .memory_budget = true, .gl_warp = true}},
      draw_shearwarp},
     {{.mode = Mode::preintegrated,
       .name = "preint",
@@ -39,13 +40,13 @@ const ModeEntry kModes[] = {
       .note = "pre-integrated",
       .needs = {.scalar_stacks = true, .preint_table = true},
       .exact = Mode::reference,
-      .options = {.quality = true, .ert = true, .preint = true, .memory_budget = true}},
+      .options = {.quality = true, .ert = true, .preint = true, .memory_budget = true, .gl_warp = true}},
      draw_shearwarp},
     {{.mode = Mode::mip,
       .name = "mip",
       .needs = {.scalar_stacks = true, .classify_table = true},
       .exact = Mode::reference_mip,
-      .options = {.quality = true, .memory_budget = true}},
+      .options = {.quality = true, .memory_budget = true, .gl_warp = true}},
      draw_shearwarp},
     {{.mode = Mode::reference,
       .name = "reference",
@@ -58,6 +59,25 @@ const ModeEntry kModes[] = {
       .needs = {.fine_table = true},
       .options = {.reference_step = true}},
      draw_reference_mip},
+    {{.mode = Mode::texture,
+      .name = "texture",
+      .note = "OpenGL slices",
+      .needs = {.classify_table = true, .gl_context = true},
+      .exact = Mode::reference,
+      .options = {.quality = true, .texture = true}},
+     draw_texture},
+    {{.mode = Mode::texture_preint,
+      .name = "texture-preint",
+      .needs = {.preint_table = true, .classify_table = true, .gl_context = true},
+      .exact = Mode::reference,
+      .options = {.quality = true, .preint = true, .texture = true}},
+     draw_texture_preint},
+    {{.mode = Mode::texture_mip,
+      .name = "texture-mip",
+      .needs = {.fine_table = true, .gl_context = true},
+      .exact = Mode::reference_mip,
+      .options = {.quality = true, .texture = true}},
+     draw_texture_mip},
 };
 
 Error usage(std::string msg) { return make_error(Errc::usage, "", std::nullopt, std::move(msg)); }

@@ -307,7 +307,8 @@ TEST(RenderCli, ModesAreTheTablesNames) {
     }
     const auto bad = run_cli({"render", in, "--mode", "fast"});
     EXPECT_EQ(bad.exit_code, 2);
-    EXPECT_NE(bad.err.find("--mode wants shearwarp, preint, mip, reference or reference-mip, got 'fast'"),
+    EXPECT_NE(bad.err.find("--mode wants shearwarp, preint, mip, reference, reference-mip, texture, texture-preint "
+                           "or texture-mip, got 'fast'"),
               std::string::npos)
         << bad.err;
     const auto help = run_cli({"render", "--help"});

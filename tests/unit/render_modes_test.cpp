@@ -13,7 +13,8 @@
 namespace volio::render {
 namespace {
 
-constexpr Mode kAll[] = {Mode::reference, Mode::shearwarp, Mode::preintegrated, Mode::mip, Mode::reference_mip};
+constexpr Mode kAll[] = {Mode::reference,     Mode::shearwarp,      Mode::preintegrated, Mode::mip,
+                         Mode::reference_mip, Mode::texture,        Mode::texture_preint, Mode::texture_mip};
 
 TEST(RenderModes, EveryModeHasOneEntryFoundByItsNames) {
     EXPECT_EQ(modes().size(), std::size(kAll));
@@ -32,7 +33,9 @@ TEST(RenderModes, EveryModeHasOneEntryFoundByItsNames) {
     EXPECT_EQ(find_mode("preintegrated")->mode, Mode::preintegrated);
     EXPECT_EQ(find_mode("fast"), nullptr);
     EXPECT_EQ(find_mode(""), nullptr);
-    EXPECT_EQ(mode_list(), "shearwarp, preint (pre-integrated), mip, reference (exact, slow) or reference-mip");
+    EXPECT_EQ(mode_list(),
+              "shearwarp, preint (pre-integrated), mip, reference (exact, slow), reference-mip, "
+              "texture (OpenGL slices), texture-preint or texture-mip");
 }
 
 TEST(RenderModes, EachApproximationNamesAnExactTwinThatDrawsTheSameProjections) {
@@ -51,7 +54,9 @@ TEST(RenderModes, EachApproximationNamesAnExactTwinThatDrawsTheSameProjections) 
     EXPECT_TRUE(mode_info(Mode::preintegrated).needs.preint_table);
     EXPECT_TRUE(mode_info(Mode::mip).needs.scalar_stacks);
     EXPECT_TRUE(mode_info(Mode::reference).needs.fine_table);
-    for (const ModeInfo& m : modes()) EXPECT_FALSE(m.needs.gl_context) << m.name;
+    // OpenGL: the texture modes alone (the GL plugin).
+    for (const ModeInfo& m : modes())
+        EXPECT_EQ(m.needs.gl_context, m.name.starts_with("texture")) << m.name;
 }
 
 Spec channels_spec(std::uint32_t n) {

@@ -24,6 +24,9 @@ enum class Mode {
     preintegrated,  // shear-warp over slabs with a pre-integration table
     mip,            // maximum-intensity projection (shear-warp over the scalar stacks)
     reference_mip,  // maximum-intensity projection by exact ray marching (MIP's yardstick)
+    texture,         // view-aligned slices through a 3-D texture, post-classified (OpenGL: the GL plugin)
+    texture_preint,  // the same with pre-integrated slabs
+    texture_mip,     // the same, maximum-intensity projection by max blending
 };
 
 struct Camera {
@@ -86,6 +89,8 @@ struct RenderStats {
     std::uint64_t pixels = 0;         // intermediate image pixels (W x H)
     std::uint64_t pixels_lit = 0;     // of them with opacity > 0 after compositing
     std::uint64_t pixels_opaque = 0;  // of them terminated early (opacity >= ert_threshold)
+    std::uint64_t slices = 0;         // texture modes: the view-aligned slices of the frame
+    std::uint64_t bricks = 0;         // texture modes: the bricks the volume is drawn in
 };
 
 struct Options {
@@ -115,6 +120,15 @@ struct Options {
     // frame needs is built even when it alone exceeds the budget.
     std::uint64_t memory_budget = 0;
     RenderStats* stats = nullptr;  // when set, filled by the frame (zeroed first)
+    // The texture modes (spec/render.md "Texture modes"): the largest brick side
+    // in voxels (0: GL_MAX_3D_TEXTURE_SIZE; at least 2) and the bytes of 3-D
+    // texture kept between frames (0: 1 GiB); a volume over the budget is drawn
+    // brick by brick, each uploaded when drawn.
+    int texture_brick = 0;
+    std::uint64_t texture_budget = 0;
+    // The shear-warp modes: the 2-D warp drawn by OpenGL as one textured quad
+    // (the GL plugin) instead of on the CPU.
+    bool gl_warp = false;
 };
 
 // Premultiplied float RGBA, row 0 at the top, over a black background.

@@ -23,7 +23,7 @@ struct ModeNeeds {
     bool preint_table = false;       // the pre-integration table
     bool classify_table = false;     // the transfer function at 4096 entries
     bool fine_table = false;         // ... at 65537 entries (exact integration)
-    bool gl_context = false;         // an OpenGL context (none of today's modes)
+    bool gl_context = false;         // an OpenGL context (the GL plugin: the texture modes)
 };
 
 // The Options fields a mode reads beyond those every mode reads (camera, size,
@@ -35,6 +35,8 @@ struct ModeOptions {
     bool preint = false;          // Options::preint_bilinear, preint_table_size
     bool reference_step = false;  // Options::reference_step
     bool memory_budget = false;   // Options::memory_budget (slice stacks kept between frames)
+    bool texture = false;         // Options::texture_brick, texture_budget
+    bool gl_warp = false;         // Options::gl_warp
 };
 
 struct ModeInfo {
@@ -64,5 +66,14 @@ std::string mode_list();
 Status check_options(const Spec& spec, const Options& o);
 // The channel check alone: `channel` is one of the spec's channels.
 Status check_channel(const Spec& spec, unsigned channel);
+
+// Whether OpenGL rendering (the texture modes, --warp gl) can be used here:
+// the GL plugin loads and makes a context. `description` is the renderer and
+// its OpenGL version, or why not. Loads the plugin the first time.
+struct GlAvailability {
+    bool available = false;
+    std::string description;
+};
+GlAvailability gl_availability();
 
 }  // namespace volio::render

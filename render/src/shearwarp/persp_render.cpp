@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "texture/texture_mode.h"
+
 namespace volio::render::persp {
 
 Result<Image> render_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
@@ -44,7 +46,11 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
         if (!matches(stack.na, stack.nb, stack.nc)) return mismatch;
         composite_slices(stack, f, slices, grid, settings, intermediate, pool);
     }
-    warp(intermediate, warp_coefficients(warp_matrix(ps, grid)), img, pool);
+    if (options.gl_warp) {  // one textured quad (texture/texture_mode.h)
+        if (Status st = gl_warp(intermediate, warp_coefficients(warp_matrix(ps, grid)), img); !st) return st.error();
+    } else {
+        warp(intermediate, warp_coefficients(warp_matrix(ps, grid)), img, pool);
+    }
     if (settings.clip && settings.clip->opaque && face && face->lut && !(preint && preint->mip))
         draw_cut_face(face->field, *face->lut, f, *settings.clip, ps, near_plane_depth, img, pool);
     return img;

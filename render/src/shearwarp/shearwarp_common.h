@@ -185,6 +185,12 @@ inline void composite_under(float* px, float r, float g, float b, float a) {
 void composite_slice_row(const ClassifiedStack& s, int k, double b, double a0, double da, int x0, int x1,
                          const OpacityCorrection& corr, float ert, float* I);
 
+// What a mode outside the shear-warp keeps between frames (the texture modes'
+// bricks, texture/texture_mode.cpp); it checks itself whether it still fits.
+struct ModeState {
+    virtual ~ModeState() = default;
+};
+
 // Everything the shear-warps build once per volume, frame, channel and transfer
 // function, kept by the Renderer between frames. The builders use the pool
 // themselves: call them before pool().run(), never from inside a task.
@@ -221,6 +227,7 @@ public:
         return v;
     }
     void keep_image(std::vector<float>&& v) { spare_image_ = std::move(v); }
+    std::unique_ptr<ModeState>& mode_state() { return mode_state_; }
 
 private:
     const Volume& volume_;
@@ -240,6 +247,7 @@ private:
     ThreadPool* pool_ = nullptr;  // the process's pool for the options' thread count
     Intermediate intermediate_;
     std::vector<float> spare_image_;
+    std::unique_ptr<ModeState> mode_state_;
 };
 
 }  // namespace volio::render

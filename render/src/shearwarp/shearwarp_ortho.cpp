@@ -12,6 +12,7 @@
 
 #include "common/cut_face.h"
 #include "common/view.h"
+#include "texture/texture_mode.h"
 
 namespace volio::render {
 
@@ -817,7 +818,11 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     fp.na = fc.na;
     fp.nb = fc.nb;
     fp.nc = fc.nc;
-    warp(im, fc.warp, img, pool, o.probe || o.mode == Mode::mip ? nullptr : &fp);
+    if (o.gl_warp) {  // one textured quad (texture/texture_mode.h): no footprint rule
+        if (Status s = gl_warp(im, fc.warp, img); !s) return s.error();
+    } else {
+        warp(im, fc.warp, img, pool, o.probe || o.mode == Mode::mip ? nullptr : &fp);
+    }
     // The opaque cut face per output pixel, as the reference draws it: its edge
     // is a discontinuity that pre-classified slices and the warp would blur.
     if (o.clip && o.clip->opaque && o.mode != Mode::mip)

@@ -26,3 +26,6 @@ target_link_libraries(persp_bench PRIVATE volio_render)
 
 # Accuracy for any transfer function (issue 18): the sweep against the reference and VolPack.
 target_link_libraries(tf_sweep PRIVATE volio_render volpack)
+
+# The texture modes (issue 19): time against error beside the shear-warp; a plain timing program.
+target_link_libraries(texture_bench PRIVATE volio_render)

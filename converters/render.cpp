@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -142,15 +143,22 @@ std::string ms_text(double ms) {
 // Without -o and --json: what was rendered and how long each view took.
 struct ViewTime {
     double azimuth, elevation, ms;
+    std::uint64_t slices;
 };
+std::string slices_text(std::uint64_t slices);
 std::string times_text(const std::string& path, const render::Options& o, const std::string& tf,
                        double load_ms, const std::vector<ViewTime>& views, double median_ms) {
     std::string s = cat(printable(path), ": ", mode_name(o.mode), ", ", std::to_string(o.width), "x",
                         std::to_string(o.height), ", tf ", printable(tf), ", read in ", ms_text(load_ms), "\n");
     for (std::size_t i = 0; i < views.size(); ++i)
         s += cat("view ", std::to_string(i), " (azimuth ", shortest(views[i].azimuth), ", elevation ",
-                 shortest(views[i].elevation), "): ", ms_text(views[i].ms), "\n");
+                 shortest(views[i].elevation), "): ", ms_text(views[i].ms), slices_text(views[i].slices), "\n");
     return s + cat("median: ", ms_text(median_ms), "\n");
+}
+
+// " (N slices)" for the texture modes' views.
+std::string slices_text(std::uint64_t slices) {
+    return slices ? cat(" (", std::to_string(slices), " slices)") : std::string();
 }
 
 int run(const Command& cmd, const Args& args) {
@@ -203,20 +211,38 @@ int run(const Command& cmd, const Args& args) {
     Json frames = Json::array();
     std::vector<double> times;
     std::vector<ViewTime> view_times;
+    // --frame-budget: the seed's adaptive frame rate. After each view the
+    // quality (the texture modes' slice count) is scaled by budget / time
+    // (at most halved or doubled per view, within 1/16 .. 16).
+    std::optional<double> frame_budget;
+    if (args.has("--frame-budget")) {
+        auto b = parse_finite("--frame-budget", args.arg("--frame-budget"));
+        if (!b) return report(cmd.name, b.error());
+        if (*b <= 0) return report(cmd.name, usage_error("--frame-budget wants milliseconds > 0"));
+        frame_budget = *b;
+        if (opts->quality == 0) opts->quality = 1;
+    }
+    render::RenderStats stats;
+    opts->stats = &stats;
     for (std::uint64_t i = 0; i < views; ++i) {
         opts->camera.azimuth_deg = az0 + kTurntableStepDeg * static_cast<double>(i);
         const auto t1 = Clock::now();
         auto img = renderer.render(*opts);
         const double ms = ms_since(t1);
         if (!img) return report(cmd.name, img.error());
+        const double quality_used = opts->quality;
+        if (frame_budget && ms > 0)
+            opts->quality = std::clamp(opts->quality * std::clamp(*frame_budget / ms, 0.5, 2.0), 1.0 / 16, 16.0);
         times.push_back(ms);
-        view_times.push_back({opts->camera.azimuth_deg, opts->camera.elevation_deg, ms});
+        view_times.push_back({opts->camera.azimuth_deg, opts->camera.elevation_deg, ms, stats.slices});
         Json f = Json::object();
         f.set("index", i);
         f.set("azimuth", opts->camera.azimuth_deg);
         f.set("elevation", opts->camera.elevation_deg);
         f.set("roll", opts->camera.roll_deg);
         f.set("ms", ms);
+        if (stats.slices) f.set("slices", stats.slices);
+        if (frame_budget) f.set("quality", quality_used);
         if (out_path) {
             std::string p = *out_path;
             if (turntable) p = *frame_path(*out_path, i);
@@ -256,6 +282,8 @@ const Command& render_command() {
             {"--size", "N|WxH", "image size in pixels (default 256x256)"},
             {"--turntable", "N", "N views 2 degrees apart about the vertical axis,\n"
                                  "starting at --view"},
+            {"--frame-budget", "MS", "turntables: after each view scale --quality (the texture\n"
+                                     "modes' slice count) by MS / its time, to hold MS per view"},
             {"--json", "", "print each frame's render time and their median,\n"
                            "schema \"volio-render/1\" (spec/cli-json.md)"},
             {"--ert", "T", "early ray termination at opacity T (default 0.99; 1 = off)"},

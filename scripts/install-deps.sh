@@ -15,6 +15,7 @@ RUN_PACKAGES=(
   libdcmtk-dev libopenjp2-7-dev         # DICOM (DCMTK, JPEG 2000 through OpenJPEG)
   libtiff-dev libdeflate-dev            # TIFF (libdeflate: the writer's Deflate strips)
   libopenimageio-dev                    # 2-D image stacks, PNG/TIFF/EXR images of the renderer
+  libosmesa6-dev libglm-dev             # the texture modes: the GL plugin (OSMesa), the camera's matrices (GLM)
 )
 # Not here on purpose: openimageio-tools (oiiotool, iv: no test or script uses
 # them; iv brought Qt and a font cache). The MySQL/MariaDB configuration files a

@@ -109,15 +109,14 @@ State* open_state(std::string& why) {
     return s;
 }
 
-// The shaders, compiled by the first frame (not by volio_gl_open: --version
-// and formats only ask whether a context can be made).
-int ensure_programs(State& s, char* err, std::size_t len) {
-    if (s.warp_program) return 0;
+// A program, compiled by the first frame that needs it (llvmpipe takes a
+// while per program; --version and formats only ask for a context).
+int ensure_program(State& s, int which, char* err, std::size_t len) {
+    GLuint& p = which < 0 ? s.warp_program : s.programs[which];
+    if (p) return 0;
     std::string why;
-    for (int k = 0; k < kSliceProgramCount; ++k)
-        if (!s.programs[k] && !(s.programs[k] = build_slice_program(k, why))) return fail(err, len, why);
-    if (!(s.warp_program = build_warp_program(why))) return fail(err, len, why);
-    return 0;
+    p = which < 0 ? build_warp_program(why) : build_slice_program(which, why);
+    return p ? 0 : fail(err, len, why);
 }
 
 std::mutex& state_mutex() {
@@ -320,7 +319,8 @@ VOLIO_GL_EXPORT int volio_gl_begin(void* gl, const volio_gl_frame* frame, char* 
     if (!volio::gl::make_current(s)) return volio::gl::fail(err, err_len, "cannot make the context current");
     if (frame->kind < VOLIO_GL_POST || frame->kind > VOLIO_GL_MIP)
         return volio::gl::fail(err, err_len, "unknown frame kind");
-    if (volio::gl::ensure_programs(s, err, err_len)) return 1;
+    if (volio::gl::ensure_program(s, frame->kind, err, err_len)) return 1;
+    if (frame->clip && volio::gl::ensure_program(s, volio::gl::kProgramFace, err, err_len)) return 1;
     if (volio::gl::ensure_target(s, frame->width, frame->height, err, err_len)) return 1;
     s.kind = frame->kind;
     s.width = frame->width;
@@ -396,7 +396,7 @@ VOLIO_GL_EXPORT int volio_gl_warp(void* gl, int iw, int ih, const float* interme
     std::lock_guard lock(volio::gl::state_mutex());
     auto& s = *static_cast<State*>(gl);
     if (!volio::gl::make_current(s)) return volio::gl::fail(err, err_len, "cannot make the context current");
-    if (volio::gl::ensure_programs(s, err, err_len)) return 1;
+    if (volio::gl::ensure_program(s, -1, err, err_len)) return 1;
     if (volio::gl::ensure_target(s, width, height, err, err_len)) return 1;
     s.width = width;
     s.height = height;

@@ -88,10 +88,6 @@ int run(const Command&, const Args& args) {
         s += options_text("--option", f->write_options, wname);
         s += options_text("--read-option", f->read_options, wname);
     }
-    // Not a format, but what `render` can draw with: the texture modes and --warp gl need OpenGL.
-    const render::GlAvailability gl = render::gl_availability();
-    s += std::string("\nGL rendering (render --mode texture, texture-preint, texture-mip; --warp gl): ") +
-         (gl.available ? "available, " : "unavailable: ") + gl.description + "\n";
     out(s);
     return 0;
 }
@@ -110,8 +106,9 @@ const Command& formats_command() {
             "and its reader takes (--read-option KEY=VALUE, in every command that reads;\n"
             "the flag in parentheses sets the same). VALUES lists the values taken, a|b,\n"
             "or the form of one. Reading picks a format by content first, then by extension.\n"
-            "The last line says whether OpenGL rendering (the GL plugin, libvolio-gl.so:\n"
-            "OSMesa) can be used here (JSON: \"gl_rendering\": {\"available\", \"description\"}).",
+            "With --json, \"gl_rendering\" says whether OpenGL rendering (render's texture\n"
+            "modes and --warp gl: the GL plugin libvolio-gl.so, OSMesa) can be used here\n"
+            "(\"available\", and the renderer or why not in \"description\"), as --version does.",
         .options =
             {
                 {"--json", "", "print {\"schema\": \"volio-formats/1\", \"formats\": [...], \"gl_rendering\": {...}}"},

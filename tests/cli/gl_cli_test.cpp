@@ -1,6 +1,6 @@
 // volio render --mode texture / texture-preint / texture-mip and --warp gl
-// through the GL plugin; --version and formats say whether GL rendering is
-// available; a context that cannot be made is exit 7 with the reason.
+// through the GL plugin; --version and formats --json say whether GL
+// rendering is available; a context that cannot be made is exit 7 with the reason.
 #include <string>
 
 #include "cli_util.h"
@@ -18,10 +18,10 @@ TEST(GlCli, TextureModesRenderAndVersionSaysGl) {
     ASSERT_EQ(v.exit_code, 0);
     EXPECT_NE(v.out.find("\nGL rendering: available ("), std::string::npos) << v.out;
     EXPECT_NE(v.out.find("OpenGL "), std::string::npos) << v.out;
-    const auto f = run_cli({"formats"});
-    EXPECT_NE(f.out.find("\nGL rendering (render --mode texture, texture-preint, texture-mip; --warp gl): available, "),
-              std::string::npos)
-        << f.out;
+    const auto f = run_cli({"formats", "--json"});
+    VOLIO_PARSE_JSON(doc, f.out);
+    EXPECT_TRUE(doc["gl_rendering"]["available"].b) << f.out;
+    EXPECT_NE(doc["gl_rendering"]["description"].str.find("OpenGL "), std::string::npos) << f.out;
     for (const char* m : {"texture", "texture-preint", "texture-mip"}) {
         const auto r = run_cli({"render", kSphere, "--size", "32", "--mode", m, "--json"});
         EXPECT_EQ(r.exit_code, 0) << m << ": " << r.err;
@@ -50,6 +50,10 @@ TEST(GlCli, AContextThatCannotBeMadeIsExit7WithTheReason) {
         const auto v = run_program(VOLIO_CLI, {"--version"}, {env});
         EXPECT_EQ(v.exit_code, 0);
         EXPECT_NE(v.out.find("\nGL rendering: unavailable ("), std::string::npos) << v.out;
+        const auto f = run_program(VOLIO_CLI, {"formats", "--json"}, {env});
+        VOLIO_PARSE_JSON(doc, f.out);
+        EXPECT_FALSE(doc["gl_rendering"]["available"].b) << f.out;
+        EXPECT_FALSE(doc["gl_rendering"]["description"].str.empty());
         // The CPU modes do not need it.
         EXPECT_EQ(run_program(VOLIO_CLI, {"render", kSphere, "--size", "16"}, {env}).exit_code, 0);
     }

@@ -30,3 +30,5 @@ target_link_libraries(tf_sweep PRIVATE volio_render volpack)
 # The many-page TIFF stacks of bench/tiff_pages.sh (a plain program).
 find_package(TIFF REQUIRED)
 target_link_libraries(tiff_pages_gen PRIVATE TIFF::TIFF)
+# The texture modes (issue 19): time against error beside the shear-warp; a plain timing program.
+target_link_libraries(texture_bench PRIVATE volio_render)

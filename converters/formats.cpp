@@ -5,6 +5,7 @@
 #include "json.h"
 #include "options.h"
 #include "volio/format.h"
+#include "volio/render_modes.h"
 
 namespace volio::cli {
 
@@ -65,6 +66,11 @@ int run(const Command&, const Args& args) {
             list.push(std::move(o));
         }
         j.set("formats", std::move(list));
+        const render::GlAvailability gl = render::gl_availability();
+        Json g = Json::object();
+        g.set("available", gl.available);
+        g.set("description", gl.description);
+        j.set("gl_rendering", std::move(g));
         out(j.dump() + "\n");
         return 0;
     }
@@ -99,10 +105,13 @@ const Command& formats_command() {
             "description, then the options its writer takes (volio convert --option KEY=VALUE)\n"
             "and its reader takes (--read-option KEY=VALUE, in every command that reads;\n"
             "the flag in parentheses sets the same). VALUES lists the values taken, a|b,\n"
-            "or the form of one. Reading picks a format by content first, then by extension.",
+            "or the form of one. Reading picks a format by content first, then by extension.\n"
+            "With --json, \"gl_rendering\" says whether OpenGL rendering (render's texture\n"
+            "modes and --warp gl: the GL plugin libvolio-gl.so, OSMesa) can be used here\n"
+            "(\"available\", and the renderer or why not in \"description\"), as --version does.",
         .options =
             {
-                {"--json", "", "print {\"schema\": \"volio-formats/1\", \"formats\": [...]}"},
+                {"--json", "", "print {\"schema\": \"volio-formats/1\", \"formats\": [...], \"gl_rendering\": {...}}"},
             },
         .min_positional = 0,
         .max_positional = 0,

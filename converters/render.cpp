@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,17 @@ Status apply_render_flags(const Args& args, render::Options& o) {
         o.quality = *q;
     }
     o.preint_bilinear = !args.has("--preint-nearest");
+    if (args.has("--brick")) {
+        auto b = parse_uint("--brick", args.arg("--brick"));
+        if (!b) return b.take_error();
+        if (*b < 2 || *b > 16384) return usage_error("--brick wants 2 .. 16384 voxels a side");
+        o.texture_brick = static_cast<int>(*b);
+    }
+    if (args.has("--warp")) {
+        const std::string w = args.arg("--warp");
+        if (w != "gl" && w != "cpu") return usage_error(cat("--warp wants gl or cpu, got '", printable(w), "'"));
+        o.gl_warp = w == "gl";
+    }
     if (args.has("--threads")) {
         auto t = parse_uint("--threads", args.arg("--threads"));
         if (!t) return t.take_error();
@@ -168,15 +180,22 @@ std::string ms_text(double ms) {
 // Without -o and --json: what was rendered and how long each view took.
 struct ViewTime {
     double azimuth, elevation, ms;
+    std::uint64_t slices;
 };
+std::string slices_text(std::uint64_t slices);
 std::string times_text(const std::string& path, const render::Options& o, const std::string& tf,
                        double load_ms, const std::vector<ViewTime>& views, double median_ms) {
     std::string s = cat(printable(path), ": ", mode_name(o.mode), ", ", std::to_string(o.width), "x",
                         std::to_string(o.height), ", tf ", printable(tf), ", read in ", ms_text(load_ms), "\n");
     for (std::size_t i = 0; i < views.size(); ++i)
         s += cat("view ", std::to_string(i), " (azimuth ", shortest(views[i].azimuth), ", elevation ",
-                 shortest(views[i].elevation), "): ", ms_text(views[i].ms), "\n");
+                 shortest(views[i].elevation), "): ", ms_text(views[i].ms), slices_text(views[i].slices), "\n");
     return s + cat("median: ", ms_text(median_ms), "\n");
+}
+
+// " (N slices)" for the texture modes' views.
+std::string slices_text(std::uint64_t slices) {
+    return slices ? cat(" (", std::to_string(slices), " slices)") : std::string();
 }
 
 int run(const Command& cmd, const Args& args) {
@@ -258,6 +277,19 @@ int run(const Command& cmd, const Args& args) {
     Json frames = Json::array();
     std::vector<double> times;
     std::vector<ViewTime> view_times;
+    // --frame-budget: the seed's adaptive frame rate. After each view the
+    // quality (the texture modes' slice count) is scaled by budget / time
+    // (at most halved or doubled per view, within 1/16 .. 16).
+    std::optional<double> frame_budget;
+    if (args.has("--frame-budget")) {
+        auto b = parse_finite("--frame-budget", args.arg("--frame-budget"));
+        if (!b) return report(cmd.name, b.error());
+        if (*b <= 0) return report(cmd.name, usage_error("--frame-budget wants milliseconds > 0"));
+        frame_budget = *b;
+        if (opts->quality == 0) opts->quality = 1;
+    }
+    render::RenderStats stats;
+    opts->stats = &stats;
     for (std::uint64_t i = 0; i < views; ++i) {
         const PatientAngles shown = view_angles(i);
         *opts = view_options(i);
@@ -273,8 +305,11 @@ int run(const Command& cmd, const Args& args) {
         }
         const double ms = ms_since(t1);
         if (!img) return report(cmd.name, img.error());
+        const double quality_used = opts->quality;
+        if (frame_budget && ms > 0)
+            opts->quality = std::clamp(opts->quality * std::clamp(*frame_budget / ms, 0.5, 2.0), 1.0 / 16, 16.0);
         times.push_back(ms);
-        view_times.push_back({shown.azimuth_deg, shown.elevation_deg, ms});
+        view_times.push_back({shown.azimuth_deg, shown.elevation_deg, ms, stats.slices});
         Json f = Json::object();
         f.set("index", i);
         f.set("azimuth", shown.azimuth_deg);
@@ -282,6 +317,8 @@ int run(const Command& cmd, const Args& args) {
         f.set("roll", shown.roll_deg);
         f.set("ms", ms);
         if (remote) f.set("remote", remote_json(rt));
+        if (stats.slices) f.set("slices", stats.slices);
+        if (frame_budget) f.set("quality", quality_used);
         if (out_path) {
             std::string p = *out_path;
             if (turntable) p = *frame_path(*out_path, i);
@@ -322,6 +359,8 @@ const Command& render_command() {
             {"--size", "N|WxH", "image size in pixels (default 256x256)"},
             {"--turntable", "N", "N views 2 degrees apart about the vertical axis,\n"
                                  "starting at --view"},
+            {"--frame-budget", "MS", "turntables: after each view scale --quality (the texture\n"
+                                     "modes' slice count) by MS / its time, to hold MS per view"},
             {"--json", "", "print each frame's render time and their median,\n"
                            "schema \"volio-render/1\" (spec/cli-json.md)"},
             {"--ert", "T", "early ray termination at opacity T (default 0.99; 1 = off)"},
@@ -330,8 +369,13 @@ const Command& render_command() {
                                      "is cut away"},
             {"--clip-opaque", "", "draw the cut face opaque instead of removing it"},
             {"--probe", "X0,Y0,Z0,X1,Y1,Z1", "draw only this axis-aligned box (world mm)"},
-            {"--quality", "Q", "intermediate-image and slice-count factor (default 1.5 for preint, else 1)"},
+            {"--quality", "Q", "intermediate-image and slice-count factor (default 1.5 for preint,\n"
+                               "else 1); texture modes: slices d0 / Q apart (d0 the smallest spacing)"},
             {"--preint-nearest", "", "pre-integration table lookup: nearest (default bilinear)"},
+            {"--brick", "N", "texture modes: bricks of at most N voxels a side (default\n"
+                             "GL_MAX_3D_TEXTURE_SIZE; more bricks past the 1 GiB texture budget)"},
+            {"--warp", "gl|cpu", "shearwarp, preint, mip: the 2-D warp by OpenGL\n"
+                                 "(one textured quad) or on the CPU (default)"},
             {"--threads", "N", "threads (default 0: all cores)"},
             {"--no-clobber", "", "refuse to replace an existing output (exit 9)"},
             {"--format", "F", "read with format F instead of detecting it"},
@@ -366,6 +410,9 @@ const Command& render_command() {
             "A 2-D input (one axis of one voxel) is drawn as the image it is in every\n"
             "mode: its colour the transfer function's at the opacity relative to the\n"
             "most opaque value.\n"
+            "The texture modes and --warp gl draw through OpenGL (the GL plugin\n"
+            "libvolio-gl.so, OSMesa's llvmpipe on the CPU, no display needed); where\n"
+            "it cannot be used they fail with exit 7 (volio formats says why).\n"
             "Times are of the render call alone (the first frame builds what the mode\n"
             "caches: slice stacks, tables). Without -o nothing is written: render prints\n"
             "what it drew and the time of each view and their median (with --json, as\n"

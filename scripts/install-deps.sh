@@ -17,6 +17,7 @@ RUN_PACKAGES=(
   libopenimageio-dev                    # 2-D image stacks, PNG/TIFF/EXR images of the renderer
   libssl-dev                            # libcrypto: HMAC of the remote renderer (tests: SHA-256 of voxels)
   libopenmpi-dev openmpi-bin            # volio-render-server (MPI) and its mpirun
+  libosmesa6-dev libglm-dev             # the texture modes: the GL plugin (OSMesa), the camera's matrices (GLM)
 )
 # Not here on purpose: openimageio-tools (oiiotool, iv: no test or script uses
 # them; iv brought Qt and a font cache). The MySQL/MariaDB configuration files a

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "texture/texture_mode.h"
+
 namespace volio::render::persp {
 
 Result<WarpSetup> composite_perspective(const Spec& spec, const Options& options, const StackSource& stacks,
@@ -66,7 +68,11 @@ Result<Image> render_perspective(const Spec& spec, const Options& options, const
     auto setup = composite_perspective(spec, options, stacks, pool, intermediate, preint, {});
     if (!setup) return setup.take_error();
     if (setup->blank) return img;
-    warp(intermediate, setup->m, img, pool);
+    if (options.gl_warp) {  // one textured quad (texture/texture_mode.h)
+        if (Status st = gl_warp(intermediate, setup->m, img); !st) return st.error();
+    } else {
+        warp(intermediate, setup->m, img, pool);
+    }
     if (options.clip && options.clip->opaque && face && face->lut && !(preint && preint->mip)) {
         const Camera& cam = options.camera;
         const Factorization f = factorize(spec, cam, options.probe);

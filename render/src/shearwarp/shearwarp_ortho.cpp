@@ -12,6 +12,7 @@
 
 #include "common/cut_face.h"
 #include "common/view.h"
+#include "texture/texture_mode.h"
 
 namespace volio::render {
 
@@ -835,7 +836,11 @@ Result<Image> render_shearwarp_orthographic(const Options& o, SliceStacks& stack
     img.rgba = stacks.take_image(static_cast<std::size_t>(o.width) * o.height * 4, setup.blank);
     if (setup.blank) return img;
     ThreadPool& pool = stacks.pool();
-    warp(stacks.intermediate(), setup.m, img, pool, setup.footprint ? &*setup.footprint : nullptr);
+    if (o.gl_warp) {  // one textured quad (texture/texture_mode.h): no footprint rule
+        if (Status s = gl_warp(stacks.intermediate(), setup.m, img); !s) return s.error();
+    } else {
+        warp(stacks.intermediate(), setup.m, img, pool, setup.footprint ? &*setup.footprint : nullptr);
+    }
     const View view = make_view(o.camera, o.width, o.height, stacks.field());
     // The opaque cut face per output pixel, as the reference draws it: its edge
     // is a discontinuity that pre-classified slices and the warp would blur.

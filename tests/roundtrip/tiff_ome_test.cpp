@@ -3,13 +3,12 @@
 // pixel size and time step in their units. Files written here with libtiff.
 #include <gtest/gtest.h>
 
-#include <tiffio.h>
-
 #include <string>
 #include <vector>
 
 #include "formats/tiff/tiff_ome.h"
 #include "test_support.h"
+#include "tiff_test_util.h"
 #include "volio/io.h"
 
 namespace {
@@ -32,35 +31,26 @@ std::string ome_xml(const std::string& pixels_attributes, const std::string& inn
 // Pages in `order` (fastest of Z, C, T first), 4x3 pixels, description on page 1.
 void write_ome(const std::string& path, const std::string& order, std::uint64_t nz, std::uint64_t nc, std::uint64_t nt,
                const std::string& xml) {
-    TIFF* t = TIFFOpen(path.c_str(), "w");
-    ASSERT_NE(t, nullptr);
     const std::uint64_t n[3] = {nz, nc, nt};
-    std::uint64_t sizes[3], strides[3], stride = 1;
+    std::uint64_t strides[3], stride = 1;
     for (int i = 0; i < 3; ++i) {
         const char a = order[2 + i];
         const int axis = a == 'Z' ? 0 : a == 'C' ? 1 : 2;
-        sizes[axis] = n[axis];
         strides[axis] = stride;
         stride *= n[axis];
     }
+    std::vector<volio::test::tiff::PageSpec> pages;
     for (std::uint64_t page = 0; page < nz * nc * nt; ++page) {
-        const std::uint64_t z = page / strides[0] % sizes[0], c = page / strides[1] % sizes[1],
-                            tt = page / strides[2] % sizes[2];
-        TIFFSetField(t, TIFFTAG_IMAGEWIDTH, 4u);
-        TIFFSetField(t, TIFFTAG_IMAGELENGTH, 3u);
-        TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 8);
-        TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 1);
-        TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
-        TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, 3u);
-        if (page == 0) TIFFSetField(t, TIFFTAG_IMAGEDESCRIPTION, xml.c_str());
-        for (std::uint32_t y = 0; y < 3; ++y) {
-            std::uint8_t row[4];
-            for (std::uint32_t x = 0; x < 4; ++x) row[x] = value(x, y, z, c, tt);
-            ASSERT_EQ(TIFFWriteScanline(t, row, y, 0), 1);
-        }
-        ASSERT_EQ(TIFFWriteDirectory(t), 1);
+        const std::uint64_t z = page / strides[0] % nz, c = page / strides[1] % nc, t = page / strides[2] % nt;
+        volio::test::tiff::PageSpec p;
+        p.width = 4;
+        p.height = 3;
+        if (page == 0) p.description = xml;
+        for (std::uint32_t y = 0; y < 3; ++y)
+            for (std::uint32_t x = 0; x < 4; ++x) p.samples.push_back(std::byte{value(x, y, z, c, t)});
+        pages.push_back(std::move(p));
     }
-    TIFFClose(t);
+    ASSERT_EQ(volio::test::tiff::write_tiff(path, pages), "");
 }
 
 TEST(TiffOme, EveryDimensionOrderMapsPagesOntoZChannelsAndTime) {

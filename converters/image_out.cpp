@@ -11,6 +11,7 @@
 #include "io/plugin.h"
 #include "oiio_plugin.h"
 #include "options.h"
+#include "png_write.h"
 
 namespace volio::cli {
 
@@ -28,14 +29,26 @@ std::string lower_extension(const std::string& path) {
 using EncodeFn = decltype(&volio_oiio_encode);
 using FreeFn = decltype(&volio_oiio_free);
 
-// OpenImageIO encodes the image in memory (its IOProxy writer) and the bytes go
-// through AtomicFile as every output of volio does: an unnamed file where the
-// file system allows, fsync, the name given atomically, --no-clobber race-free,
-// nothing left behind by a signal. Given a path, OIIO would create and
-// truncate files of its own, which no signal handler knows of.
+// Every image is encoded in memory and its bytes go through AtomicFile as
+// every output of volio does: an unnamed file where the file system allows,
+// fsync, the name given atomically (through a symbolic link: its target
+// replaced, the link kept), --no-clobber race-free, nothing left behind by a
+// failure or a signal. The destination is made first, so that --no-clobber
+// and an unwritable folder fail before the encoding.
+Status write_png_bytes(const std::string& path, const Rgb8& img, bool no_clobber) {
+    auto file = AtomicFile::create(path, no_clobber);
+    if (!file) return file.take_error();
+    auto bytes = encode_png(img.width, img.height, 3, img.rgb, path);
+    if (!bytes) return bytes.take_error();
+    VOLIO_TRY((*file)->write(std::span<const std::byte>(*bytes)));
+    return (*file)->commit();
+}
+
+// TIFF and EXR: OpenImageIO encodes them (its IOProxy writer), loaded only for
+// them. Given a path, OIIO would create and truncate files of its own, which no
+// signal handler knows of.
 Status write_with_oiio(const std::string& path, const char* format, int width, int height, int channels,
                        bool is_float, const void* pixels, bool no_clobber) {
-    // The destination first: --no-clobber and an unwritable folder fail before the encoding.
     auto file = AtomicFile::create(path, no_clobber);
     if (!file) return file.take_error();
     std::string why;
@@ -84,7 +97,7 @@ Result<bool> is_png_path(const std::string& path) {
 }
 
 Status write_png(const Rgb8& img, const std::string& path, bool no_clobber) {
-    return write_with_oiio(path, "png", img.width, img.height, 3, false, img.rgb.data(), no_clobber);
+    return write_png_bytes(path, img, no_clobber);
 }
 
 Status write_float(const render::Image& img, const std::string& path, bool no_clobber) {

@@ -1,8 +1,8 @@
-// Image files the rendering commands write, through OpenImageIO: 8-bit RGB
-// PNG (the premultiplied image over black, rounded) and float32 RGBA TIFF or
-// OpenEXR (the premultiplied image as rendered, row 0 at the top). Encoded in
-// memory, then written as every volio output (io/atomic_file.h): atomically,
-// nothing left behind when interrupted.
+// Image files the rendering commands write: 8-bit RGB PNG (the premultiplied
+// image over black, rounded; libpng, png_write.h) and float32 RGBA TIFF or
+// OpenEXR (the premultiplied image as rendered, row 0 at the top; OpenImageIO,
+// loaded only for them). Encoded in memory, then written as every volio output
+// (io/atomic_file.h): atomically, nothing left behind when interrupted.
 #pragma once
 
 #include <cstdint>

@@ -4,6 +4,8 @@
 // renders with the fast shear-warp by default.
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,11 +35,67 @@ constexpr int kLabelHeight = 12;  // the strip under each contact-sheet cell
 // towards its top, so that three faces show.
 constexpr double kTurnDeg = 30, kTiltDeg = 20;
 
+// The samples a thumbnail reads: frame `frame` only and, for a volume of more
+// voxels than pixels, every step-th voxel along each axis
+// (OpenedVolume::read_strided). Not for perspective views (their pixel size
+// varies) nor the reference modes (exact by intent), nor with --full-res.
+struct ThumbRead {
+    Volume volume;
+    Spec full;                              // the spec of the whole frame
+    std::array<std::uint64_t, 3> step{1, 1, 1};
+    bool strided() const { return step != std::array<std::uint64_t, 3>{1, 1, 1}; }
+};
+
+double valid_spacing(double s) { return std::isfinite(s) && s > 0 ? s : 1.0; }  // as the renderer takes it
+
+// Half the diagonal of the voxel-centre box: the renderer's default scale.
+double half_diagonal(const Spec& s) {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) d2 += std::pow(static_cast<double>(s.dims[a] - 1) * valid_spacing(s.spacing[a]), 2);
+    return d2 > 0 ? 0.5 * std::sqrt(d2) : 1.0;
+}
+
+// Step a along axis a: the whole voxels one pixel spans (2 S / height mm),
+// when that is 2 or more, at most a quarter of the axis; else 1.
+std::array<std::uint64_t, 3> read_steps(const Spec& s, const render::Options& o) {
+    double scale = o.camera.scale > 0 && std::isfinite(o.camera.scale) ? o.camera.scale : 0;
+    if (scale == 0) scale = render::image_view(s, 0, 0, o.width, o.height).scale;  // a 2-D input's fit
+    if (!(scale > 0)) scale = half_diagonal(s);
+    const double pixel = 2 * scale / o.height;
+    std::array<std::uint64_t, 3> step{1, 1, 1};
+    for (int a = 0; a < 3; ++a) {
+        const double k = std::floor(pixel / valid_spacing(s.spacing[a]));
+        if (k >= 2) step[a] = std::max<std::uint64_t>(1, std::min<std::uint64_t>(static_cast<std::uint64_t>(std::min(k, 1e9)), s.dims[a] / 4));
+    }
+    return step;
+}
+
+Result<ThumbRead> read_for_thumb(const std::string& path, const ReadOptions& ro, const render::Options& o,
+                                 bool full_res) {
+    auto ov = open_input(path, ro);
+    if (!ov) return ov.take_error();
+    if (o.frame >= ov->spec.frames)
+        return usage_error(cat("--frame ", std::to_string(o.frame), ": ", printable(path), " has ",
+                               std::to_string(ov->spec.frames), ov->spec.frames == 1 ? " frame" : " frames"));
+    ThumbRead r;
+    r.full = ov->spec;
+    r.full.frames = 1;
+    const bool may_stride = !full_res && !o.camera.distance && o.mode != render::Mode::reference &&
+                            o.mode != render::Mode::reference_mip;
+    if (may_stride) r.step = read_steps(r.full, o);
+    auto v = ov->read_strided(o.frame, r.step);
+    if (!v) return v.take_error();
+    print_notes("thumb", *ov);
+    r.volume = std::move(*v);
+    return r;
+}
+
 struct Thumb {
     std::string path;
     std::string output;  // -o DIR/: the PNG written for this input
     std::optional<Error> error;
     std::string tf_source;
+    std::array<std::uint64_t, 3> step{1, 1, 1};
     double load_ms = 0, render_ms = 0;
     Rgb8 image;
 };
@@ -46,11 +104,13 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
     Thumb t;
     t.path = path;
     const auto t0 = Clock::now();
-    auto vol = load_frame(path, ro, opts.frame, "thumb");
-    if (!vol) {
-        t.error = vol.take_error();
+    auto read = read_for_thumb(path, ro, opts, args.has("--full-res"));
+    if (!read) {
+        t.error = read.take_error();
         return t;
     }
+    t.step = read->step;
+    const Volume* vol = &read->volume;
     if (Status st = check_channel(path, vol->spec, opts.channel); !st) {
         t.error = st.error();
         return t;
@@ -67,12 +127,19 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
         // As an image viewer shows the data: a volume turned and tilted a little,
         // a 2-D input face-on and filling the thumbnail (spec/render.md "Default views").
         const bool flat = render::flat_axis(vol->spec.dims).has_value();
-        const render::Camera v = render::image_view(vol->spec, flat ? 0 : kTurnDeg, flat ? 0 : kTiltDeg,
+        const render::Camera v = render::image_view(read->full, flat ? 0 : kTurnDeg, flat ? 0 : kTiltDeg,
                                                     opts.width, opts.height);
         opts.camera.azimuth_deg = v.azimuth_deg;
         opts.camera.elevation_deg = v.elevation_deg;
         opts.camera.roll_deg = v.roll_deg;
         if (!args.has("--scale")) opts.camera.scale = v.scale;
+    }
+    if (read->strided()) {
+        // Framed and as opaque as the whole volume would be.
+        if (!(opts.camera.scale > 0)) opts.camera.scale = half_diagonal(read->full);
+        double d0 = valid_spacing(read->full.spacing[0]);
+        for (int a = 1; a < 3; ++a) d0 = std::min(d0, valid_spacing(read->full.spacing[a]));
+        opts.opacity_unit = d0;
     }
     opts.frame = 0;  // the loaded volume holds that one frame only
     t.load_ms = ms_since(t0);
@@ -129,6 +196,9 @@ Json thumb_json(const Thumb& t) {
     j.set("tf", t.error ? Json() : Json(t.tf_source));
     j.set("load_ms", t.load_ms);
     j.set("render_ms", t.render_ms);
+    Json step = Json::array();
+    for (std::uint64_t s : t.step) step.push(Json(s));
+    j.set("read_step", t.error ? Json() : std::move(step));
     if (!t.output.empty()) j.set("output", t.error ? Json() : Json(t.output));
     return j;
 }
@@ -261,7 +331,10 @@ const Command& thumb_command() {
         std::vector<OptionSpec> o = {
             {"-o", "OUT.png", "the PNG to write (8-bit RGB over black); a folder (DIR/,\n"
                               "made if missing) takes one PNG per input, DIR/NAME.png"},
-            {"--size", "N", "N x N pixels per image (default 256)"},
+            {"--size", "N", "N x N pixels per image (default 256): the longest side, as\n"
+                            "a file manager's thumbnailer asks (%s)"},
+            {"--full-res", "", "read every voxel (default: a volume of more voxels than\n"
+                               "pixels is read at a stride, spec/render.md \"Thumbnails\")"},
             {"--sheet", "", "several inputs: one contact sheet, a grid of thumbnails\n"
                             "with the file names under them"},
             {"--json", "", "print what was done and how long it took, schema\n"
@@ -297,9 +370,15 @@ const Command& thumb_command() {
             "one cell of a grid with its file name underneath; an input that cannot be read\n"
             "is reported, shown as ERROR, and decides the exit status. With -o DIR/, each IN\n"
             "becomes DIR/NAME.png (NAME: its file name without the extension), in one\n"
-            "process (OpenImageIO, most of a single call's time, loads only once); a\n"
-            "failed input is reported, the others are still written, and the first failure\n"
-            "decides the exit status.",
+            "process; a failed input is reported, the others are still written, and the\n"
+            "first failure decides the exit status. Only what the picture needs is read:\n"
+            "the one time step and, where one pixel spans 2 or more voxels along an axis\n"
+            "(orthographic shear-warp modes), every k-th voxel along it, rendered as\n"
+            "opaque as the whole volume (--full-res reads all). The PNG is written\n"
+            "through libpng, atomically: a failed run leaves no file, and an existing OUT\n"
+            "is replaced only once the new one is complete (through a symbolic link: its\n"
+            "target). `volio thumb %i -o %o --size %s` is the freedesktop thumbnailer\n"
+            "entry installed as share/thumbnailers/volio.thumbnailer.",
         .options = options,
         .min_positional = 1,
         .max_positional = SIZE_MAX,

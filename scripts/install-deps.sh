@@ -14,7 +14,8 @@ RUN_PACKAGES=(
   zlib1g-dev libbz2-dev                 # codecs: zlib / gzip; Nrrd bzip2
   libdcmtk-dev libopenjp2-7-dev         # DICOM (DCMTK, JPEG 2000 through OpenJPEG)
   libtiff-dev libdeflate-dev            # TIFF (libdeflate: the writer's Deflate strips)
-  libopenimageio-dev                    # 2-D image stacks, PNG/TIFF/EXR images of the renderer
+  libpng-dev                            # PNG images of thumb and render (fast: no OIIO)
+  libopenimageio-dev                    # 2-D image stacks, TIFF/EXR images of the renderer
 )
 # Not here on purpose: openimageio-tools (oiiotool, iv: no test or script uses
 # them; iv brought Qt and a font cache). The MySQL/MariaDB configuration files a
@@ -29,6 +30,7 @@ TEST_PACKAGES=(
   teem-apps dcm2niix                    # tests and benchmarks: teem's unu, dcm2niix (peers)
   python3-nibabel                       # tests: nibabel reads the NIfTI files volio writes
   insighttoolkit5-examples              # tests: .mha/.mhd files ITK wrote
+  shared-mime-info                      # tests: update-mime-database compiles volio's MIME package
 )
 
 case "$job" in

@@ -43,7 +43,13 @@ if(VOLIO_CLI_TEST_SOURCES AND VOLIO_BUILD_CLI_TESTS)
   add_executable(volio_cli_tests ${VOLIO_CLI_TEST_SOURCES})
   add_dependencies(volio_cli_tests volio-cli)
   target_link_libraries(volio_cli_tests PRIVATE volio_test_support GTest::gtest_main volio_warnings)
-  # The image tests read PNG/TIFF/EXR back through the CLI's OIIO plugin (dlopen).
+  # PNG is read back with libpng, and png_write.cpp (the CLI's encoder) is
+  # tested directly; TIFF/EXR through the CLI's OIIO plugin (dlopen).
+  find_package(PNG REQUIRED)
+  target_sources(volio_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/converters/png_write.cpp)
+  target_include_directories(volio_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/converters)
+  target_link_libraries(volio_cli_tests PRIVATE PNG::PNG)
+  target_compile_definitions(volio_cli_tests PRIVATE VOLIO_DESKTOP_DIR="${PROJECT_SOURCE_DIR}/converters/desktop")
   add_dependencies(volio_cli_tests volio_plugins)
   target_link_libraries(volio_cli_tests PRIVATE ${CMAKE_DL_LIBS})
   target_compile_definitions(volio_cli_tests PRIVATE VOLIO_OIIO_PLUGIN_PATH="$<TARGET_FILE:volio-oiio>"

@@ -3,11 +3,13 @@
 // small file helpers.
 #pragma once
 
+#include <png.h>
 #include <sys/wait.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -259,6 +261,29 @@ inline std::optional<JValue> parse_json(std::string_view s, std::string* error =
     auto var##_opt_ = ::volio::test::cli::parse_json((text), &var##_error_);     \
     ASSERT_TRUE(var##_opt_.has_value()) << var##_error_ << "\n" << (text);       \
     const ::volio::test::cli::JValue& var = *var##_opt_
+
+// A PNG decoded with libpng: 8-bit samples, row 0 at the top; `format` is
+// libpng's PNG_FORMAT_* of the file itself (PNG_FORMAT_RGB for volio's images).
+struct Png {
+    int width = 0, height = 0;
+    std::uint32_t format = 0;
+    std::vector<std::uint8_t> px;  // width * height * channels, as stored (RGB or RGBA)
+};
+inline Png read_png(const std::string& path) {
+    png_image image;
+    std::memset(&image, 0, sizeof image);
+    image.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&image, path.c_str()))
+        throw std::runtime_error("cannot read " + path + ": " + image.message);
+    Png p;
+    p.width = static_cast<int>(image.width);
+    p.height = static_cast<int>(image.height);
+    p.format = image.format;
+    p.px.resize(PNG_IMAGE_SIZE(image));
+    if (!png_image_finish_read(&image, nullptr, p.px.data(), 0, nullptr))
+        throw std::runtime_error("cannot decode " + path + ": " + image.message);
+    return p;
+}
 
 // Reads a file the CLI wrote back with the library (throws on failure).
 inline Volume read_back(const std::string& path) {

@@ -738,5 +738,32 @@ TEST(ValidateAgainst, EightBitQuantisationPasses) {
     expect_quantisation_passes(mr, (dir / "mr8.xvf").string(), Range{mr_range.min / 65535, mr_range.max / 65535});
 }
 
+// render -o OUT.png (libpng) is the float image render -o OUT.tif writes,
+// over black, each component round(255 * clamp(c, 0, 1)): exactly.
+TEST(RenderCli, PngIsTheFloatImageRounded) {
+    TempDir dir;
+    const std::string in = write_volume(dir, "ball.rvf", ball());
+    const std::string png = (dir / "r.png").string(), tif = (dir / "r.tif").string();
+    for (const std::string& out : {png, tif})
+        ASSERT_EQ(run_cli({"render", in, "-o", out, "--size", "40x28", "--view", "35,20", "--preset", "hot"}).exit_code, 0);
+    const Png p = read_png(png);
+    const Picture f = read_picture(tif);
+    ASSERT_EQ(p.width, 40);
+    ASSERT_EQ(p.height, 28);
+    ASSERT_EQ(p.format, PNG_FORMAT_RGB);
+    ASSERT_EQ(f.channels, 4);
+    int lit = 0;
+    for (int r = 0; r < 28; ++r)
+        for (int c = 0; c < 40; ++c)
+            for (int ch = 0; ch < 3; ++ch) {
+                const float v = std::clamp(f.at(c, r, ch), 0.0f, 1.0f);
+                const auto want = static_cast<std::uint8_t>(std::lround(v * 255.0f));
+                const std::uint8_t got = p.px[(static_cast<std::size_t>(r) * 40 + c) * 3 + ch];
+                ASSERT_EQ(got, want) << c << "," << r << " channel " << ch;
+                lit += got > 0;
+            }
+    EXPECT_GT(lit, 100) << "the ball is drawn";
+}
+
 }  // namespace
 }  // namespace volio::test::cli

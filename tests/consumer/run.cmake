@@ -7,6 +7,12 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install "${BUILD}" --prefix "${prefix
 if(rc)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
+# The file manager's entries (converters/desktop): the thumbnailer and the MIME package.
+foreach(f share/thumbnailers/volio.thumbnailer share/mime/packages/volio.xml)
+  if(NOT EXISTS "${prefix}/${f}")
+    message(FATAL_ERROR "${f} was not installed")
+  endif()
+endforeach()
 file(GLOB_RECURSE pcfiles "${prefix}/volio.pc")
 get_filename_component(pcdir "${pcfiles}" DIRECTORY)
 set(ENV{PKG_CONFIG_PATH} "${pcdir}")

@@ -338,6 +338,43 @@ TEST(DicomSeries, SeveralImagesPerPositionBecomeTimeSteps) {
     expect_voxels(*v, s);
 }
 
+// A strided read (thumbnails, issue 21) decodes only the files of the slices
+// it keeps, on all cores, and gives the same samples as the whole frame.
+TEST(DicomSeries, StridedReadKeepsEveryKthSliceOfTheTimeStep) {
+    volio::test::TempDir tmp;
+    SeriesSpec s = tilted();
+    s.nz = 9;
+    s.time_points = 2;
+    write_series(s, tmp.path());
+    auto ov = volio::open(tmp.path().string());
+    ASSERT_TRUE(ov.ok()) << ov.error().to_string();
+    EXPECT_TRUE(ov->reader->random_access_slices(1));
+    auto full = ov->read_all();
+    ASSERT_TRUE(full.ok()) << full.error().to_string();
+    for (const std::array<std::uint64_t, 3> step : {std::array<std::uint64_t, 3>{2, 2, 3}, {3, 1, 2}}) {
+        auto v = ov->read_strided(1, step);
+        ASSERT_TRUE(v.ok()) << v.error().to_string();
+        EXPECT_TRUE(volio::test::same_voxels(*v, volio::test::subsample(*full, 1, step)));
+    }
+    // The files of the slices left out are not read: removing them changes nothing.
+    std::vector<fs::path> left_out;
+    for (const auto& e : fs::directory_iterator(tmp.path())) {
+        auto one = volio::open(e.path().string());
+        ASSERT_TRUE(one.ok());
+        const double z = one->spec.position[0] * normal_of(s)[0] + one->spec.position[1] * normal_of(s)[1] +
+                         one->spec.position[2] * normal_of(s)[2];
+        const double z0 = position_of(s, 0)[0] * normal_of(s)[0] + position_of(s, 0)[1] * normal_of(s)[1] +
+                          position_of(s, 0)[2] * normal_of(s)[2];
+        if (std::lround((z - z0) / s.dz) % 3 != 1) left_out.push_back(e.path());
+    }
+    ASSERT_EQ(left_out.size(), 12u);  // 6 positions of 9, 2 time steps
+    for (const auto& f : left_out) fs::remove(f);
+    auto v = ov->read_strided(1, {2, 2, 3});
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    EXPECT_TRUE(volio::test::same_voxels(*v, volio::test::subsample(*full, 1, {2, 2, 3})));
+    EXPECT_FALSE(ov->read_strided(1, {1, 1, 1}).ok()) << "the whole frame needs the removed files";
+}
+
 TEST(DicomSeries, MixedSizesAreRefused) {
     volio::test::TempDir tmp;
     SeriesSpec a;

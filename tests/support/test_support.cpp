@@ -179,6 +179,29 @@ Volume pattern_volume(std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, std:
     return v;
 }
 
+Volume subsample(const Volume& full, std::uint64_t frame, const std::array<std::uint64_t, 3>& step) {
+    Spec s = full.spec;
+    s.frames = 1;
+    std::array<std::uint64_t, 3> off{};
+    for (int a = 0; a < 3; ++a) {
+        s.dims[a] = (full.spec.dims[a] - 1) / step[a] + 1;
+        off[a] = (full.spec.dims[a] - 1) % step[a] / 2;
+    }
+    Volume v = Volume::allocate(s);
+    const std::size_t bpv = s.bytes_per_voxel();
+    const std::byte* in = full.frames[frame].data();
+    std::byte* out = v.frames[0].data();
+    for (std::uint64_t z = 0; z < s.dims[2]; ++z)
+        for (std::uint64_t y = 0; y < s.dims[1]; ++y)
+            for (std::uint64_t x = 0; x < s.dims[0]; ++x, out += bpv) {
+                const std::uint64_t i = ((off[2] + z * step[2]) * full.spec.dims[1] + off[1] + y * step[1]) *
+                                            full.spec.dims[0] +
+                                        off[0] + x * step[0];
+                std::memcpy(out, in + i * bpv, bpv);
+            }
+    return v;
+}
+
 ::testing::AssertionResult same_voxels(const Volume& a, const Volume& b) {
     if (a.spec.dims != b.spec.dims) return ::testing::AssertionFailure() << "dims differ";
     if (a.spec.frames != b.spec.frames || a.frames.size() != b.frames.size())

@@ -2,6 +2,7 @@
 // folders, synthetic volumes, and running the CLI.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -60,6 +61,11 @@ private:
 Volume pattern_volume(std::uint64_t nx, std::uint64_t ny, std::uint64_t nz,
                       std::uint64_t frames, std::uint32_t channels, SampleType type,
                       std::uint32_t seed = 1);
+
+// Frame `frame` of `full` sampled as OpenedVolume::read_strided promises (every
+// step[a]-th voxel from ((n - 1) mod step) / 2), voxels only: the spec's other
+// fields are full's.
+Volume subsample(const Volume& full, std::uint64_t frame, const std::array<std::uint64_t, 3>& step);
 
 // True when the two volumes have the same dims, frames, channels, type and bytes.
 ::testing::AssertionResult same_voxels(const Volume& a, const Volume& b);

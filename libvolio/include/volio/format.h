@@ -87,6 +87,15 @@ public:
     // The default decodes the whole frame; formats with random access override it.
     virtual Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
                                std::span<std::byte> out);
+    // True when read_slices of frame `frame` reads the slices asked and no more
+    // (stored uncompressed, one file per slice ...): a strided read then skips
+    // the others. The default: false.
+    virtual bool random_access_slices(std::uint64_t /*frame*/) const { return false; }
+    // Decode slices zs[0] < zs[1] < ... of a frame into `out` (bytes_per_slice
+    // each, in that order): what a strided read takes. The default reads them
+    // one by one when random_access_slices(frame), else decodes the frame once.
+    virtual Status read_slice_list(std::uint64_t frame, std::span<const std::uint64_t> zs,
+                                   std::span<std::byte> out);
     // Every file an opened input reads when that is more than its Source (the slices
     // of a series, a detached header's data files; the Source's own path among them),
     // so that `volio info` can count their bytes. Empty: the Source alone.

@@ -1,6 +1,7 @@
 // The front door: open a file or buffer, read its spec and voxels, write a volume.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -35,6 +36,15 @@ struct OpenedVolume {
     Result<Volume> read_frames(std::uint64_t first, std::uint64_t count,
                                const std::function<void(std::uint64_t done)>& progress = {});
     Result<Volume> read_all() { return read_frames(0, spec.frames); }
+    // Frame `frame` sampled every step[a]-th voxel along axis a (each >= 1), for
+    // a preview of a volume much larger than its picture: the samples
+    // offset + i * step, offset = ((n - 1) mod step) / 2 (rounded down), so that
+    // they sit centred in the volume. The result has (n - 1) / step + 1 voxels
+    // per axis, spacing * step, its position the sampled grid's centre; the rest
+    // of the spec is kept. Only the chosen slices are read where the reader can
+    // (Reader::random_access_slices), a few at a time; else the frame is decoded
+    // once. All steps 1: read_frames(frame, 1).
+    Result<Volume> read_strided(std::uint64_t frame, const std::array<std::uint64_t, 3>& step);
 };
 
 // Chooses the reader by content (sniffers), then by extension. A path that is not

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -18,6 +19,25 @@ Status Reader::read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t 
     if (z1 < z0 || z1 > spec_.dims[2] || out.size() != (z1 - z0) * slice)
         return make_error(Errc::internal, "", std::nullopt, "read_slices: bad slice range");
     std::copy_n(whole.data() + z0 * slice, out.size(), out.data());
+    return Status::success();
+}
+
+Status Reader::read_slice_list(std::uint64_t frame, std::span<const std::uint64_t> zs, std::span<std::byte> out) {
+    const std::uint64_t slice = spec_.bytes_per_slice();
+    if (out.size() != zs.size() * slice)
+        return make_error(Errc::internal, "", std::nullopt, "read_slice_list: bad buffer size");
+    if (random_access_slices(frame)) {
+        for (std::size_t i = 0; i < zs.size(); ++i)
+            VOLIO_TRY(read_slices(frame, zs[i], zs[i] + 1, out.subspan(i * slice, slice)));
+        return Status::success();
+    }
+    FrameBuffer whole(spec_.bytes_per_frame());
+    VOLIO_TRY(read_frame(frame, whole.bytes()));
+    for (std::size_t i = 0; i < zs.size(); ++i) {
+        if (zs[i] >= spec_.dims[2])
+            return make_error(Errc::internal, "", std::nullopt, "read_slice_list: slice out of range");
+        std::copy_n(whole.data() + zs[i] * slice, slice, out.data() + i * slice);
+    }
     return Status::success();
 }
 
@@ -283,6 +303,71 @@ Result<Volume> OpenedVolume::read_frames(std::uint64_t first, std::uint64_t coun
     for (std::uint64_t i = 0; i < count; ++i) {
         VOLIO_TRY(reader->read_frame(first + i, v.frames[i].bytes()));
         if (progress) progress(i + 1);
+    }
+    return v;
+}
+
+namespace {
+
+// Samples (ox + x * sx, oy + y * sy) of one slice (nx voxels a row, `bpv` bytes a
+// voxel) into `out`, rows of dx voxels, dy rows.
+void subsample_slice(const std::byte* in, std::uint64_t nx, std::size_t bpv, std::uint64_t ox,
+                     std::uint64_t oy, std::uint64_t sx, std::uint64_t sy, std::uint64_t dx, std::uint64_t dy,
+                     std::byte* out) {
+    for (std::uint64_t y = 0; y < dy; ++y) {
+        const std::byte* row = in + (oy + y * sy) * nx * bpv;
+        for (std::uint64_t x = 0; x < dx; ++x, out += bpv) std::memcpy(out, row + (ox + x * sx) * bpv, bpv);
+    }
+}
+
+// Slices read at a time by a strided read: few enough to stay small, many
+// enough for a reader that decodes a list on several cores (DICOM series).
+constexpr std::uint64_t kStridedChunkBytes = 32ull << 20;
+
+}  // namespace
+
+Result<Volume> OpenedVolume::read_strided(std::uint64_t frame, const std::array<std::uint64_t, 3>& step) {
+    if (frame >= spec.frames)
+        return make_error(Errc::usage, source->name(), std::nullopt,
+                          "time step " + std::to_string(frame) + " asked, file has " + std::to_string(spec.frames));
+    if (step[0] == 0 || step[1] == 0 || step[2] == 0)
+        return make_error(Errc::internal, source->name(), std::nullopt, "read_strided: a step of 0");
+    if (step[0] == 1 && step[1] == 1 && step[2] == 1) return read_frames(frame, 1);
+    Spec s = spec;
+    s.frames = 1;
+    std::array<std::uint64_t, 3> off{};
+    for (int a = 0; a < 3; ++a) {
+        const std::uint64_t n = spec.dims[a];
+        s.dims[a] = (n - 1) / step[a] + 1;
+        off[a] = (n - 1) % step[a] / 2;
+        s.spacing[a] = spec.spacing[a] * static_cast<double>(step[a]);
+        // The sampled grid's centre, in voxels of the source from its centre.
+        const double shift = static_cast<double>(off[a]) + static_cast<double>((s.dims[a] - 1) * step[a]) / 2 -
+                             static_cast<double>(n - 1) / 2;
+        for (int j = 0; j < 3; ++j) s.position[j] += shift * spec.spacing[a] * spec.orientation[3 * a + j];
+    }
+    Volume v = Volume::allocate(std::move(s));
+    const std::size_t bpv = spec.bytes_per_voxel();
+    const std::uint64_t in_slice = spec.bytes_per_slice(), out_slice = v.spec.bytes_per_slice();
+    auto keep = [&](const std::byte* in, std::uint64_t k) {
+        subsample_slice(in, spec.dims[0], bpv, off[0], off[1], step[0], step[1], v.spec.dims[0], v.spec.dims[1],
+                        v.frames[0].data() + k * out_slice);
+    };
+    if (!reader->random_access_slices(frame)) {
+        FrameBuffer whole(spec.bytes_per_frame());
+        VOLIO_TRY(reader->read_frame(frame, whole.bytes()));
+        for (std::uint64_t k = 0; k < v.spec.dims[2]; ++k) keep(whole.data() + (off[2] + k * step[2]) * in_slice, k);
+        return v;
+    }
+    const std::uint64_t chunk = std::max<std::uint64_t>(1, kStridedChunkBytes / in_slice);
+    std::vector<std::uint64_t> zs;
+    FrameBuffer buf(static_cast<std::size_t>(std::min(chunk, v.spec.dims[2]) * in_slice));
+    for (std::uint64_t k0 = 0; k0 < v.spec.dims[2]; k0 += chunk) {
+        const std::uint64_t k1 = std::min(v.spec.dims[2], k0 + chunk);
+        zs.clear();
+        for (std::uint64_t k = k0; k < k1; ++k) zs.push_back(off[2] + k * step[2]);
+        VOLIO_TRY(reader->read_slice_list(frame, zs, buf.bytes().first(zs.size() * in_slice)));
+        for (std::uint64_t k = k0; k < k1; ++k) keep(buf.data() + (k - k0) * in_slice, k);
     }
     return v;
 }

@@ -109,6 +109,10 @@ struct Options {
     // steps are cut further where the scalar changes fast).
     double reference_step = 1.0 / 32;
     int preint_table_size = 128;  // entries per axis of the pre-integration table
+    // The length (mm) the transfer function's opacity is per; 0 = the volume's
+    // smallest spacing d0 (spec/render.md). A preview of a subsampled volume
+    // gives the source's d0, so that it is as opaque as the source would be.
+    double opacity_unit = 0;
     // Bytes the renderer may keep in slice stacks between frames (one per
     // principal axis a view has needed; spec/render.md "Slice stacks"); 0 = no
     // limit. Past it the least recently used stacks are freed; the stack a

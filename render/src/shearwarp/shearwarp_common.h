@@ -225,6 +225,7 @@ public:
 private:
     const Volume& volume_;
     std::optional<Field> field_;
+    double opacity_unit_ = 0;  // Options::opacity_unit the field was made for
     TransferFunction tf_;
     bool have_tf_ = false;
     std::optional<TfTable> classify_, fine_;

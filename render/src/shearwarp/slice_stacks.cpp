@@ -19,11 +19,14 @@ Permutation permutation_for(int c) {
 Status SliceStacks::prepare(const Options& o) {
     pool_ = &ThreadPool::shared(resolve_threads(o.threads));
     budget_ = o.memory_budget;
-    const bool same_field = field_ && field_->frame == o.frame && field_->channel == o.channel;
+    const bool same_field =
+        field_ && field_->frame == o.frame && field_->channel == o.channel && opacity_unit_ == o.opacity_unit;
     if (!same_field) {
         auto f = make_field(volume_, o.frame, o.channel, false);  // t only when a mode needs it
         if (!f) return f.take_error();
         field_ = std::move(f.value());
+        if (o.opacity_unit > 0 && std::isfinite(o.opacity_unit)) field_->d0 = o.opacity_unit;
+        opacity_unit_ = o.opacity_unit;
     }
     if (!same_field || !have_tf_ || !(tf_ == o.tf)) {
         tf_ = o.tf;

@@ -165,11 +165,29 @@ public:
     }
 
     Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1, std::span<std::byte> out) override {
-        const std::uint64_t slice = spec_.bytes_per_slice();
-        if (frame >= spec_.frames || z1 < z0 || z1 > spec_.dims[2] || out.size() != (z1 - z0) * slice)
+        if (z1 < z0 || z1 > spec_.dims[2])
             return make_error(Errc::internal, name_, std::nullopt, "read_slices: bad range");
-        auto image = [&](std::uint64_t z) { return geometry_.order[frame * spec_.dims[2] + z]; };
-        auto target = [&](std::uint64_t z) { return out.subspan((z - z0) * slice, slice); };
+        return read_list(frame, z1 - z0, [z0](std::uint64_t i) { return z0 + i; }, out);
+    }
+
+    // Every slice is an image of its own (a file, or a frame of one).
+    bool random_access_slices(std::uint64_t) const override { return true; }
+
+    Status read_slice_list(std::uint64_t frame, std::span<const std::uint64_t> zs, std::span<std::byte> out) override {
+        for (std::uint64_t z : zs)
+            if (z >= spec_.dims[2]) return make_error(Errc::internal, name_, std::nullopt, "read_slice_list: bad slice");
+        return read_list(frame, zs.size(), [zs](std::uint64_t i) { return zs[i]; }, out);
+    }
+
+private:
+    // Slices z_at(0), ..., z_at(n - 1) of a frame into `out`, in that order.
+    template <class ZAt>
+    Status read_list(std::uint64_t frame, std::uint64_t n, ZAt z_at, std::span<std::byte> out) {
+        const std::uint64_t slice = spec_.bytes_per_slice();
+        if (frame >= spec_.frames || out.size() != n * slice)
+            return make_error(Errc::internal, name_, std::nullopt, "read_slices: bad range");
+        auto image = [&](std::uint64_t i) { return geometry_.order[frame * spec_.dims[2] + z_at(i)]; };
+        auto target = [&](std::uint64_t i) { return out.subspan(i * slice, slice); };
         // The file's plan with the image's own slope and intercept.
         auto plan_of = [&](const Place& p) {
             PixelPlan plan = plans_[p.source];
@@ -181,24 +199,22 @@ public:
             return plan;
         };
         if (single_.file) {
-            for (std::uint64_t z = z0; z < z1; ++z)
-                VOLIO_TRY(decode_frame(*single_.dataset(), headers_[0], plan_of(image(z)), image(z).frame, target(z), name_));
+            for (std::uint64_t i = 0; i < n; ++i)
+                VOLIO_TRY(decode_frame(*single_.dataset(), headers_[0], plan_of(image(i)), image(i).frame, target(i), name_));
             return Status::success();
         }
         // One file per slice: decode them on all cores.
-        return parallel_for(z1 - z0, [&](std::size_t i) -> Status {
-            const std::uint64_t z = z0 + i;
-            const Place p = image(z);
+        return parallel_for(n, [&](std::size_t i) -> Status {
+            const Place p = image(i);
             const SliceHeader& h = headers_[p.source];
             const PixelPlan plan = plan_of(p);
-            if (h.pixel_offset) return read_native_frame(h, plan, p.frame, target(z));
+            if (h.pixel_offset) return read_native_frame(h, plan, p.frame, target(i));
             auto l = load_path(h.file);
             if (!l) return l.take_error();
-            return decode_frame(*l->dataset(), h, plan, p.frame, target(z), h.file);
+            return decode_frame(*l->dataset(), h, plan, p.frame, target(i), h.file);
         });
     }
 
-private:
     // `chosen`: the series open_part() asks for; else the option `series` picks one,
     // or the input must hold only one.
     Result<Spec> open_series(std::vector<SeriesEntry> series, const Limits& limits,

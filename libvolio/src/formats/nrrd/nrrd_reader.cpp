@@ -145,6 +145,10 @@ public:
         return Status::success();
     }
 
+    bool random_access_slices(std::uint64_t) const override {
+        return header_.encoding == Encoding::raw && !layout_.planar_channels();
+    }
+
     Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1, std::span<std::byte> out) override {
         const std::uint64_t slice = spec_.bytes_per_slice();
         if (header_.encoding != Encoding::raw || layout_.planar_channels())

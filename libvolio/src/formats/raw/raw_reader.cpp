@@ -91,6 +91,8 @@ public:
         return read_slices(frame, 0, spec_.dims[2], out);
     }
 
+    bool random_access_slices(std::uint64_t) const override { return true; }
+
     Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
                        std::span<std::byte> out) override {
         const std::uint64_t slice = spec_.bytes_per_slice();

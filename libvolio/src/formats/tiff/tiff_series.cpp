@@ -65,6 +65,11 @@ public:
         return read_slices(frame, 0, spec_.dims[2], out);
     }
 
+    // A file per slice, or one file's pages.
+    bool random_access_slices(std::uint64_t frame) const override {
+        return !(one_ && files_.empty()) || one_->random_access_slices(frame);
+    }
+
     Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
                        std::span<std::byte> out) override {
         if (one_ && files_.empty()) {

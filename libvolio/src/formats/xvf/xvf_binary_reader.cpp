@@ -289,6 +289,10 @@ public:
         return Status::success();
     }
 
+    bool random_access_slices(std::uint64_t frame) const override {
+        return frame < frames_.size() && frames_[frame].rle == 0;
+    }
+
     Status read_slices(std::uint64_t frame, std::uint64_t z0, std::uint64_t z1,
                        std::span<std::byte> out) override {
         const std::uint64_t slice = spec_.bytes_per_slice();

@@ -47,6 +47,13 @@ public:
         take_notes();
         return st;
     }
+    bool random_access_slices(std::uint64_t frame) const override { return inner_->random_access_slices(frame); }
+    Status read_slice_list(std::uint64_t frame, std::span<const std::uint64_t> zs,
+                           std::span<std::byte> out) override {
+        Status st = inner_->read_slice_list(frame, zs, out);
+        take_notes();
+        return st;
+    }
 
 private:
     void take_notes() {

@@ -135,11 +135,16 @@ Thumb make_thumb(const std::string& path, const Args& args, const ReadOptions& r
         if (!args.has("--scale")) opts.camera.scale = v.scale;
     }
     if (read->strided()) {
-        // Framed and as opaque as the whole volume would be.
+        // Framed as the whole volume. As opaque: a transfer function of a file
+        // (--tf, the input's own) gives opacity per the whole volume's d0; a
+        // preset's or the histogram's is made for the volume it classifies
+        // (auto_opacity: per its own d0), the subsampled one.
         if (!(opts.camera.scale > 0)) opts.camera.scale = half_diagonal(read->full);
-        double d0 = valid_spacing(read->full.spacing[0]);
-        for (int a = 1; a < 3; ++a) d0 = std::min(d0, valid_spacing(read->full.spacing[a]));
-        opts.opacity_unit = d0;
+        if (t.tf_source == "tf-file" || t.tf_source == "file") {
+            double d0 = valid_spacing(read->full.spacing[0]);
+            for (int a = 1; a < 3; ++a) d0 = std::min(d0, valid_spacing(read->full.spacing[a]));
+            opts.opacity_unit = d0;
+        }
     }
     opts.frame = 0;  // the loaded volume holds that one frame only
     t.load_ms = ms_since(t0);

@@ -23,6 +23,12 @@ TEST(ReadStrided, SamplesAndSpecOfEveryReaderKind) {
     // 2 frames, 2 channels, 16-bit: the frame, the channel interleave and the byte order count.
     Volume v = pattern_volume(11, 9, 14, 2, 2, SampleType::u16, 5);
     v.spec.spacing = {0.5, 2.0, 1.25};
+    // Runs of 4 equal voxels, so that RLE shrinks the frames (the XVF writer
+    // stores a frame RLE only when that is smaller).
+    for (std::uint64_t f = 0; f < 2; ++f) {
+        auto p = v.samples<std::uint16_t>(f);
+        for (std::size_t i = 0; i < p.size(); ++i) p[i] = p[(i / 8) * 8 + i % 2];
+    }
     const std::vector<Case> cases = {
         {"a.nrrd", "nrrd", {}, true},
         {"gz.nrrd", "nrrd", {{"encoding", "gzip"}}, false},

@@ -64,13 +64,13 @@ done
 echo
 echo "### Strided read against --full-res (8-bit RGB PNGs, volio compare)"
 echo
-printf '| input | --size | read step | max abs | RMSE (of 255) |\n|---|---:|---|---:|---:|\n'
+printf '| input | --size | read step | max abs (of 255) | RMSE (of 255) |\n|---|---:|---|---:|---:|\n'
 for c in "ct256.rvf:64" "ct256.rvf:128" "ct300:128" "ct300:256"; do
   in="$W/${c%%:*}"; size=${c##*:}
-  step=$("$VOLIO" thumb "$in" -o "$W/s.png" --size "$size" --json | grep -o '"read_step":\[[0-9,]*\]' | head -1)
+  step=$("$VOLIO" thumb "$in" -o "$W/s.png" --size "$size" --json | grep -o '"read_step": *\[[0-9, ]*\]' | head -1)
   "$VOLIO" thumb "$in" -o "$W/f.png" --size "$size" --full-res
-  cmp=$("$VOLIO" compare "$W/f.png" "$W/s.png" --json)
-  printf '| %s | %s | %s | %s | %s |\n' "${c%%:*}" "$size" "${step#*:}" \
-    "$(grep -o '"max_abs":[0-9.e+-]*' <<<"$cmp" | head -1 | cut -d: -f2)" \
-    "$(grep -o '"rmse":[0-9.e+-]*' <<<"$cmp" | head -1 | cut -d: -f2)"
+  cmp=$("$VOLIO" compare "$W/f.png" "$W/s.png" --json || true)  # exit 1: they differ
+  # compare's errors are in the PNG's mapped units (0..1); times 255: levels of 8 bits
+  num() { grep -o "\"$1\": *[0-9.e+-]*" <<<"$cmp" | head -1 | awk -F: '{printf "%.1f", $2 * 255}'; }
+  printf '| %s | %s | %s | %s | %s |\n' "${c%%:*}" "$size" "${step#*:}" "$(num max_abs_error)" "$(num rmse)"
 done

@@ -37,7 +37,8 @@ void image(std::span<const std::byte> p) {
     const EncodedImage again = encode_smallest(px, w, h);
     std::vector<float> back;
     check(static_cast<bool>(decode_image(again.encoding, again.bytes, w, h, 4096, back)), "re-encoded image decodes");
-    check(back.size() == px.size() && std::memcmp(back.data(), px.data(), px.size() * sizeof(float)) == 0,
+    check(back.size() == px.size() &&
+              (px.empty() || std::memcmp(back.data(), px.data(), px.size() * sizeof(float)) == 0),
           "image round trip changed the pixels");
 }
 

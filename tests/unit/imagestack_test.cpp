@@ -277,3 +277,32 @@ TEST(ImageStack, GifScreenBeyondTheLimitsIsRefusedBeforeTheDecoderOpens) {
     ASSERT_FALSE(file.ok());
     EXPECT_EQ(file.error().code, volio::Errc::limit_exceeded) << file.error().to_string();
 }
+
+// 41 bytes of PNG whose tEXt chunk claims 1.8 GB: libpng would allocate that
+// before reading it (fuzz_imagestack), so chunk lengths are checked against the
+// bytes after them first, from memory and from a file; a valid PNG passes.
+TEST(ImageStack, PngChunkLongerThanTheFileIsCorruptBeforeLibpngAllocates) {
+    const unsigned char png[] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0, 13, 'I', 'H', 'D', 'R',
+                                 0, 0, 0, 4, 0, 0, 0, 4, 0x10, 0x02, 0, 0, 0, 0x76, 0x03, 0xd5, 0x6a,
+                                 0x6a, 0x70, 0x65, 0x7b, 't', 'E', 'X', 't'};
+    std::vector<std::byte> b(sizeof png);
+    std::memcpy(b.data(), png, sizeof png);
+    volio::ReadOptions o;
+    o.format = "imagestack";
+    auto mem = volio::open(volio::memory_source(b), o);
+    ASSERT_FALSE(mem.ok());
+    EXPECT_EQ(mem.error().code, volio::Errc::corrupt) << mem.error().to_string();
+    EXPECT_EQ(mem.error().offset, 33u);
+    EXPECT_NE(mem.error().message.find("PNG chunk 'tEXt' claims 1785750907 bytes"), std::string::npos)
+        << mem.error().to_string();
+    TempDir d;
+    const std::string path = (d.path() / "long.png").string();
+    {
+        std::ofstream f(path, std::ios::binary);
+        f.write(reinterpret_cast<const char*>(png), sizeof png);
+    }
+    auto file = volio::open(path, o);
+    ASSERT_FALSE(file.ok());
+    EXPECT_EQ(file.error().code, volio::Errc::corrupt) << file.error().to_string();
+    EXPECT_EQ(file.error().offset, 33u);
+}

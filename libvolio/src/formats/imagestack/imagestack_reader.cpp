@@ -4,6 +4,7 @@
 // itself is reached through its plugin (io/plugin.h).
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <fstream>
 #include <optional>
 #include <vector>
@@ -91,6 +92,54 @@ Status check_canvas(std::span<const std::byte> head, std::string_view format, co
     return Status::success();
 }
 
+std::string printable_type(const std::string& t) {
+    std::string out;
+    for (char c : t) out += (c >= 0x20 && c < 0x7f) ? c : '?';
+    return out;
+}
+
+// libpng allocates each ancillary chunk (tEXt, iCCP, unknown ones) at the
+// length its header claims before it reads a byte of it, so 41 bytes claiming
+// a 1.8 GB tEXt chunk cost 1.8 GB (fuzz_imagestack). Every chunk's length is
+// checked against what the file holds after it first (a walk over the chunk
+// headers: 8 bytes each, up to IEND).
+Status check_png_chunks(const std::string& file, std::span<const std::byte> mem, std::string_view format,
+                        const std::string& name) {
+    if (format != "png") return Status::success();
+    std::ifstream in;
+    std::uint64_t size = mem.size();
+    if (!file.empty()) {
+        in.open(file, std::ios::binary | std::ios::ate);
+        if (!in) return Status::success();  // OpenImageIO says why it cannot open it
+        size = static_cast<std::uint64_t>(in.tellg());
+    }
+    auto header = [&](std::uint64_t at, std::array<std::byte, 8>& h) {
+        if (at + 8 > size) return false;
+        if (file.empty()) {
+            std::copy_n(mem.begin() + static_cast<std::ptrdiff_t>(at), 8, h.begin());
+            return true;
+        }
+        in.seekg(static_cast<std::streamoff>(at));
+        return static_cast<bool>(in.read(reinterpret_cast<char*>(h.data()), 8));
+    };
+    std::array<std::byte, 8> h{};
+    static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
+    if (!header(0, h) || std::memcmp(h.data(), kSignature, 8) != 0) return Status::success();  // not PNG: OIIO says so
+    for (std::uint64_t at = 8; header(at, h);) {  // after the 8-byte signature
+        std::uint64_t len = 0;
+        for (int i = 0; i < 4; ++i) len = len << 8 | std::to_integer<std::uint64_t>(h[static_cast<std::size_t>(i)]);
+        const std::string type(reinterpret_cast<const char*>(h.data()) + 4, 4);
+        const std::uint64_t left = size - at - 8;
+        if (len > (std::uint64_t{1} << 31) - 1 || len + 4 > left)
+            return make_error(Errc::corrupt, name, at,
+                              "PNG chunk '" + printable_type(type) + "' claims " + std::to_string(len) +
+                                  " bytes, the file holds " + std::to_string(left < 4 ? 0 : left - 4) + " after it");
+        if (type == "IEND") break;
+        at += 12 + len;
+    }
+    return Status::success();
+}
+
 // `file` non-empty: read it from disk; else from `mem`, named `name`.
 Result<Image> open_image(const std::string& file, std::span<const std::byte> mem, std::string_view format,
                          const std::string& name, const Limits& limits) {
@@ -102,6 +151,7 @@ Result<Image> open_image(const std::string& file, std::span<const std::byte> mem
         first = std::span<const std::byte>(head).first(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
     }
     VOLIO_TRY(check_canvas(first, format, name, limits));
+    VOLIO_TRY(check_png_chunks(file, mem, format, name));
     auto f = oiio(name);
     if (!f) return f.take_error();
     const std::string fmt(format);

@@ -35,9 +35,10 @@ using FreeFn = decltype(&volio_oiio_free);
 // replaced, the link kept), --no-clobber race-free, nothing left behind by a
 // failure or a signal. The destination is made first, so that --no-clobber
 // and an unwritable folder fail before the encoding.
-Status write_png_bytes(const std::string& path, const Rgb8& img, bool no_clobber) {
+Status write_png_bytes(const std::string& path, const Rgb8& img, bool no_clobber, Durability durability) {
     auto file = AtomicFile::create(path, no_clobber);
     if (!file) return file.take_error();
+    if (durability == Durability::cache) (*file)->skip_sync();
     auto bytes = encode_png(img.width, img.height, 3, img.rgb, path);
     if (!bytes) return bytes.take_error();
     VOLIO_TRY((*file)->write(std::span<const std::byte>(*bytes)));
@@ -96,8 +97,8 @@ Result<bool> is_png_path(const std::string& path) {
                           "RGB), .tif or .exr (float32 RGBA)"));
 }
 
-Status write_png(const Rgb8& img, const std::string& path, bool no_clobber) {
-    return write_png_bytes(path, img, no_clobber);
+Status write_png(const Rgb8& img, const std::string& path, bool no_clobber, Durability durability) {
+    return write_png_bytes(path, img, no_clobber, durability);
 }
 
 Status write_float(const render::Image& img, const std::string& path, bool no_clobber) {

@@ -26,7 +26,12 @@ Rgb8 to_rgb8(const render::Image& img);
 // True for .png; false for .tif, .tiff, .exr (float); unsupported otherwise.
 Result<bool> is_png_path(const std::string& path);
 
-Status write_png(const Rgb8& img, const std::string& path, bool no_clobber = false);
+// How durable an image must be: `cache` images (thumbnails, which a file
+// manager or gallery makes again when missing) skip the fsync (AtomicFile::
+// skip_sync: still all or nothing, but not kept through a power cut).
+enum class Durability { kept, cache };
+Status write_png(const Rgb8& img, const std::string& path, bool no_clobber = false,
+                 Durability durability = Durability::kept);
 Status write_float(const render::Image& img, const std::string& path, bool no_clobber = false);
 // By the extension: PNG, or float32 RGBA TIFF/EXR.
 Status write_image(const render::Image& img, const std::string& path, bool no_clobber = false);

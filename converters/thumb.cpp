@@ -293,7 +293,7 @@ int run(const Command& cmd, const Args& args) {
         if (to_folder) {
             t.output = outputs[i];
             if (!t.error)
-                if (Status st = write_png(t.image, t.output, args.has("--no-clobber")); !st) t.error = st.take_error();
+                if (Status st = write_png(t.image, t.output, args.has("--no-clobber"), Durability::cache); !st) t.error = st.take_error();
             t.image = Rgb8{};  // a folder of thumbnails holds one image at a time
         }
         if (t.error) {
@@ -308,7 +308,7 @@ int run(const Command& cmd, const Args& args) {
         // One input: nothing to write when it failed. A sheet shows the failures as cells.
         if (!sheet && status != 0) return status;
         const Rgb8 image = sheet ? contact_sheet(thumbs, static_cast<int>(size)) : thumbs.front().image;
-        if (Status st = write_png(image, out_path, args.has("--no-clobber")); !st)
+        if (Status st = write_png(image, out_path, args.has("--no-clobber"), Durability::cache); !st)
             return report(cmd.name, st.error());
         width = image.width;
         height = image.height;

@@ -475,7 +475,7 @@ Status AtomicFile::prepare() {
                                                       : (0666 & ~current_umask());
     if (::fchmod(fd_, mode) != 0) return fail("cannot set permissions", errno);
     test_pause(Pause::fsync);
-    if (::fsync(fd_) != 0) return fail("fsync failed", errno);
+    if (sync_ && ::fsync(fd_) != 0) return fail("fsync failed", errno);
     if (!unnamed_) {
         // Named: the descriptor is done with (a network file system reports here).
         int fd = fd_;
@@ -566,7 +566,7 @@ Status AtomicFile::commit_all(std::span<AtomicFile* const> files) {
     if (!st) return st;
     std::vector<std::string> synced;
     for (AtomicFile* f : files) {
-        if (f->direct_) continue;
+        if (f->direct_ || !f->sync_) continue;
         std::string dir = parent_dir(f->target_);
         if (std::find(synced.begin(), synced.end(), dir) != synced.end()) continue;
         sync_folder(dir);

@@ -78,6 +78,12 @@ public:
     // Written straight to a stream (no temporary, no rename).
     bool direct() const { return direct_; }
 
+    // No fsync of the file or its folder at commit(): still all or nothing for
+    // anyone who reads it (the rename is atomic; a killed process leaves the
+    // old file), but a power cut may lose it. For outputs that are a cache,
+    // made again when missing: thumbnails, whose fsync was half their time.
+    void skip_sync() { sync_ = false; }
+
     // Files: flush, give the file the destination's permissions, fsync, name it
     // (link or rename; --no-clobber: fails with output_exists if the name
     // exists by then), fsync the folder. Streams: flush (and close what
@@ -116,6 +122,7 @@ private:
     bool owns_fd_ = true;
     bool unnamed_ = false;
     bool prepared_ = false;
+    bool sync_ = true;
     bool held_open_ = false;  // finished and unnamed, counted in the descriptors held open
     bool committed_ = false;
     std::uint64_t written_ = 0;

@@ -132,7 +132,10 @@ bool Session::on_hello(const Message& m) {
         return error(Code::version, "protocol version " + std::to_string(h->version) + ", this server speaks " +
                                         std::to_string(kVersion));
     auto n = make_nonce();
-    if (!n) return error(Code::internal, n.error().message) && false;
+    if (!n) {  // no nonce, no session: say why, then end it whatever the code
+        error(Code::internal, n.error().message);
+        return false;
+    }
     nonce_ = *n;
     Challenge c;
     c.token_required = cfg_.token.has_value();
@@ -224,7 +227,10 @@ bool Session::on_volume_path(const Message& m) {
 }
 
 bool Session::volume_ready() {
-    if (Status s = cluster_.share(*volume_); !s) return error(Code::internal, s.error().to_string()) && false;
+    if (Status s = cluster_.share(*volume_); !s) {  // the ranks lack the volume: the session cannot go on
+        error(Code::internal, s.error().to_string());
+        return false;
+    }
     renderer_ = std::make_unique<SectionRenderer>(*volume_);
     volume_id_ = ++next_id_;
     return reply(Msg::volume_ready, encode(VolumeReady{volume_id_, volume_->spec}));

@@ -90,6 +90,14 @@ TEST(ImageStack, PngSeries16BitFromPatternFolderAndMember) {
 // A named PNG is that image alone: a neighbour of the same size adds no slice,
 // one of another size or type does not make it "corrupt".
 TEST(ImageStack, NamedFileIsThatFileWhateverItsNeighbours) {
+#ifdef __SANITIZE_ADDRESS__
+    // Run alone, this test ends with LeakSanitizer's own crash, not a leak: the
+    // libraries OpenImageIO loads grow glibc's TLS vector (_dl_resize_dtv), and
+    // GCC 12's LeakSanitizer then reads a stale DTLS range at exit ("Tracer
+    // caught signal 11", "DTLS 14 at 0x334b-..."). The same reads pass under
+    // ASan in the other ImageStack tests and in Release.
+    GTEST_SKIP() << "LeakSanitizer (GCC 12) crashes scanning the TLS of OpenImageIO's libraries at exit";
+#endif
     TempDir d;
     write_image<std::uint8_t>((d / "p0.png").string(), 8, 6, 1, 0);
     write_image<std::uint8_t>((d / "p1.png").string(), 8, 6, 1, 1);

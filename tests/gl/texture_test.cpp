@@ -21,6 +21,7 @@
 #include "volio/render.h"
 #include "volio/render_modes.h"
 #include "volio/test_volumes.h"
+#include "../unit/render_test_util.h"
 
 namespace volio::render {
 namespace {
@@ -36,22 +37,14 @@ namespace {
 #define REQUIRE_GL() GTEST_SKIP() << "the GL plugin (libvolio-gl.so, OSMesa) is not built"
 #endif
 
+using test::render_ok;
+
+// A view as the reference renders it: no early termination, step 1/8.
 Options options(Mode mode, double az, double el, int size, const TransferFunction& tf) {
-    Options o;
-    o.mode = mode;
-    o.camera.azimuth_deg = az;
-    o.camera.elevation_deg = el;
-    o.width = o.height = size;
-    o.tf = tf;
+    Options o = test::view(mode, az, el, size, tf);
     o.ert_threshold = 1.0;
     o.reference_step = 1.0 / 8;
     return o;
-}
-
-Image render_ok(Renderer& r, const Options& o) {
-    auto img = r.render(o);
-    EXPECT_TRUE(img.ok()) << img.error().to_string();
-    return img.ok() ? std::move(img.value()) : Image{};
 }
 
 Mode exact_twin(Mode m) { return *mode_info(m).exact; }

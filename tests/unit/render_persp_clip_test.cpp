@@ -14,6 +14,7 @@
 #include "shearwarp/persp_composite.h"
 #include "shearwarp/persp_geometry.h"
 #include "shearwarp/persp_render.h"
+#include "render_test_util.h"
 #include "shearwarp/shearwarp_common.h"
 #include "render_test_util.h"
 #include "volio/render.h"
@@ -45,11 +46,7 @@ Options options(Mode mode, const Camera& cam, int size, const TransferFunction& 
     return o;
 }
 
-Image render_ok(Renderer& r, const Options& o) {
-    auto img = r.render(o);
-    EXPECT_TRUE(img.ok()) << img.error().to_string();
-    return img.ok() ? std::move(img.value()) : Image{};
-}
+using test::render_ok;
 
 // --- Geometry of the clip plane along a ray ---
 

@@ -1,6 +1,8 @@
 // Helpers of the renderer tests: options for a view, max pixel difference.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -17,6 +19,13 @@ inline Options view(Mode mode, double az, double el, int size, const TransferFun
     o.width = o.height = size;
     o.tf = tf;
     return o;
+}
+
+// The image of `o`, failing the test (and giving an empty image) when it does not render.
+inline Image render_ok(Renderer& r, const Options& o) {
+    auto img = r.render(o);
+    EXPECT_TRUE(img.ok()) << img.error().to_string();
+    return img.ok() ? std::move(img.value()) : Image{};
 }
 
 // MIP draws the TF's most opaque value at full intensity (spec/render.md 2.4):
